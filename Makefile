@@ -1,0 +1,36 @@
+# The README's two commands: `make demo` (set up + main job) and `make test`.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
+export MPLBACKEND ?= Agg
+
+.PHONY: setup demo test test-slow lint bench database
+
+$(VENV)/.installed: pyproject.toml constraints.txt
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -c constraints.txt -e ".[dev]"
+	touch $@
+
+setup: $(VENV)/.installed
+
+# Main job on the shipped default database: RAO report and the study's comparisons.
+demo: setup
+	$(VENV)/bin/auh report --db data/hydro/default.nc --out results/report
+
+# Rebuild the shipped database from its committed config (about 15 min on 2 cores).
+database: setup
+	$(VENV)/bin/auh hydro build --config configs/hydro/default.yaml --out data/hydro/default.nc
+
+lint: setup
+	$(VENV)/bin/ruff check hydro auh_gym agents tests bench
+	$(VENV)/bin/mypy
+
+test: setup lint
+	$(PY) -m pytest -q
+
+test-slow: setup
+	$(PY) -m pytest -q -m slow
+
+bench: setup
+	$(PY) bench/bench_database_build.py
