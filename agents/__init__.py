@@ -1,0 +1,1 @@
+"""Controllers, training and evaluation (SB3, PID, LQR) on top of :mod:`auh_gym`."""

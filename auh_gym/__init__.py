@@ -1,0 +1,1 @@
+"""Gymnasium environments of AUH recovery (built on :mod:`hydro`)."""

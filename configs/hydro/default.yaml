@@ -1,0 +1,40 @@
+# Default hydrodynamic database: AUH (reference study, Table 1) beside the 20 m host ship.
+# Units are in the key names. Build with: auh hydro build --config configs/hydro/default.yaml
+name: default
+water:
+  rho_kg_m3: 1025.0
+  g_m_s2: 9.81
+  depth_m: .inf            # deep water; a number (m) for finite depth
+auh:
+  diameter_m: 1.0
+  height_m: 0.44
+  mass_kg: 122.6
+  bg_m: 0.037
+  profile: lens            # lens (derived neutrally buoyant) | ellipsoid
+  n_profile: 10            # panels along the meridian (see `auh hydro convergence`)
+  n_theta: 20              # panels around the axis
+ship:
+  length_m: 20.0
+  beam_m: 4.0
+  draft_m: 0.85
+  panel_size_m: 0.5
+  lid_panel_size_m: 1.0
+  roll_damping_ratio: 0.05
+  pitch_damping_ratio: 0.05
+frequencies:
+  min_rad_s: 0.2
+  max_rad_s: 3.5
+  count: 34
+headings_deg: [0, 45, 90, 135, 180]     # mirrored to 225, 270, 315 by symmetry
+near_grid:                              # multibody positions (AUH CG), ship frame; y > 0 by symmetry
+  x_m: [-16, -13, -10, -7, -3, 0, 3, 7, 10, 13, 16]
+  y_m: [-8, -5, -3.5, -2.4, -1.2, 0]
+  z_m: [-2.0]
+far_grid:                               # ship-alone field points for the far-field load model
+  half_width_m: 50.0
+  spacing_m: 2.0
+  z_m: -2.0
+blend:                                  # hand-over by horizontal distance from the hull
+  inner_m: 3.0
+  outer_m: 6.0
+alone_z_m: [-12, -8, -5, -3, -2, -1.5, -1.0, -0.6]

@@ -1,0 +1,281 @@
+"""Build the hydrodynamic database with Capytaine (the only module that imports it).
+
+Work is split into tasks — the AUH alone at each depth, the ship alone at each frequency (with its
+scattered and radiated field at the far-grid points), and the AUH + ship multibody at each near-grid
+position — each cached on disk as it finishes, so an interrupted build resumes where it stopped.
+Tasks run in parallel processes (one BLAS/OpenMP thread each) with a progress bar; the database file
+is assembled from the cache and written atomically by :func:`hydro.database.write_database`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import os
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(Path.cwd() / ".cache" / "capytaine"))
+import capytaine as cpt  # noqa: E402
+from capytaine.bem.airy_waves import froude_krylov_force  # noqa: E402
+
+from hydro.bodies import AUH, Ship  # noqa: E402
+from hydro.config import HydroConfig  # noqa: E402
+from hydro.constants import DOF_NAMES, wavenumber  # noqa: E402
+from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
+from hydro.farfield import plane_wave_equivalent  # noqa: E402
+
+LOG = logging.getLogger(__name__)
+cpt.set_logging(level="ERROR")
+
+AUH_NAME = "auh"
+SHIP_NAME = "ship"
+
+
+# ----------------------------------------------------------------------------------------------- meshes
+def auh_mesh(auh: AUH, center_s: tuple[float, float, float] | None = None) -> Any:
+    """Capytaine mesh of the AUH hull with its CB at ``center_s`` (m, ship frame).
+
+    Without ``center_s`` it is the axisymmetric :class:`capytaine.RotationSymmetricMesh` at the origin,
+    which Capytaine solves 4–10× faster; with it, a plain mesh (``RotationSymmetricMesh.translated``
+    drops a negative y shift in Capytaine 3.0, so the merged mesh is translated instead).
+    """
+    mesh = cpt.RotationSymmetricMesh.from_profile_points(auh.meridian(), n=auh.cfg.n_theta, name="auh")
+    if center_s is None:
+        return mesh
+    return mesh.merged().translated(np.asarray(center_s, dtype=float), name="auh")
+
+
+def ship_meshes(ship: Ship) -> tuple[Any, Any]:
+    """Hull mesh (box without its top) and interior lid mesh (slightly below z = 0) of the ship."""
+    nx, ny, nz = ship.panel_counts()
+    length, beam, draft = ship.cfg.length_m, ship.cfg.beam_m, ship.cfg.draft_m
+    hull = cpt.mesh_parallelepiped(size=(length, beam, draft), center=(0.0, 0.0, -0.5 * draft),
+                                   resolution=(nx, ny, nz), missing_sides={"top"}, name="ship")
+    lp = ship.cfg.lid_panel_size_m
+    lid = cpt.mesh_rectangle(size=(length, beam), center=(0.0, 0.0, -0.01 * draft),
+                             resolution=(max(1, math.ceil(length / lp)), max(1, math.ceil(beam / lp))),
+                             normal=(0.0, 0.0, 1.0), name="ship_lid")
+    return hull, lid
+
+
+def mesh_sha256(mesh: Any) -> str:
+    """Hash of a mesh's vertices (rounded to 1e-9 m) and faces, for provenance."""
+    h = hashlib.sha256()
+    h.update(np.round(np.asarray(mesh.vertices, dtype=float), 9).tobytes())
+    h.update(np.asarray(mesh.faces, dtype=np.int64).tobytes())
+    return h.hexdigest()
+
+
+def _auh_body(auh: AUH, pos_s: tuple[float, float, float]) -> Any:
+    """FloatingBody of the AUH with its CG at ``pos_s`` (m, ship frame), on a plain mesh."""
+    cg = np.asarray(pos_s, dtype=float)
+    mesh = auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.cfg.bg_m])))
+    return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
+                            mass=auh.mass, name=AUH_NAME)
+
+
+def _ship_body(ship: Ship) -> Any:
+    hull, lid = ship_meshes(ship)
+    cg = ship.center_of_mass
+    return cpt.FloatingBody(mesh=hull, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=cg),
+                            center_of_mass=cg, mass=ship.mass, name=SHIP_NAME)
+
+
+# ------------------------------------------------------------------------------------------------ tasks
+@dataclass(frozen=True)
+class Task:
+    """One cached unit of work."""
+
+    kind: str  # "alone", "ship" or "near"
+    index: tuple[int, ...]
+
+    @property
+    def key(self) -> str:
+        """File stem of the task's cache entry."""
+        return f"{self.kind}_" + "_".join(str(i) for i in self.index)
+
+
+def plan_tasks(cfg: HydroConfig) -> list[Task]:
+    """All tasks of a build, the slow multibody ones first so that both workers stay busy."""
+    ng = cfg.near_grid
+    near = [Task("near", (i, j, k)) for i in range(len(ng.x_m)) for j in range(len(ng.y_m))
+            for k in range(len(ng.z_m))]
+    ships = [Task("ship", (i,)) for i in range(cfg.frequencies.count)]
+    alone = [Task("alone", (i,)) for i in range(len(cfg.alone_z_m))]
+    return near + ships + alone
+
+
+def far_points_half(cfg: HydroConfig) -> np.ndarray:
+    """Far-grid field points with y ≤ 0 (the rest follows by symmetry), shape (nx·ny_half, 3), m."""
+    ax = cfg.far_grid.axis_m
+    ay = ax[ax <= 0.0]
+    xx, yy = np.meshgrid(ax, ay, indexing="ij")
+    return np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, cfg.far_grid.z_m)], axis=1)
+
+
+def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig) -> list[Any]:
+    w = cfg.water
+    kw = dict(omega=float(omega), rho=w.rho_kg_m3, g=w.g_m_s2, water_depth=w.depth_m)
+    rad = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in body.dofs]
+    dif = [cpt.DiffractionProblem(body=body, wave_direction=float(b), **kw) for b in headings]
+    return rad + dif
+
+
+def _split(results: list[Any], body_name: str | None, radiating_body: str | None, n_heading: int,
+           omega: float, problems: list[Any]) -> dict[str, np.ndarray]:
+    """Added mass, damping (6 × 6), FK and diffraction (heading × 6) on ``body_name``'s DOFs, ours."""
+    rows = [capytaine_dof_name(d, body_name) for d in DOF_NAMES]
+    cols = [capytaine_dof_name(d, radiating_body) for d in DOF_NAMES]
+    rad = {r.radiating_dof: r for r in results[: len(results) - n_heading]}
+    a = np.array([[rad[c].forces[r].real / omega**2 for c in cols] for r in rows])
+    b = np.array([[rad[c].forces[r].imag / omega for c in cols] for r in rows])
+    dif_res = results[len(results) - n_heading:]
+    dif = np.array([[res.forces[r] for r in rows] for res in dif_res])
+    fk_all = [froude_krylov_force(pb) for pb in problems[len(problems) - n_heading:]]
+    fk = np.array([[f[r] for r in rows] for f in fk_all])
+    return {"added_mass": a, "damping": b, "froude_krylov": from_capytaine(fk),
+            "diffraction": from_capytaine(dif)}
+
+
+def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
+    """Solve one task with Capytaine; return its arrays in our conventions."""
+    auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
+    solver = cpt.BEMSolver()
+    omegas = cfg.frequencies.omegas
+    headings = cfg.all_headings_rad
+    out: dict[str, list[np.ndarray]] = {}
+
+    def add(d: dict[str, np.ndarray]) -> None:
+        for k, v in d.items():
+            out.setdefault(k, []).append(v)
+
+    if task.kind == "alone":
+        body = _alone_body(auh, cfg.alone_z_m[task.index[0]])
+        for w in omegas:
+            pbs = _problems(body, w, np.array([0.0]), cfg)
+            res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+            d = _split(res, None, None, 1, w, pbs)
+            add({k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()})
+    elif task.kind == "near":
+        i, j, k = task.index
+        ng = cfg.near_grid
+        pos = (ng.x_m[i], ng.y_m[j], ng.z_m[k])
+        auh.check_position(pos, ship)
+        body = _auh_body(auh, pos) + _ship_body(ship)
+        for w in omegas:
+            pbs = _problems(body, w, headings, cfg)
+            res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+            own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
+            cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs)
+            add({"added_mass": own["added_mass"], "damping": own["damping"],
+                 "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
+                 "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]})
+    elif task.kind == "ship":
+        w = float(omegas[task.index[0]])
+        body = _ship_body(ship)
+        pbs = _problems(body, w, headings, cfg)
+        res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+        d = _split(res, None, None, len(headings), w, pbs)
+        d.update(_far_field(solver, res, cfg, w))
+        return d
+    else:
+        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'near', 'ship'")
+    return {k: np.stack(v) for k, v in out.items()}
+
+
+def _alone_body(auh: AUH, z_cg: float) -> Any:
+    """The AUH alone with its CG at (0, 0, z_cg), on the (faster) axisymmetric mesh."""
+    cg = np.array([0.0, 0.0, z_cg])
+    mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.cfg.bg_m))
+    return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
+                            mass=auh.mass, name=AUH_NAME)
+
+
+def _far_field(solver: Any, results: list[Any], cfg: HydroConfig, omega: float) -> dict[str, np.ndarray]:
+    """Equivalent plane waves of the ship's scattered (per heading) and radiated (per DOF) fields."""
+    pts = far_points_half(cfg)
+    r0 = results[0]
+    gf = dict(free_surface=r0.free_surface, water_depth=r0.water_depth, wavenumber=r0.encounter_wavenumber)
+    mesh = r0.body.mesh_including_lid
+    s_mat = solver.engine.build_S_matrix(pts, mesh, **gf)
+    grad = solver.engine.build_fullK_matrix(pts, mesh, **gf)
+    sources = np.stack([r.sources for r in results], axis=1)  # (panels, 6 radiation + headings)
+    phi = from_capytaine(s_mat @ sources)
+    grad_phi = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))
+    k = wavenumber(omega, cfg.water.depth_m, cfg.water.g_m_s2)
+    amp, direction, ratio = plane_wave_equivalent(phi, grad_phi, omega, k, cfg.far_grid.z_m,
+                                                  cfg.water.g_m_s2, cfg.water.depth_m)
+    return {"far_amplitude": amp, "far_direction": direction, "far_wavenumber_ratio": ratio}
+
+
+# ------------------------------------------------------------------------------------------------ cache
+def cache_dir_for(cfg: HydroConfig, root: Path) -> Path:
+    """Cache folder of one configuration (its hash names it, so a changed config never mixes in)."""
+    return root / cfg.sha256()[:16]
+
+
+def _save_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **arrays)  # type: ignore[arg-type]
+    os.replace(tmp, path)
+
+
+def _worker(task: Task, cfg: HydroConfig, cache: Path, n_threads: int) -> tuple[Task, float]:
+    t0 = time.perf_counter()
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=n_threads):
+        arrays = run_task(task, cfg, n_threads=n_threads)
+    _save_atomic(cache / f"{task.key}.npz", arrays)
+    return task, time.perf_counter() - t0
+
+
+def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: bool = True
+              ) -> tuple[Path, dict[str, float]]:
+    """Run every task of ``cfg`` not yet in the cache; return the cache folder and per-task seconds."""
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    cache = cache_dir_for(cfg, cache_root)
+    cache.mkdir(parents=True, exist_ok=True)
+    tasks = plan_tasks(cfg)
+    todo = [t for t in tasks if not (cache / f"{t.key}.npz").exists()]
+    timings: dict[str, float] = {}
+    n_threads = max(1, (os.cpu_count() or 2) // max(1, n_jobs))
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="BEM tasks", unit="task",
+               disable=not progress)
+    if n_jobs == 1:
+        gen: Iterator[tuple[Task, float]] = (_worker(t, cfg, cache, n_threads) for t in todo)
+    else:
+        gen = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
+            delayed(_worker)(t, cfg, cache, n_threads) for t in todo)
+    for task, secs in gen:
+        timings[task.key] = secs
+        bar.update(1)
+        bar.set_postfix_str(task.key)
+    bar.close()
+    return cache, timings
+
+
+def load_task(cache: Path, task: Task) -> dict[str, np.ndarray]:
+    """Arrays of one finished task."""
+    with np.load(cache / f"{task.key}.npz") as f:
+        return {k: f[k] for k in f.files}
+
+
+def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:
+    """Panel counts and hashes of the meshes a build uses."""
+    auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
+    am = auh_mesh(auh).merged()
+    hull, lid = ship_meshes(ship)
+    return {"auh_panels": int(am.nb_faces), "auh_mesh_sha256": mesh_sha256(am),
+            "ship_panels": int(hull.nb_faces), "ship_mesh_sha256": mesh_sha256(hull),
+            "ship_lid_panels": int(lid.nb_faces), "ship_lid_sha256": mesh_sha256(lid),
+            "auh_mesh_volume_m3": float(am.volume), "capytaine_version": cpt.__version__}

@@ -1,0 +1,31 @@
+"""`auh hydro build`: run the BEM tasks (cached, parallel) and write the database atomically."""
+
+from __future__ import annotations
+
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+from hydro.config import HydroConfig
+from hydro.dbfile import assemble_dataset, write_database
+
+DEFAULT_CACHE = Path(".cache") / "hydro"
+
+
+def build_database(cfg: HydroConfig, out: str | Path, cache_root: str | Path = DEFAULT_CACHE, n_jobs: int = 2,
+                   progress: bool = True) -> tuple[Path, float]:
+    """Build the database of ``cfg`` into ``out``; return the path and the wall time in s.
+
+    Finished tasks are cached under ``cache_root/<config hash>/``: an interrupted build resumes.
+    """
+    from hydro import bem  # the only Capytaine importer, imported when a build is asked for
+
+    t0 = time.perf_counter()
+    cache, _ = bem.run_tasks(cfg, Path(cache_root), n_jobs=n_jobs, progress=progress)
+    tasks = {t.key: bem.load_task(cache, t) for t in bem.plan_tasks(cfg)}
+    prov = bem.mesh_provenance(cfg)
+    secs = time.perf_counter() - t0
+    prov.update({"created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+                 "build_seconds_this_run": round(secs, 1)})
+    ds = assemble_dataset(cfg, tasks, prov)
+    return write_database(ds, out), secs

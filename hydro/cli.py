@@ -1,0 +1,189 @@
+"""The ``auh hydro …`` commands."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from hydro.rao import ExtraDamping
+
+DEFAULT_DB = Path("data/hydro/default.nc")
+DEFAULT_CONFIG = Path("configs/hydro/default.yaml")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``hydro`` and its subcommands on the root parser's subparsers."""
+    p = sub.add_parser("hydro", help="hydrodynamic database, RAOs, station maps")
+    hs = p.add_subparsers(dest="hydro_cmd", required=True)
+
+    b = hs.add_parser("build", help="solve the BEM problems and write the database (resumable)")
+    b.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    b.add_argument("--out", type=Path, default=None, help="default: data/hydro/<config name>.nc")
+    b.add_argument("--cache", type=Path, default=Path(".cache/hydro"), help="per-task cache folder")
+    b.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    b.add_argument("--no-progress", action="store_true")
+    b.set_defaults(func=cmd_build)
+
+    r = hs.add_parser("rao", help="6-DOF motion RAO of the AUH at one position, as CSV + plot")
+    r.add_argument("--position", nargs=3, type=float, metavar=("X", "Y", "Z"), required=True,
+                   help="AUH CG in the ship frame, m (z up)")
+    r.add_argument("--heading-deg", type=float, required=True, help="wave heading, deg (0 = following sea)")
+    r.add_argument("--alone", action="store_true", help="the AUH alone, without the ship")
+    r.add_argument("--db", type=Path, default=DEFAULT_DB)
+    r.add_argument("--out", type=Path, required=True, help="CSV file; a PNG plot is written beside it")
+    r.add_argument("--linear-damping", nargs=6, type=float, default=None, metavar="B",
+                   help="extra linear damping per DOF (N s/m, N m s/rad)")
+    r.add_argument("--quadratic-damping", nargs=6, type=float, default=None, metavar="BQ",
+                   help="extra quadratic damping per DOF (N s²/m², N m s²/rad²)")
+    r.add_argument("--wave-amplitude-m", type=float, default=1.0, help="amplitude for linearising quadratic damping")
+    r.set_defaults(func=cmd_rao)
+
+    m = hs.add_parser("station-map", help="rank recovery positions by the AUH's significant motion")
+    m.add_argument("--db", type=Path, default=DEFAULT_DB)
+    m.add_argument("--hs-m", type=float, default=1.0, help="significant wave height, m")
+    m.add_argument("--tp-s", type=float, default=6.0, help="peak period, s")
+    m.add_argument("--spectrum", choices=("pm", "jonswap"), default="pm")
+    m.add_argument("--heading-deg", type=float, default=0.0)
+    m.add_argument("--z-m", type=float, default=-2.0, help="depth of the AUH CG, m (negative)")
+    m.add_argument("--x-range-m", nargs=2, type=float, default=(-20.0, 20.0))
+    m.add_argument("--y-range-m", nargs=2, type=float, default=(-14.0, 14.0))
+    m.add_argument("--spacing-m", type=float, default=2.0)
+    m.add_argument("--out", type=Path, default=Path("results/station_map.csv"))
+    m.set_defaults(func=cmd_station_map)
+
+    c = hs.add_parser("convergence", help="how RAOs change with panel count (AUH alone and beside the ship)")
+    c.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    c.add_argument("--out", type=Path, default=Path("results/convergence"))
+    c.set_defaults(func=cmd_convergence)
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    """Run ``auh hydro build``."""
+    from hydro.build import build_database
+    from hydro.config import load_hydro_config
+
+    cfg = load_hydro_config(args.config)
+    out = args.out or Path("data/hydro") / f"{cfg.name}.nc"
+    path, secs = build_database(cfg, out, args.cache, n_jobs=args.jobs, progress=not args.no_progress)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB) in {secs:.0f} s")
+    return 0
+
+
+def _extra_damping(args: argparse.Namespace) -> ExtraDamping:
+    from hydro.rao import ExtraDamping
+
+    return ExtraDamping(linear=tuple(args.linear_damping or (0.0,) * 6),
+                        quadratic=tuple(args.quadratic_damping or (0.0,) * 6),
+                        wave_amplitude_m=args.wave_amplitude_m)
+
+
+def write_rao_csv(path: Path, omegas: np.ndarray, raos: np.ndarray) -> Path:
+    """Write the long-format RAO CSV (columns omega_rad_s, dof, amplitude, unit, phase_deg) atomically."""
+    from hydro.rao import rao_rows
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["omega_rad_s", "dof", "amplitude", "unit", "phase_deg"])
+        for row in rao_rows(omegas, raos):
+            w.writerow([f"{row[0]:.6g}", row[1], f"{row[2]:.6g}", row[3], f"{row[4]:.3f}"])
+    tmp.replace(path)
+    return path
+
+
+def cmd_rao(args: argparse.Namespace) -> int:
+    """Run ``auh hydro rao``."""
+    from hydro.database import HydroDatabase
+    from hydro.plots import plot_raos
+    from hydro.rao import auh_rao
+
+    db = HydroDatabase(args.db)
+    h = math.radians(args.heading_deg)
+    db.check_position(args.position)
+    db.check_heading(h)
+    damping = _extra_damping(args)
+    raos = np.array([auh_rao(db, args.position, w, h, alone=args.alone, damping=damping) for w in db.omegas])
+    csv_path = write_rao_csv(args.out, db.omegas, raos)
+    label = "AUH alone" if args.alone else "AUH beside ship"
+    title = f"{label} at ({', '.join(f'{v:g}' for v in args.position)}) m, heading {args.heading_deg:g}°"
+    png = plot_raos(db.omegas, {label: raos}, title, csv_path.with_suffix(".png"))
+    print(f"wrote {csv_path} and {png}")
+    return 0
+
+
+def cmd_station_map(args: argparse.Namespace) -> int:
+    """Run ``auh hydro station-map``."""
+    from hydro.database import HydroDatabase
+    from hydro.plots import plot_station_map
+    from hydro.rao import station_map
+
+    db = HydroDatabase(args.db)
+    if args.spacing_m <= 0:
+        raise ValueError(f"--spacing-m = {args.spacing_m}; allowed: > 0")
+    xs = np.arange(args.x_range_m[0], args.x_range_m[1] + 1e-9, args.spacing_m)
+    ys = np.arange(args.y_range_m[0], args.y_range_m[1] + 1e-9, args.spacing_m)
+    h = db.check_heading(math.radians(args.heading_deg))
+    res = station_map(db, xs, ys, args.z_m, h, args.hs_m, args.tp_s, args.spectrum)
+    write_station_csv(args.out, res)
+    png = plot_station_map(res, db, f"Hs {args.hs_m:g} m, Tp {args.tp_s:g} s ({args.spectrum}), heading "
+                           f"{args.heading_deg:g}°, z {args.z_m:g} m", args.out.with_suffix(".png"))
+    best = ranked(res)[:5]
+    print("best stations (x, y, rim index m):", ", ".join(f"({x:g}, {y:g}): {v:.3f}" for x, y, v in best))
+    print(f"wrote {args.out} and {png}")
+    return 0
+
+
+def ranked(res: dict[str, np.ndarray]) -> list[tuple[float, float, float]]:
+    """Valid stations sorted by the rim-motion index, best first."""
+    rows = [(float(x), float(y), float(res["rim_index"][i, j])) for i, x in enumerate(res["x"])
+            for j, y in enumerate(res["y"]) if res["valid"][i, j]]
+    return sorted(rows, key=lambda r: r[2])
+
+
+def write_station_csv(path: Path, res: dict[str, np.ndarray]) -> Path:
+    """CSV of the station map, ranked: rank, x_m, y_m, rim_index_m, sig_<dof> (m or deg)."""
+    from hydro.constants import DOF_NAMES
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    xi = {float(x): i for i, x in enumerate(res["x"])}
+    yi = {float(y): j for j, y in enumerate(res["y"])}
+    with tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["rank", "x_m", "y_m", "rim_index_m"] + [f"sig_{d}_{'deg' if i > 2 else 'm'}"
+                                                             for i, d in enumerate(DOF_NAMES)])
+        for n, (x, y, v) in enumerate(ranked(res), start=1):
+            sig = res["significant"][xi[x], yi[y]]
+            vals = [sig[i] * (180 / math.pi if i > 2 else 1.0) for i in range(6)]
+            w.writerow([n, f"{x:g}", f"{y:g}", f"{v:.5g}"] + [f"{s:.5g}" for s in vals])
+    tmp.replace(path)
+    return path
+
+
+def cmd_convergence(args: argparse.Namespace) -> int:
+    """Run ``auh hydro convergence``."""
+    from hydro.convergence import run_convergence
+
+    run_convergence(args.config, args.out)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point for ``python -m hydro.cli``."""
+    root = argparse.ArgumentParser(prog="auh")
+    sub = root.add_subparsers(dest="cmd", required=True)
+    add_parser(sub)
+    args = root.parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

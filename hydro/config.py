@@ -1,0 +1,329 @@
+"""Hydrodynamic-database configuration: YAML parsed into frozen, validated dataclasses.
+
+Every key that carries a unit says it in its name (``_m``, ``_kg``, ``_deg``, ``_rad_s``, ``_kn``).
+Derived quantities (displaced volume, inertia, wavenumbers ...) are computed in :mod:`hydro.bodies`,
+never stored here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hydro import constants as C
+
+
+def check_range(name: str, value: float, lo: float = -math.inf, hi: float = math.inf,
+                *, lo_open: bool = False, hi_open: bool = False) -> float:
+    """Return ``value`` as float or raise ``ValueError`` naming the field, the value and the range."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    bad_lo = v <= lo if lo_open else v < lo
+    bad_hi = v >= hi if hi_open else v > hi
+    if math.isnan(v) or bad_lo or bad_hi:
+        lb = "(" if lo_open else "["
+        hb = ")" if hi_open else "]"
+        raise ValueError(f"{name} = {value!r} is outside the allowed range {lb}{lo}, {hi}{hb}")
+    return v
+
+
+def _from_mapping(cls: type, data: dict[str, Any] | None, where: str) -> Any:
+    """Build dataclass ``cls`` from a mapping, rejecting unknown keys by name."""
+    data = dict(data or {})
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+    return cls(**data)
+
+
+@dataclass(frozen=True)
+class WaterConfig:
+    """Water properties."""
+
+    rho_kg_m3: float = C.RHO_SEAWATER
+    """Density of the water in kg/m³."""
+    g_m_s2: float = C.G
+    """Gravitational acceleration in m/s²."""
+    depth_m: float = math.inf
+    """Water depth in m; ``.inf`` for deep water (default)."""
+
+    def __post_init__(self) -> None:
+        check_range("water.rho_kg_m3", self.rho_kg_m3, 900.0, 1100.0)
+        check_range("water.g_m_s2", self.g_m_s2, 9.7, 9.9)
+        check_range("water.depth_m", self.depth_m, 0.0, math.inf, lo_open=True)
+
+
+@dataclass(frozen=True)
+class AUHConfig:
+    """The dish-shaped AUH (reference study, Table 1)."""
+
+    diameter_m: float = 1.0
+    """Hull diameter in m."""
+    height_m: float = 0.44
+    """Hull height (top to bottom) in m."""
+    mass_kg: float = 122.6
+    """Mass in kg."""
+    bg_m: float = 0.037
+    """Distance from the centre of buoyancy down to the centre of gravity in m."""
+    profile: str = "lens"
+    """Hull meridian profile: ``lens`` (bi-cone-like, its fullness derived so that the hull is neutrally
+    buoyant at ``mass_kg``) or ``ellipsoid`` (oblate spheroid; then ``mass_kg`` must equal ρV unless
+    ``allow_net_buoyancy``)."""
+    allow_net_buoyancy: bool = False
+    """Accept a hull whose displaced mass ρV differs from ``mass_kg`` by more than 1 %."""
+    inertia_kg_m2: tuple[float, float, float] | None = None
+    """Principal moments (Ixx, Iyy, Izz) about the CG in kg·m²; default: homogeneous solid of the hull shape."""
+    n_profile: int = 10
+    """Panels along the meridian (top to bottom) of the axisymmetric mesh."""
+    n_theta: int = 20
+    """Panels around the axis of the axisymmetric mesh."""
+
+    def __post_init__(self) -> None:
+        check_range("auh.diameter_m", self.diameter_m, 0.0, 20.0, lo_open=True)
+        check_range("auh.height_m", self.height_m, 0.0, 20.0, lo_open=True)
+        check_range("auh.mass_kg", self.mass_kg, 0.0, 1e6, lo_open=True)
+        check_range("auh.bg_m", self.bg_m, 0.0, 0.5 * self.height_m)
+        if self.profile not in ("lens", "ellipsoid"):
+            raise ValueError(f"auh.profile = {self.profile!r}; allowed values are 'lens', 'ellipsoid'")
+        if self.inertia_kg_m2 is not None:
+            if len(self.inertia_kg_m2) != 3:
+                raise ValueError(f"auh.inertia_kg_m2 must be [Ixx, Iyy, Izz], got {self.inertia_kg_m2!r}")
+            object.__setattr__(self, "inertia_kg_m2", tuple(float(v) for v in self.inertia_kg_m2))
+            for i, v in zip("xyz", self.inertia_kg_m2, strict=True):
+                check_range(f"auh.inertia_kg_m2[I{i}{i}]", v, 0.0, 1e6, lo_open=True)
+        check_range("auh.n_profile", self.n_profile, 4, 200)
+        check_range("auh.n_theta", self.n_theta, 8, 400)
+
+
+@dataclass(frozen=True)
+class ShipConfig:
+    """The host ship: a box barge (reference study: L = 20 m, B = 4 m, T = 0.85 m), CG on the waterline."""
+
+    length_m: float = 20.0
+    """Waterline length in m."""
+    beam_m: float = 4.0
+    """Beam in m."""
+    draft_m: float = 0.85
+    """Draft in m."""
+    kg_m: float | None = None
+    """Height of the CG above the keel in m; default: on the waterline (= draft), the study's frame origin."""
+    panel_size_m: float = 0.5
+    """Target hull panel size in m."""
+    lid_panel_size_m: float = 1.0
+    """Target panel size of the interior lid (removes irregular frequencies) in m."""
+    roll_gyradius_over_beam: float = 0.35
+    """Roll radius of gyration as a fraction of the beam (a common value for barges)."""
+    pitch_gyradius_over_length: float = 0.25
+    """Pitch and yaw radius of gyration as a fraction of the length."""
+    roll_damping_ratio: float = 0.05
+    """Viscous roll damping of the ship as a fraction of critical (bilge keels, eddies)."""
+    pitch_damping_ratio: float = 0.05
+    """Viscous pitch damping of the ship as a fraction of critical."""
+
+    def __post_init__(self) -> None:
+        check_range("ship.length_m", self.length_m, 1.0, 400.0)
+        check_range("ship.beam_m", self.beam_m, 0.5, 80.0)
+        check_range("ship.draft_m", self.draft_m, 0.05, 30.0)
+        if self.kg_m is not None:
+            check_range("ship.kg_m", self.kg_m, 0.0, 4.0 * self.draft_m)
+        check_range("ship.panel_size_m", self.panel_size_m, 0.05, 10.0)
+        check_range("ship.lid_panel_size_m", self.lid_panel_size_m, 0.05, 20.0)
+        check_range("ship.roll_gyradius_over_beam", self.roll_gyradius_over_beam, 0.05, 1.0)
+        check_range("ship.pitch_gyradius_over_length", self.pitch_gyradius_over_length, 0.05, 1.0)
+        check_range("ship.roll_damping_ratio", self.roll_damping_ratio, 0.0, 1.0)
+        check_range("ship.pitch_damping_ratio", self.pitch_damping_ratio, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class FrequencyConfig:
+    """Wave frequencies, evenly spaced."""
+
+    min_rad_s: float = 0.2
+    """Lowest angular frequency in rad/s."""
+    max_rad_s: float = 3.5
+    """Highest angular frequency in rad/s."""
+    count: int = 34
+    """Number of frequencies."""
+
+    def __post_init__(self) -> None:
+        check_range("frequencies.min_rad_s", self.min_rad_s, 0.0, 20.0, lo_open=True)
+        check_range("frequencies.max_rad_s", self.max_rad_s, self.min_rad_s, 20.0, lo_open=True)
+        check_range("frequencies.count", self.count, 2, 1000)
+
+    @property
+    def omegas(self) -> np.ndarray:
+        """Angular frequencies in rad/s, shape (count,)."""
+        return np.linspace(self.min_rad_s, self.max_rad_s, int(self.count))
+
+
+@dataclass(frozen=True)
+class NearGridConfig:
+    """Multibody (AUH + ship) positions in the ship frame; y ≤ 0 side, mirrored to y > 0 by symmetry."""
+
+    x_m: tuple[float, ...] = (-16.0, -13.0, -10.0, -7.0, -3.0, 0.0, 3.0, 7.0, 10.0, 13.0, 16.0)
+    """Longitudinal positions in m (ascending)."""
+    y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -2.4, -1.2, 0.0)
+    """Transverse positions in m (ascending, all ≤ 0; the side y > 0 follows by mirror symmetry)."""
+    z_m: tuple[float, ...] = (-2.0,)
+    """Depths of the AUH's CG in m (z up, so negative; ascending)."""
+
+    def __post_init__(self) -> None:
+        for name in ("x_m", "y_m", "z_m"):
+            vals = tuple(float(v) for v in getattr(self, name))
+            object.__setattr__(self, name, vals)
+            if len(vals) < 1 or any(b <= a for a, b in zip(vals, vals[1:], strict=False)):
+                raise ValueError(f"near_grid.{name} must be strictly ascending and non-empty, got {vals}")
+        if max(self.y_m) > 0.0:
+            raise ValueError(f"near_grid.y_m must be ≤ 0 (the y > 0 side is mirrored), got max {max(self.y_m)}")
+        if max(self.z_m) >= 0.0:
+            raise ValueError(f"near_grid.z_m must be < 0 (below the free surface), got max {max(self.z_m)}")
+
+
+@dataclass(frozen=True)
+class FarGridConfig:
+    """Field points where the ship's scattered and radiated waves are evaluated (ship alone)."""
+
+    half_width_m: float = 50.0
+    """The grid covers x, y in [-half_width_m, half_width_m] m around the ship's CG."""
+    spacing_m: float = 2.0
+    """Grid spacing in m."""
+    z_m: float = -2.0
+    """Depth of the field points in m (the propagating field is carried to other depths by e^{kz})."""
+
+    def __post_init__(self) -> None:
+        check_range("far_grid.half_width_m", self.half_width_m, 5.0, 500.0)
+        check_range("far_grid.spacing_m", self.spacing_m, 0.1, self.half_width_m)
+        check_range("far_grid.z_m", self.z_m, -1000.0, 0.0, hi_open=True)
+
+    @property
+    def axis_m(self) -> np.ndarray:
+        """Grid coordinates along x and along y in m (symmetric about 0)."""
+        n = int(round(self.half_width_m / self.spacing_m))
+        return np.arange(-n, n + 1) * self.spacing_m
+
+
+@dataclass(frozen=True)
+class BlendConfig:
+    """Hand-over from the multibody (near) model to the far-field model, by horizontal distance to the hull."""
+
+    inner_m: float = 3.0
+    """Up to this distance from the hull only the multibody model is used (m)."""
+    outer_m: float = 6.0
+    """From this distance on only the far-field model is used (m)."""
+
+    def __post_init__(self) -> None:
+        check_range("blend.inner_m", self.inner_m, 0.0, 100.0)
+        check_range("blend.outer_m", self.outer_m, self.inner_m, 200.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class HydroConfig:
+    """Everything that determines the hydrodynamic database."""
+
+    name: str = "default"
+    water: WaterConfig = field(default_factory=WaterConfig)
+    auh: AUHConfig = field(default_factory=AUHConfig)
+    ship: ShipConfig = field(default_factory=ShipConfig)
+    frequencies: FrequencyConfig = field(default_factory=FrequencyConfig)
+    headings_deg: tuple[float, ...] = (0.0, 45.0, 90.0, 135.0, 180.0)
+    """Wave headings in degrees (direction the waves travel toward, from the ship's x axis toward y);
+    their mirror images (−β) are solved too, so the database holds both."""
+    near_grid: NearGridConfig = field(default_factory=NearGridConfig)
+    far_grid: FarGridConfig = field(default_factory=FarGridConfig)
+    blend: BlendConfig = field(default_factory=BlendConfig)
+    alone_z_m: tuple[float, ...] = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.5, -1.0, -0.6)
+    """Depths in m at which the AUH alone is solved (ascending, < -height/2)."""
+    inflow_speeds_kn: tuple[float, ...] = ()
+    """Optional current (inflow) speeds in kn for extra multibody solves at the study positions."""
+
+    def __post_init__(self) -> None:
+        hd = tuple(float(h) for h in self.headings_deg)
+        object.__setattr__(self, "headings_deg", hd)
+        for h in hd:
+            check_range("headings_deg", h, 0.0, 180.0)
+        if len(hd) < 1:
+            raise ValueError("headings_deg must list at least one heading")
+        az = tuple(float(z) for z in self.alone_z_m)
+        object.__setattr__(self, "alone_z_m", az)
+        if any(b <= a for a, b in zip(az, az[1:], strict=False)) or not az:
+            raise ValueError(f"alone_z_m must be strictly ascending and non-empty, got {az}")
+        if max(az) > -0.5 * self.auh.height_m:
+            raise ValueError(f"alone_z_m: max {max(az)} m leaves the AUH above the free surface; "
+                             f"allowed ≤ {-0.5 * self.auh.height_m} m")
+        sp = tuple(float(s) for s in self.inflow_speeds_kn)
+        object.__setattr__(self, "inflow_speeds_kn", sp)
+        for s in sp:
+            check_range("inflow_speeds_kn", s, 0.0, 10.0)
+
+    @property
+    def all_headings_rad(self) -> np.ndarray:
+        """Configured headings and their mirror images, in rad in [0, 2π), sorted, unique."""
+        hd = np.radians(np.asarray(self.headings_deg))
+        allh = np.mod(np.concatenate([hd, -hd]), 2 * np.pi)
+        return np.unique(np.round(allh, 12))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-data form (lists, floats) used for hashing and provenance."""
+        d = asdict(self)
+
+        def clean(o: Any) -> Any:
+            if isinstance(o, dict):
+                return {k: clean(v) for k, v in o.items()}
+            if isinstance(o, list | tuple):
+                return [clean(v) for v in o]
+            if isinstance(o, float) and math.isinf(o):
+                return "inf"
+            return o
+
+        return clean(d)
+
+    def sha256(self) -> str:
+        """Hash of the canonical JSON form of the configuration (after defaults are filled in)."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> HydroConfig:
+        """Build and validate a configuration from plain data (as read from YAML)."""
+        data = dict(data or {})
+        known = {f.name for f in fields(HydroConfig)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"hydro config: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+        sub = {"water": WaterConfig, "auh": AUHConfig, "ship": ShipConfig, "frequencies": FrequencyConfig,
+               "near_grid": NearGridConfig, "far_grid": FarGridConfig, "blend": BlendConfig}
+        kwargs: dict[str, Any] = {}
+        for k, v in data.items():
+            if k in sub:
+                v = dict(v or {})
+                for kk, vv in list(v.items()):
+                    if vv in ("inf", ".inf"):
+                        v[kk] = math.inf
+                kwargs[k] = _from_mapping(sub[k], v, k)
+            elif k in ("headings_deg", "alone_z_m", "inflow_speeds_kn"):
+                kwargs[k] = tuple(v)
+            else:
+                kwargs[k] = v
+        return HydroConfig(**kwargs)
+
+
+def load_hydro_config(path: str | Path) -> HydroConfig:
+    """Read a hydro YAML file into a validated :class:`HydroConfig`."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"hydro config not found: {p}")
+    with p.open() as fh:
+        data = yaml.safe_load(fh) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
+    return HydroConfig.from_dict(data)

@@ -1,0 +1,291 @@
+"""HydroDatabase: the AUH's and the ship's hydrodynamic coefficients at any position, frequency, heading.
+
+Loads a database file (:mod:`hydro.dbfile`) and interpolates it:
+
+- over frequency, linearly between stored frequencies, on envelopes whose wave phases were removed
+  with each stored frequency's own wavenumber and are put back with the wanted one;
+- over position, multilinearly, after removing the incident phase e^{−ik(x cos β + y sin β)} (the
+  incident part of the AUH's load is known exactly anywhere from the AUH-alone solution) and the
+  outgoing phase e^{−ik d} of the ship's scattered and radiated waves (d: distance from the hull);
+- over depth, with the decay f(z) of a wave's potential;
+- over heading: the incident part exactly (the AUH is axisymmetric), the ship's effect linearly.
+
+Near the hull the multibody solution is used, far away the far-field small-body model
+(:mod:`hydro.farfield`); between ``blend.inner_m`` and ``blend.outer_m`` from the hull they are blended
+with a smooth weight, so the coefficients are continuous.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import cached_property
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from hydro.bodies import AUH, Ship
+from hydro.config import HydroConfig, check_range
+from hydro.constants import DOF_NAMES, wavenumber
+from hydro.conventions import incident_phase
+from hydro.dbfile import complex_var, read_database
+from hydro.farfield import depth_factor, outgoing_phase, rotate_axisymmetric
+
+_HEADING_GAP_MAX = math.radians(45.0) + 1e-9
+"""Widest gap between stored headings across which the ship's effect is interpolated (rad)."""
+
+
+class AUHCoefficients(NamedTuple):
+    """Frequency-domain coefficients of the AUH at one position, frequency and heading (our convention)."""
+
+    added_mass: np.ndarray
+    """(6, 6) added mass, kg / kg·m / kg·m²."""
+    damping: np.ndarray
+    """(6, 6) radiation damping, kg/s / kg·m/s / kg·m²/s."""
+    excitation: np.ndarray
+    """(6,) complex wave excitation with the ship fixed, N (or N·m) per m of wave amplitude, phase at the
+    ship frame's origin."""
+    coupling: np.ndarray
+    """(6, 6) complex force on the AUH per unit ship motion (m or rad) in each ship DOF: ω²A_as − iωB_as."""
+
+
+def _bracket(axis: np.ndarray, value: float) -> tuple[int, int, float]:
+    """Indices and weight for linear interpolation on an ascending axis (value inside it)."""
+    if len(axis) == 1:
+        return 0, 0, 0.0
+    i = int(np.clip(np.searchsorted(axis, value) - 1, 0, len(axis) - 2))
+    t = (value - axis[i]) / (axis[i + 1] - axis[i])
+    return i, i + 1, float(np.clip(t, 0.0, 1.0))
+
+
+def _multilinear(values: np.ndarray, brackets: list[tuple[int, int, float]]) -> np.ndarray:
+    """Interpolate the leading ``len(brackets)`` axes of ``values``."""
+    out = values
+    for i0, i1, t in brackets:
+        out = (1.0 - t) * out[i0] + t * out[i1] if t > 0.0 else out[i0]
+    return out
+
+
+def smoothstep(u: np.ndarray | float) -> np.ndarray:
+    """C¹ ramp from 0 (u ≤ 0) to 1 (u ≥ 1): 3u² − 2u³."""
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    return np.asarray(u * u * (3.0 - 2.0 * u))
+
+
+class HydroDatabase:
+    """A loaded, validated hydrodynamic database (see the module docstring)."""
+
+    def __init__(self, path: str | Path, expect_config: HydroConfig | None = None) -> None:
+        self.path = Path(path)
+        self.ds, self.cfg = read_database(self.path, expect_config)
+        self.auh = AUH(self.cfg.auh, self.cfg.water)
+        self.ship = Ship(self.cfg.ship, self.cfg.water)
+        self.omegas = self.ds["omega"].values.astype(float)
+        self.headings = self.ds["heading"].values.astype(float)
+        self.k = np.array([wavenumber(w, self.cfg.water.depth_m, self.cfg.water.g_m_s2) for w in self.omegas])
+        self.alone_z = self.ds["alone_z"].values.astype(float)
+        self.near_axes = [self.ds[a].values.astype(float) for a in ("near_x", "near_y", "near_z")]
+        self.far_axes = [self.ds[a].values.astype(float) for a in ("far_x", "far_y")]
+        b = self.cfg.blend
+        nx, ny = self.near_axes[0], self.near_axes[1]
+        lim_x, lim_y = 0.5 * self.cfg.ship.length_m + b.outer_m, 0.5 * self.cfg.ship.beam_m + b.outer_m
+        if nx[0] > -lim_x + 1e-6 or nx[-1] < lim_x - 1e-6 or ny[0] > -lim_y + 1e-6 or ny[-1] < lim_y - 1e-6:
+            raise ValueError(f"{self.path}: the near grid x [{nx[0]}, {nx[-1]}] m, y [{ny[0]}, {ny[-1]}] m must "
+                             f"cover the blend zone |x| ≤ {lim_x} m, |y| ≤ {lim_y} m")
+
+    # ------------------------------------------------------------------------------------ validation
+    def check_omega(self, omega: float) -> float:
+        """Return ``omega`` (rad/s) or raise ``ValueError`` if outside the stored frequencies."""
+        return check_range("omega (rad/s)", omega, float(self.omegas[0]), float(self.omegas[-1]))
+
+    def check_heading(self, heading: float) -> float:
+        """Return the heading (rad) in [0, 2π) or raise ``ValueError`` if the database cannot give it."""
+        h = float(np.mod(float(heading), 2 * np.pi))
+        diffs = np.abs(np.angle(np.exp(1j * (self.headings - h))))
+        if diffs.min() < 1e-6:
+            return h
+        j0, j1, _ = self._heading_bracket(h)
+        gap = float(np.mod(self.headings[j1] - self.headings[j0], 2 * np.pi))
+        if gap > _HEADING_GAP_MAX:
+            raise ValueError(f"heading = {math.degrees(h):.2f}° lies between stored headings "
+                             f"{math.degrees(self.headings[j0]):.1f}° and {math.degrees(self.headings[j1]):.1f}° "
+                             f"more than 45° apart; allowed: the stored headings "
+                             f"{np.round(np.degrees(self.headings), 1).tolist()} or between neighbours ≤ 45° apart")
+        return h
+
+    def check_position(self, pos_s: Sequence[float] | np.ndarray) -> np.ndarray:
+        """Return the position (m, ship frame) or raise ``ValueError`` (outside the area, in the hull, dry)."""
+        p = np.asarray(pos_s, dtype=float).reshape(3)
+        fx, fy = self.far_axes
+        check_range("position x (m)", p[0], float(fx[0]), float(fx[-1]))
+        check_range("position y (m)", p[1], float(fy[0]), float(fy[-1]))
+        check_range("position z (m)", p[2], float(self.alone_z[0]), float(self.alone_z[-1]))
+        self.auh.check_position(p, self.ship)
+        return p
+
+    def _heading_bracket(self, h: float) -> tuple[int, int, float]:
+        order = np.argsort(self.headings)
+        hs = self.headings[order]
+        ext = np.concatenate([hs, [hs[0] + 2 * np.pi]])
+        i = int(np.clip(np.searchsorted(ext, h, side="right") - 1, 0, len(hs) - 1))
+        t = (h - ext[i]) / (ext[i + 1] - ext[i])
+        return int(order[i]), int(order[(i + 1) % len(hs)]), float(t)
+
+    # --------------------------------------------------------------------------------------- envelopes
+    @cached_property
+    def _alone(self) -> dict[str, np.ndarray]:
+        ds = self.ds
+        x0 = complex_var(ds, "alone_froude_krylov") + complex_var(ds, "alone_diffraction")  # (z, ω, 6)
+        f = np.stack([depth_factor(k, self.alone_z, self.cfg.water.depth_m) for k in self.k], axis=1)
+        return {"x0_env": x0 / f[..., None], "A": ds["alone_added_mass"].values.astype(float),
+                "B": ds["alone_radiation_damping"].values.astype(float)}
+
+    def _alone_at(self, iw: int, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """AUH-alone A, B and heading-0 excitation (phase at its CG) at stored frequency ``iw``, depth z."""
+        br = [_bracket(self.alone_z, z)]
+        al = self._alone
+        f = float(depth_factor(self.k[iw], z, self.cfg.water.depth_m))
+        return (_multilinear(al["A"][:, iw], br), _multilinear(al["B"][:, iw], br),
+                _multilinear(al["x0_env"][:, iw], br) * f)
+
+    @cached_property
+    def _near(self) -> dict[str, np.ndarray]:
+        """Near-grid envelopes: ship-induced load and coupling with incident and outgoing phases removed."""
+        ds = self.ds
+        xg, yg, zg = self.near_axes
+        X, Y = np.meshgrid(xg, yg, indexing="ij")
+        d = self.ship.horizontal_distance(X, Y)  # (x, y)
+        exc = complex_var(ds, "near_froude_krylov") + complex_var(ds, "near_diffraction")  # (x,y,z,ω,h,6)
+        A = ds["near_added_mass"].values.astype(float)
+        B = ds["near_radiation_damping"].values.astype(float)
+        Ac = ds["near_coupling_added_mass"].values.astype(float)
+        Bc = ds["near_coupling_damping"].values.astype(float)
+        res = np.empty_like(exc)
+        dA, dB = np.empty_like(A), np.empty_like(B)
+        cpl = np.empty(Ac.shape, dtype=complex)
+        for iw, (w, k) in enumerate(zip(self.omegas, self.k, strict=True)):
+            back = 1.0 / outgoing_phase(k, d)[:, :, None]
+            for iz, z in enumerate(zg):
+                a_al, b_al, x0 = self._alone_at(iw, z)
+                f = float(depth_factor(k, z, self.cfg.water.depth_m))
+                dA[:, :, iz, iw] = A[:, :, iz, iw] - a_al
+                dB[:, :, iz, iw] = B[:, :, iz, iw] - b_al
+                for ih, h in enumerate(self.headings):
+                    inc = rotate_axisymmetric(x0, h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
+                    res[:, :, iz, iw, ih] = (exc[:, :, iz, iw, ih] - inc) * back / f
+                cpl[:, :, iz, iw] = (w * w * Ac[:, :, iz, iw] - 1j * w * Bc[:, :, iz, iw]) * back[..., None] / f
+        return {"residual_env": res, "dA": dA, "dB": dB, "coupling_env": cpl}
+
+    @cached_property
+    def _far(self) -> dict[str, np.ndarray]:
+        ds = self.ds
+        X, Y = np.meshgrid(*self.far_axes, indexing="ij")
+        d = self.ship.horizontal_distance(X, Y)
+        back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)  # (x, y, ω)
+        sca = complex_var(ds, "far_scattered_amplitude") * back[..., None]
+        rad = complex_var(ds, "far_radiated_amplitude") * back[..., None]
+        ts, tr = ds["far_scattered_direction"].values, ds["far_radiated_direction"].values
+        return {"sca_env": sca, "rad_env": rad,
+                "sca_dir": np.stack([np.cos(ts), np.sin(ts)], axis=-1).astype(float),
+                "rad_dir": np.stack([np.cos(tr), np.sin(tr)], axis=-1).astype(float)}
+
+    # ---------------------------------------------------------------------------------------- models
+    def blend_weight(self, x_s: float, y_s: float) -> float:
+        """Weight of the multibody (near) model at (x, y): 1 up to ``inner_m`` from the hull, 0 past ``outer_m``."""
+        b = self.cfg.blend
+        d = float(self.ship.horizontal_distance(x_s, y_s))
+        return float(1.0 - smoothstep((d - b.inner_m) / (b.outer_m - b.inner_m)))
+
+    def _envelopes(self, model: str, iw: int, p: np.ndarray, h: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, ship-induced excitation envelope, coupling envelope) of ``model`` at stored ω index."""
+        a_al, b_al, x0 = self._alone_at(iw, p[2])
+        k = self.k[iw]
+        j0, j1, th = self._heading_bracket(h)
+        if model == "near":
+            nr = self._near
+            xg, yg, zg = self.near_axes
+            br = [_bracket(xg, p[0]), _bracket(yg, p[1]), _bracket(zg, p[2])]
+            f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
+            res = _multilinear(nr["residual_env"][:, :, :, iw], br) * f  # (h, 6)
+            res_h = (1 - th) * res[j0] + th * res[j1]
+            return (a_al + _multilinear(nr["dA"][:, :, :, iw], br), b_al + _multilinear(nr["dB"][:, :, :, iw], br),
+                    res_h, _multilinear(nr["coupling_env"][:, :, :, iw], br) * f)
+        fr = self._far
+        br = [_bracket(self.far_axes[0], p[0]), _bracket(self.far_axes[1], p[1])]
+        amp = _multilinear(fr["sca_env"][:, :, iw], br)  # (h,)
+        u = _multilinear(fr["sca_dir"][:, :, iw], br)  # (h, 2)
+        res0 = amp[j0] * rotate_axisymmetric(x0, math.atan2(u[j0, 1], u[j0, 0]))
+        res1 = amp[j1] * rotate_axisymmetric(x0, math.atan2(u[j1, 1], u[j1, 0]))
+        ramp = _multilinear(fr["rad_env"][:, :, iw], br)  # (6 ship dofs,)
+        ru = _multilinear(fr["rad_dir"][:, :, iw], br)
+        cpl = np.stack([ramp[j] * rotate_axisymmetric(x0, math.atan2(ru[j, 1], ru[j, 0])) for j in range(6)], axis=1)
+        return a_al, b_al, (1 - th) * res0 + th * res1, cpl
+
+    def coefficients(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float,
+                     model: str = "blend") -> AUHCoefficients:
+        """The AUH's coefficients beside the ship.
+
+        Parameters
+        ----------
+        pos_s : array_like, shape (3,)
+            AUH CG in the ship frame, m.
+        omega : float
+            Wave angular frequency, rad/s.
+        heading : float
+            Wave heading, rad.
+        model : {"blend", "near", "far", "alone"}
+            ``blend`` (default) hands over from the multibody to the far-field model with distance;
+            ``near`` and ``far`` force one of them (for comparisons); ``alone`` ignores the ship.
+        """
+        if model not in ("blend", "near", "far", "alone"):
+            raise ValueError(f"model = {model!r}; allowed: 'blend', 'near', 'far', 'alone'")
+        p = self.check_position(pos_s)
+        omega = self.check_omega(omega)
+        h = self.check_heading(heading)
+        if model == "near":
+            xg, yg, _ = self.near_axes
+            check_range("position x (m) for the near model", p[0], float(xg[0]), float(xg[-1]))
+            check_range("position y (m) for the near model", p[1], float(yg[0]), float(yg[-1]))
+        k = wavenumber(omega, self.cfg.water.depth_m, self.cfg.water.g_m_s2)
+        w_near = {"near": 1.0, "far": 0.0, "alone": 0.0, "blend": self.blend_weight(p[0], p[1])}[model]
+        i0, i1, t = _bracket(self.omegas, omega)
+        a, b = np.zeros((6, 6)), np.zeros((6, 6))
+        r, c, x0 = np.zeros(6, dtype=complex), np.zeros((6, 6), dtype=complex), np.zeros(6, dtype=complex)
+        for iw, w_omega in ((i0, 1.0 - t), (i1, t)):
+            if w_omega == 0.0:
+                continue
+            if model == "alone":
+                a_al, b_al, _ = self._alone_at(iw, p[2])
+                a, b = a + w_omega * a_al, b + w_omega * b_al
+            for m, wgt in (() if model == "alone" else (("near", w_near), ("far", 1.0 - w_near))):
+                if wgt > 0.0:
+                    ea, eb, er, ec = self._envelopes(m, iw, p, h)
+                    a, b = a + w_omega * wgt * ea, b + w_omega * wgt * eb
+                    r, c = r + w_omega * wgt * er, c + w_omega * wgt * ec
+            x0 = x0 + w_omega * self._alone_at(iw, p[2])[2]
+        d = float(self.ship.horizontal_distance(p[0], p[1]))
+        out = complex(outgoing_phase(k, d))
+        exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + r * out
+        return AUHCoefficients(a, b, exc, c * out)
+
+    def ship_coefficients(self, omega: float, heading: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ship (6 × 6 added mass, 6 × 6 damping, (6,) complex excitation, phase at the origin)."""
+        omega = self.check_omega(omega)
+        h = self.check_heading(heading)
+        ds = self.ds
+        i0, i1, t = _bracket(self.omegas, omega)
+        j0, j1, th = self._heading_bracket(h)
+        A = ds["ship_added_mass"].values.astype(float)
+        B = ds["ship_radiation_damping"].values.astype(float)
+        X = complex_var(ds, "ship_froude_krylov") + complex_var(ds, "ship_diffraction")
+        Xh = (1 - th) * X[:, j0] + th * X[:, j1]
+        return ((1 - t) * A[i0] + t * A[i1], (1 - t) * B[i0] + t * B[i1], (1 - t) * Xh[i0] + t * Xh[i1])
+
+    @staticmethod
+    def dof_index(dof: str) -> int:
+        """Index of a DOF name, or ``ValueError`` listing the allowed names."""
+        if dof not in DOF_NAMES:
+            raise ValueError(f"dof = {dof!r} is not a DOF name; allowed: {list(DOF_NAMES)}")
+        return DOF_NAMES.index(dof)

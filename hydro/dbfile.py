@@ -1,0 +1,262 @@
+"""The database file: its schema, assembly from BEM results, atomic writing and validated reading.
+
+The file holds, in our conventions (:mod:`hydro.conventions`) and SI units:
+
+- the AUH alone at several depths (heading 0; other headings by axisymmetry),
+- the ship alone (its 6 × 6 coefficients and excitation for every heading),
+- the AUH + ship multibody at every near-grid position (the AUH's own 6 × 6 added mass and damping, its
+  coupling to the ship's motion, its Froude–Krylov and diffraction loads with the ship fixed),
+- the far-field wave model: at every far-grid point the amplitude and direction of the plane wave
+  equivalent to the ship's scattered wave (per heading) and radiated wave (per ship DOF).
+
+The excitation is stored as its two parts (Froude–Krylov and diffraction); their sum is computed.
+Complex arrays are stored as ``<name>_re`` / ``<name>_im`` float32 pairs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from hydro import __version__
+from hydro.bodies import AUH, Ship
+from hydro.config import HydroConfig
+from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
+
+SCHEMA_VERSION = 1
+"""Version of the file layout; bumped whenever a variable is added, renamed or changes meaning."""
+
+COMPLEX_VARS = ("alone_froude_krylov", "alone_diffraction", "ship_froude_krylov", "ship_diffraction",
+                "near_froude_krylov", "near_diffraction", "far_scattered_amplitude",
+                "far_radiated_amplitude")
+REQUIRED_VARS = ("auh_mass_matrix", "auh_hydrostatic_stiffness", "ship_mass_matrix",
+                 "ship_hydrostatic_stiffness", "alone_added_mass", "alone_radiation_damping",
+                 "ship_added_mass", "ship_radiation_damping", "near_added_mass", "near_radiation_damping",
+                 "near_coupling_added_mass", "near_coupling_damping", "far_scattered_direction",
+                 "far_radiated_direction") + COMPLEX_VARS
+UNITS = {
+    "added_mass": "kg, kg m, kg m2 (by DOF pair)", "radiation_damping": "kg/s, kg m/s, kg m2/s (by DOF pair)",
+    "froude_krylov": "N/m, N m/m (per metre of wave amplitude)", "diffraction": "N/m, N m/m",
+    "mass_matrix": "kg, kg m2", "hydrostatic_stiffness": "N/m, N m/rad",
+    "amplitude": "m/m (per metre of incident wave amplitude, or per m or rad of ship motion)",
+    "direction": "rad", "wavenumber_ratio": "1",
+}
+
+
+# ------------------------------------------------------------------------------------------- assembly
+def _full_axis(y_half: np.ndarray) -> tuple[np.ndarray, slice]:
+    """Full axis from its y ≤ 0 half; the slice picks the mirrored part without a duplicated 0."""
+    y_half = np.asarray(y_half)
+    skip = 1 if np.isclose(y_half[-1], 0.0) else 0
+    return np.concatenate([y_half, -y_half[::-1][skip:]]), slice(skip, None)
+
+
+def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], provenance: dict[str, Any]
+                     ) -> xr.Dataset:
+    """Build the database dataset from finished tasks (see :func:`hydro.bem.plan_tasks`)."""
+    auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
+    omegas = cfg.frequencies.omegas
+    headings = cfg.all_headings_rad
+    nh = len(headings)
+    heading_map = np.array([int(np.argmin(np.abs(np.angle(np.exp(1j * (-h - headings)))))) for h in headings])
+    s = np.asarray(Y_MIRROR_SIGNS)
+    ng, nw = cfg.near_grid, len(omegas)
+
+    alone = [tasks[f"alone_{i}"] for i in range(len(cfg.alone_z_m))]
+    ships = [tasks[f"ship_{i}"] for i in range(nw)]
+    nx, nyh, nz = len(ng.x_m), len(ng.y_m), len(ng.z_m)
+
+    def near_stack(key: str) -> np.ndarray:
+        return np.stack([np.stack([np.stack([tasks[f"near_{i}_{j}_{k}"][key] for k in range(nz)])
+                                   for j in range(nyh)]) for i in range(nx)])
+
+    y_full, msl = _full_axis(np.asarray(ng.y_m))
+    near: dict[str, np.ndarray] = {}
+    for key, sig in (("added_mass", np.outer(s, s)), ("damping", np.outer(s, s)),
+                     ("coupling_added_mass", np.outer(s, s)), ("coupling_damping", np.outer(s, s)),
+                     ("froude_krylov", s), ("diffraction", s)):
+        half = near_stack(key)  # (x, y, z, ω, ...)
+        mir = np.flip(half, axis=1)
+        if key in ("froude_krylov", "diffraction"):
+            mir = np.take(mir, heading_map, axis=4)
+        mir = mir * sig
+        near[key] = np.concatenate([half, mir[:, msl]], axis=1)
+
+    far_axis = cfg.far_grid.axis_m
+    fy_half = far_axis[far_axis <= 0.0]
+    fy_full, fsl = _full_axis(fy_half)
+    far: dict[str, np.ndarray] = {}
+    for key in ("far_amplitude", "far_direction", "far_wavenumber_ratio"):
+        arr = np.stack([t[key] for t in ships])  # (ω, points, 6 rad + nh)
+        arr = arr.reshape(nw, len(far_axis), len(fy_half), 6 + nh).transpose(1, 2, 0, 3)  # (x, y, ω, src)
+        rad, sca = arr[..., :6], arr[..., 6:]
+        rad_m = np.flip(rad, axis=1)
+        sca_m = np.take(np.flip(sca, axis=1), heading_map, axis=3)
+        if key == "far_amplitude":
+            rad_m = rad_m * s
+        elif key == "far_direction":
+            rad_m, sca_m = -rad_m, -sca_m
+        far["rad" + key[3:]] = np.concatenate([rad, rad_m[:, fsl]], axis=1)
+        far["sca" + key[3:]] = np.concatenate([sca, sca_m[:, fsl]], axis=1)
+
+    dof6 = ("dof", "dof_j")
+    ds = xr.Dataset(
+        coords={
+            "omega": ("omega", omegas, {"units": "rad/s", "long_name": "wave angular frequency"}),
+            "heading": ("heading", headings, {"units": "rad", "long_name":
+                        "direction the waves travel toward, from the ship's x axis toward y"}),
+            "dof": ("dof", list(DOF_NAMES), {"long_name": "influenced degree of freedom"}),
+            "dof_j": ("dof_j", list(DOF_NAMES), {"long_name": "radiating degree of freedom"}),
+            "ship_dof": ("ship_dof", list(DOF_NAMES), {"long_name": "ship degree of freedom"}),
+            "alone_z": ("alone_z", np.asarray(cfg.alone_z_m), {"units": "m", "long_name": "AUH CG depth, alone"}),
+            "near_x": ("near_x", np.asarray(ng.x_m), {"units": "m", "long_name": "AUH CG x, ship frame"}),
+            "near_y": ("near_y", y_full, {"units": "m", "long_name": "AUH CG y, ship frame"}),
+            "near_z": ("near_z", np.asarray(ng.z_m), {"units": "m", "long_name": "AUH CG z, ship frame"}),
+            "far_x": ("far_x", far_axis, {"units": "m", "long_name": "field point x, ship frame"}),
+            "far_y": ("far_y", fy_full, {"units": "m", "long_name": "field point y, ship frame"}),
+        })
+
+    def put(name: str, dims: Sequence[str], value: np.ndarray, units: str, long_name: str) -> None:
+        value = np.asarray(value)
+        if np.iscomplexobj(value):
+            ds[name + "_re"] = (tuple(dims), value.real.astype(np.float32), {"units": units, "long_name":
+                               long_name + " (real part)"})
+            ds[name + "_im"] = (tuple(dims), value.imag.astype(np.float32), {"units": units, "long_name":
+                               long_name + " (imaginary part)"})
+        else:
+            ds[name] = (tuple(dims), value.astype(np.float32 if value.ndim > 2 else np.float64),
+                        {"units": units, "long_name": long_name})
+
+    put("auh_mass_matrix", dof6, auh.mass_matrix, UNITS["mass_matrix"], "AUH rigid-body mass matrix about its CG")
+    put("auh_hydrostatic_stiffness", dof6, auh.hydrostatic_stiffness, UNITS["hydrostatic_stiffness"],
+        "AUH restoring matrix about its CG (submerged: roll and pitch only)")
+    put("ship_mass_matrix", dof6, ship.mass_matrix, UNITS["mass_matrix"], "ship mass matrix about its CG")
+    put("ship_hydrostatic_stiffness", dof6, ship.hydrostatic_stiffness, UNITS["hydrostatic_stiffness"],
+        "ship restoring matrix about its CG")
+    az = ("alone_z", "omega")
+    put("alone_added_mass", (*az, *dof6), np.stack([t["added_mass"] for t in alone]), UNITS["added_mass"],
+        "AUH-alone added mass")
+    put("alone_radiation_damping", (*az, *dof6), np.stack([t["damping"] for t in alone]),
+        UNITS["radiation_damping"], "AUH-alone radiation damping")
+    put("alone_froude_krylov", (*az, "dof"), np.stack([t["froude_krylov"] for t in alone]),
+        UNITS["froude_krylov"], "AUH-alone Froude-Krylov force, heading 0, phase at the AUH CG")
+    put("alone_diffraction", (*az, "dof"), np.stack([t["diffraction"] for t in alone]), UNITS["diffraction"],
+        "AUH-alone diffraction force, heading 0, phase at the AUH CG")
+    put("ship_added_mass", ("omega", *dof6), np.stack([t["added_mass"] for t in ships]), UNITS["added_mass"],
+        "ship added mass")
+    put("ship_radiation_damping", ("omega", *dof6), np.stack([t["damping"] for t in ships]),
+        UNITS["radiation_damping"], "ship radiation damping")
+    put("ship_froude_krylov", ("omega", "heading", "dof"), np.stack([t["froude_krylov"] for t in ships]),
+        UNITS["froude_krylov"], "ship Froude-Krylov force, phase at the ship frame origin")
+    put("ship_diffraction", ("omega", "heading", "dof"), np.stack([t["diffraction"] for t in ships]),
+        UNITS["diffraction"], "ship diffraction force")
+    nd = ("near_x", "near_y", "near_z", "omega")
+    put("near_added_mass", (*nd, *dof6), near["added_mass"], UNITS["added_mass"], "AUH added mass beside the ship")
+    put("near_radiation_damping", (*nd, *dof6), near["damping"], UNITS["radiation_damping"],
+        "AUH radiation damping beside the ship")
+    put("near_coupling_added_mass", (*nd, "dof", "ship_dof"), near["coupling_added_mass"], UNITS["added_mass"],
+        "force on the AUH per unit ship acceleration (cross added mass)")
+    put("near_coupling_damping", (*nd, "dof", "ship_dof"), near["coupling_damping"], UNITS["radiation_damping"],
+        "force on the AUH per unit ship velocity (cross damping)")
+    put("near_froude_krylov", (*nd, "heading", "dof"), near["froude_krylov"], UNITS["froude_krylov"],
+        "AUH Froude-Krylov force beside the fixed ship, phase at the ship frame origin")
+    put("near_diffraction", (*nd, "heading", "dof"), near["diffraction"], UNITS["diffraction"],
+        "AUH diffraction force beside the fixed ship, phase at the ship frame origin")
+    fd = ("far_x", "far_y", "omega")
+    put("far_scattered_amplitude", (*fd, "heading"), far["sca_amplitude"], UNITS["amplitude"],
+        "amplitude of the plane wave equivalent to the ship's scattered wave, phase at the point")
+    put("far_scattered_direction", (*fd, "heading"), far["sca_direction"], UNITS["direction"],
+        "direction of the plane wave equivalent to the ship's scattered wave")
+    put("far_scattered_wavenumber_ratio", (*fd, "heading"), far["sca_wavenumber_ratio"],
+        UNITS["wavenumber_ratio"], "|Re k_vec|/k of the scattered field (1 for a plane wave)")
+    put("far_radiated_amplitude", (*fd, "ship_dof"), far["rad_amplitude"], UNITS["amplitude"],
+        "amplitude of the plane wave equivalent to the ship's radiated wave per unit ship motion")
+    put("far_radiated_direction", (*fd, "ship_dof"), far["rad_direction"], UNITS["direction"],
+        "direction of the plane wave equivalent to the ship's radiated wave")
+    put("far_radiated_wavenumber_ratio", (*fd, "ship_dof"), far["rad_wavenumber_ratio"],
+        UNITS["wavenumber_ratio"], "|Re k_vec|/k of the radiated field")
+
+    ds.attrs.update({
+        "title": "auh-recovery hydrodynamic database",
+        "schema_version": SCHEMA_VERSION,
+        "software": f"auh-recovery {__version__}",
+        "conventions": "x(t) = Re(X exp(+i omega t)); ship frame: origin at the ship CG on the waterline, "
+                       "x forward, z up; SI units, radians",
+        "rho_kg_m3": cfg.water.rho_kg_m3, "g_m_s2": cfg.water.g_m_s2,
+        "water_depth_m": "inf" if math.isinf(cfg.water.depth_m) else cfg.water.depth_m,
+        "config_sha256": cfg.sha256(),
+        "config_json": json.dumps(cfg.to_dict(), sort_keys=True),
+    })
+    ds.attrs.update({k: v for k, v in provenance.items()})
+    return ds
+
+
+def write_database(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write ``ds`` to netCDF atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    enc = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars if ds[v].ndim >= 2}
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=enc)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def read_database(path: str | Path, expect_config: HydroConfig | None = None) -> tuple[xr.Dataset, HydroConfig]:
+    """Open a database file, check its schema and provenance, and return it with its configuration.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If it is not a readable netCDF database, its schema version differs, a variable is missing,
+        values are not finite, or its configuration hash does not match ``expect_config``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"hydro database not found: {path} (build it with `auh hydro build`)")
+    try:
+        ds = xr.load_dataset(path, engine="h5netcdf")
+    except Exception as exc:  # corrupted or not netCDF
+        raise ValueError(f"{path} is not a readable netCDF hydro database ({type(exc).__name__}: {exc})") from exc
+    ver = ds.attrs.get("schema_version")
+    if ver is None or int(ver) != SCHEMA_VERSION:
+        raise ValueError(f"{path}: schema_version = {ver!r}, this software reads schema_version = {SCHEMA_VERSION}; "
+                         "rebuild the database with `auh hydro build`")
+    missing = [v for v in REQUIRED_VARS
+               if v not in ds and not (v in COMPLEX_VARS and f"{v}_re" in ds and f"{v}_im" in ds)]
+    if missing:
+        raise ValueError(f"{path}: variables missing from the database: {missing}")
+    for v in ds.data_vars:
+        if not np.all(np.isfinite(ds[v].values)):
+            raise ValueError(f"{path}: variable {v} holds non-finite values (NaN or inf)")
+    try:
+        cfg = HydroConfig.from_dict(json.loads(ds.attrs["config_json"]))
+    except (KeyError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: provenance attribute config_json is missing or unreadable") from exc
+    if cfg.sha256() != ds.attrs.get("config_sha256"):
+        raise ValueError(f"{path}: config_sha256 {ds.attrs.get('config_sha256')!r} does not match its own "
+                         f"config_json ({cfg.sha256()}); the file was altered")
+    if expect_config is not None and expect_config.sha256() != cfg.sha256():
+        raise ValueError(f"{path} was built from config {cfg.sha256()[:12]} but config "
+                         f"{expect_config.sha256()[:12]} was expected; rebuild with `auh hydro build`")
+    return ds, cfg
+
+
+def complex_var(ds: xr.Dataset, name: str) -> np.ndarray:
+    """A complex variable from its stored real and imaginary parts (complex128)."""
+    return ds[name + "_re"].values.astype(np.float64) + 1j * ds[name + "_im"].values.astype(np.float64)

@@ -1,0 +1,94 @@
+"""Figures people put in papers: RAO panels, station maps (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydro.constants import DOF_NAMES
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    if not os.environ.get("DISPLAY"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    tmp.replace(path)
+    _plt().close(fig)
+    return path
+
+
+def plot_raos(omegas: np.ndarray, curves: dict[str, np.ndarray], title: str, path: Path,
+              dofs: tuple[str, ...] = DOF_NAMES) -> Path:
+    """Amplitude of each DOF's RAO against ω; ``curves`` maps a label to complex RAOs (n_omega, 6)."""
+    plt = _plt()
+    n = len(dofs)
+    ncol = 3 if n > 4 else 2
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.0 * nrow), squeeze=False, sharex=True)
+    for ax, dof in zip(axes.flat, dofs, strict=False):
+        i = DOF_NAMES.index(dof)
+        rot = i > 2
+        for label, r in curves.items():
+            ax.plot(omegas, np.abs(r[:, i]) * (180 / math.pi if rot else 1.0), marker=".", label=label)
+        ax.set_title(dof)
+        ax.set_ylabel("deg/m" if rot else "m/m")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("ω (rad/s)")
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_station_map(res: dict[str, np.ndarray], db: Any, title: str, path: Path) -> Path:
+    """Colour map of the rim-motion index over candidate stations, the hull drawn, the best five marked."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    x, y, v = res["x"], res["y"], res["rim_index"]
+    mesh = ax.pcolormesh(x, y, v.T, shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="significant rim motion (m)")
+    length, beam = db.cfg.ship.length_m, db.cfg.ship.beam_m
+    ax.add_patch(plt.Rectangle((-length / 2, -beam / 2), length, beam, fill=False, ec="w", lw=2))
+    ax.annotate("bow →", (length / 2, 0), color="w", ha="right", va="center", fontsize=8)
+    from hydro.cli import ranked
+
+    for n, (bx, by, _) in enumerate(ranked(res)[:5], start=1):
+        ax.plot(bx, by, "r*", ms=10)
+        ax.annotate(str(n), (bx, by), color="r", xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel("x, ship frame (m)")
+    ax.set_ylabel("y, ship frame (m)")
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_lines(xs: np.ndarray, series: dict[str, np.ndarray], xlabel: str, ylabel: str, title: str, path: Path
+               ) -> Path:
+    """A simple line plot of several labelled series against one x axis."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.0))
+    for label, s in series.items():
+        ax.plot(xs, s, marker=".", label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    return _save(fig, path)

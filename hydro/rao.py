@@ -1,0 +1,180 @@
+"""Motion RAOs of the AUH (alone or beside the ship) and of the ship; ranking of recovery stations.
+
+Equation of motion of the AUH at one frequency (our e^{+iωt} convention, about its CG):
+
+    [−ω²(M + A) + iω(B + B_lin + B_eq) + K] ξ = X + F_c ξ_ship,
+
+with F_c the force per unit ship motion (one-way coupling: the 70 t ship is not disturbed by the
+0.12 t AUH) and B_eq the equivalent linearisation of quadratic damping B_q|ẋ|ẋ at the motion amplitude,
+B_eq = (8/3π) B_q ω|ξ| (Lloyd's energy-equivalence), iterated to a fixed point.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydro.constants import DOF_NAMES, wavenumber
+from hydro.conventions import incident_phase
+from hydro.database import HydroDatabase
+from hydro.waves import spectrum
+
+_EQLIN_ITERATIONS = 50
+_EQLIN_RTOL = 1e-8
+ROTATIONS = (3, 4, 5)
+
+
+@dataclass(frozen=True)
+class ExtraDamping:
+    """Damping Capytaine cannot give (viscous), per DOF of the AUH."""
+
+    linear: tuple[float, ...] = (0.0,) * 6
+    """Linear damping per DOF, N·s/m or N·m·s/rad."""
+    quadratic: tuple[float, ...] = (0.0,) * 6
+    """Quadratic damping per DOF, N·s²/m² or N·m·s²/rad²."""
+    wave_amplitude_m: float = 1.0
+    """Wave amplitude in m at which quadratic damping is linearised."""
+
+    def __post_init__(self) -> None:
+        for name in ("linear", "quadratic"):
+            v = tuple(float(x) for x in getattr(self, name))
+            if len(v) != 6 or any(x < 0 for x in v):
+                raise ValueError(f"{name} damping must be 6 non-negative values, got {v}")
+            object.__setattr__(self, name, v)
+        if not self.wave_amplitude_m > 0:
+            raise ValueError(f"wave_amplitude_m = {self.wave_amplitude_m}; allowed: > 0")
+
+
+def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
+    """Ship roll and pitch damping 2ζ√((I + A(ωn)) K) at their natural frequencies (6 × 6)."""
+    ds = db.ds
+    m = ds["ship_mass_matrix"].values
+    k = ds["ship_hydrostatic_stiffness"].values
+    a = ds["ship_added_mass"].values
+    out = np.zeros((6, 6))
+    for i, zeta in ((3, db.cfg.ship.roll_damping_ratio), (4, db.cfg.ship.pitch_damping_ratio)):
+        wn = math.sqrt(k[i, i] / m[i, i])
+        for _ in range(30):  # fixed point ωn = √(K / (I + A(ωn)))
+            ai = float(np.interp(wn, db.omegas, a[:, i, i]))
+            wn = math.sqrt(k[i, i] / (m[i, i] + ai))
+        ai = float(np.interp(wn, db.omegas, a[:, i, i]))
+        out[i, i] = 2.0 * zeta * math.sqrt((m[i, i] + ai) * k[i, i])
+    return out
+
+
+def ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
+    """Ship motion per m of wave amplitude (complex, phase at the ship frame origin), shape (6,)."""
+    a, b, x = db.ship_coefficients(omega, heading)
+    m = db.ds["ship_mass_matrix"].values
+    k = db.ds["ship_hydrostatic_stiffness"].values
+    z = -omega**2 * (m + a) + 1j * omega * (b + ship_viscous_damping(db)) + k
+    return np.linalg.solve(z, x)
+
+
+def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: float, *, alone: bool = False,
+            damping: ExtraDamping | None = None, model: str = "blend", ship_xi: np.ndarray | None = None
+            ) -> np.ndarray:
+    """AUH motion per m of wave amplitude (complex, phase relative to the incident wave at the AUH's CG).
+
+    Parameters
+    ----------
+    db : HydroDatabase
+        The loaded database.
+    pos_s : sequence of float, shape (3,)
+        AUH CG in the ship frame, m.
+    omega : float
+        Wave angular frequency, rad/s.
+    heading : float
+        Wave heading, rad (direction the waves travel toward).
+    alone : bool
+        Ignore the ship (its scattered and radiated waves and its motion).
+    damping : ExtraDamping, optional
+        Extra linear / quadratic damping.
+    model : str
+        Interpolation model of :meth:`HydroDatabase.coefficients` when not ``alone``.
+    ship_xi : ndarray of complex, shape (6,), optional
+        Ship RAO at (omega, heading) if already computed (see :func:`ship_rao`).
+
+    Returns
+    -------
+    ndarray of complex, shape (6,): m/m for translations, rad/m for rotations.
+    """
+    damping = damping or ExtraDamping()
+    c = db.coefficients(pos_s, omega, heading, model="alone" if alone else model)
+    m = db.ds["auh_mass_matrix"].values
+    k = db.ds["auh_hydrostatic_stiffness"].values
+    rhs = c.excitation
+    if not alone:
+        rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)
+    blin = np.diag(damping.linear)
+    bq = np.asarray(damping.quadratic)
+    beq = np.zeros(6)
+    xi = np.zeros(6, dtype=complex)
+    for _ in range(_EQLIN_ITERATIONS):
+        z = -omega**2 * (m + c.added_mass) + 1j * omega * (c.damping + blin + np.diag(beq)) + k
+        xi_new = np.linalg.solve(z, rhs)
+        if not bq.any():
+            xi = xi_new
+            break
+        beq_new = 8.0 / (3.0 * math.pi) * bq * omega * np.abs(xi_new) * damping.wave_amplitude_m
+        done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
+        xi, beq = xi_new, 0.5 * (beq + beq_new)  # relaxed fixed point
+        if done:
+            break
+    kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
+    return xi / complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
+
+
+def rao_rows(omegas: np.ndarray, raos: np.ndarray) -> list[tuple[float, str, float, str, float]]:
+    """Long-format rows (omega_rad_s, dof, amplitude, unit, phase_deg) of RAOs shaped (n_omega, 6)."""
+    rows = []
+    for w, r in zip(omegas, raos, strict=True):
+        for i, dof in enumerate(DOF_NAMES):
+            rot = i in ROTATIONS
+            amp = abs(r[i]) * (180.0 / math.pi if rot else 1.0)
+            rows.append((float(w), dof, float(amp), "deg/m" if rot else "m/m", float(np.degrees(np.angle(r[i])))))
+    return rows
+
+
+def significant_response(omegas: np.ndarray, raos: np.ndarray, s_wave: np.ndarray) -> np.ndarray:
+    """Significant double amplitude 4√m0 of each DOF's response spectrum |RAO|²·S, shape (6,)."""
+    sr = np.abs(raos) ** 2 * s_wave[:, None]
+    return 4.0 * np.sqrt(np.trapezoid(sr, omegas, axis=0))
+
+
+def rim_motion_index(sig: np.ndarray, radius: float) -> float:
+    """Significant motion (m) of the AUH's rim: √(σx² + σy² + σz² + R²(σφ² + σθ²)) of the 4√m0 values."""
+    return float(np.sqrt(sig[0] ** 2 + sig[1] ** 2 + sig[2] ** 2 + radius**2 * (sig[3] ** 2 + sig[4] ** 2)))
+
+
+def station_map(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, z: float, heading: float, hs_m: float,
+                tp_s: float, spectrum_name: str = "pm", damping: ExtraDamping | None = None,
+                progress: bool = True) -> dict[str, np.ndarray]:
+    """Significant response of the AUH on a grid of candidate stations at depth z in one sea state.
+
+    Returns ``{"x": (nx,), "y": (ny,), "significant": (nx, ny, 6), "rim_index": (nx, ny), "valid": (nx, ny)}``;
+    positions the AUH cannot take (inside the hull) are marked invalid and NaN.
+    """
+    from tqdm.auto import tqdm
+
+    omegas = db.omegas
+    s = spectrum(spectrum_name, omegas, hs_m, tp_s)
+    sig = np.full((len(xs), len(ys), 6), np.nan)
+    rim = np.full((len(xs), len(ys)), np.nan)
+    valid = np.zeros((len(xs), len(ys)), dtype=bool)
+    ship_raos = np.array([ship_rao(db, w, heading) for w in omegas])
+    for i, x in enumerate(tqdm(xs, desc="station map", disable=not progress)):
+        for j, y in enumerate(ys):
+            try:
+                db.check_position((x, y, z))
+            except ValueError:
+                continue
+            r = np.array([auh_rao(db, (x, y, z), w, heading, damping=damping, ship_xi=sr)
+                          for w, sr in zip(omegas, ship_raos, strict=True)])
+            sig[i, j] = significant_response(omegas, r, s)
+            rim[i, j] = rim_motion_index(sig[i, j], db.auh.radius)
+            valid[i, j] = True
+    return {"x": np.asarray(xs), "y": np.asarray(ys), "significant": sig, "rim_index": rim, "valid": valid}

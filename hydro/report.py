@@ -1,0 +1,158 @@
+"""The main job: RAO report of the AUH beside its host ship and the reference study's comparisons.
+
+Writes, under the output folder: CSVs and PNGs of RAOs at the study's positions (its Figs. 4–6), the
+ship-influence table in beam seas, the near/far model agreement in the overlap, a station map, and
+``report.md`` summarising the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from hydro.cli import ranked, write_rao_csv, write_station_csv
+from hydro.database import HydroDatabase
+from hydro.plots import plot_lines, plot_raos, plot_station_map
+from hydro.rao import auh_rao, ship_rao, station_map
+
+TABLE2 = ((10.0, -2.4, -2.0), (7.0, -2.4, -2.0), (3.0, -2.4, -2.0))
+"""Reference study, Table 2: positions along the ship (x), y = −2.4 m, z = −2 m."""
+TABLE3 = ((10.0, -2.4, -2.0), (10.0, -5.0, -2.0), (10.0, -10.0, -2.0))
+"""Reference study, Table 3: positions away from the ship (y), x = 10 m, z = −2 m."""
+RECOMMENDED = (3.0, -2.4, -2.0)
+"""The study's chosen launch and recovery position."""
+INFLUENCE_Y = (-2.4, -10.0, -20.0, -40.0, 2.4, 10.0)
+INFLUENCE_OMEGA = (1.4, 2.2, 2.6, 3.0)
+NOTES_SWAY = {  # NOTES.md, independent Capytaine check (lens hull, 826 panels): sway RAO, beam sea, x = 10 m
+    "alone": (0.665, 0.370, 0.249, 0.157),
+    -2.4: (0.678, 0.542, 0.202, 0.087), -10.0: (0.661, 0.265, 0.373, 0.155), -20.0: (0.670, 0.544, 0.273, 0.112),
+    -40.0: (0.665, 0.568, 0.221, 0.087), 2.4: (0.673, 0.306, 0.146, 0.086), 10.0: (0.665, 0.262, 0.101, 0.066),
+}
+SEA_HS_M = 1.0
+"""The study's irregular sea: P–M, Hs = 1 m; its peak ω0 = 0.4√(g/Hs) ≈ 1.25 rad/s gives Tp ≈ 5.0 s."""
+
+
+def _raos(db: HydroDatabase, pos: tuple[float, float, float], heading: float, alone: bool = False) -> np.ndarray:
+    ship = [ship_rao(db, w, heading) for w in db.omegas]
+    return np.array([auh_rao(db, pos, w, heading, alone=alone, ship_xi=s)
+                     for w, s in zip(db.omegas, ship, strict=True)])
+
+
+def _fmt(pos: tuple[float, float, float]) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in pos) + ")"
+
+
+def write_report(db_path: str | Path, out: str | Path) -> Path:
+    """Compute every figure of the report into ``out``; return the path of ``report.md``."""
+    from tqdm.auto import tqdm
+
+    db = HydroDatabase(db_path)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# AUH beside its host ship: RAO report", "",
+             f"Database `{db_path}` (config {db.cfg.sha256()[:12]}, Capytaine {db.ds.attrs.get('capytaine_version')}, "
+             f"AUH {db.ds.attrs.get('auh_panels')} panels, ship {db.ds.attrs.get('ship_panels')} + lid "
+             f"{db.ds.attrs.get('ship_lid_panels')} panels).", ""]
+    steps = tqdm(total=6, desc="report", unit="part")
+
+    # Figs. 4 and 5 of the study: positions of Tables 2 and 3, following sea.
+    for name, table, dofs in (("fig4_table2_following", TABLE2, ("surge", "heave", "roll", "pitch")),
+                              ("fig5_table3_following", TABLE3, ("surge", "heave", "pitch", "yaw"))):
+        curves = {}
+        for pos in table:
+            r = _raos(db, pos, 0.0)
+            write_rao_csv(out / f"rao_{name}_{'_'.join(f'{v:g}' for v in pos)}.csv", db.omegas, r)
+            curves[_fmt(pos)] = r
+        plot_raos(db.omegas, curves, f"{name.split('_')[0].upper()}: AUH beside the ship, heading 0°",
+                  out / f"{name}.png", dofs)
+        lines += [f"## {name}", "", f"![{name}]({name}.png)", "", "| position (m) | " +
+                  " | ".join(f"max {d}" for d in dofs) + " |", "|---|" + "---|" * len(dofs)]
+        for label, r in curves.items():
+            vals = [np.abs(r[:, i]).max() * (180 / math.pi if i > 2 else 1) for i in
+                    (("surge", "sway", "heave", "roll", "pitch", "yaw").index(d) for d in dofs)]
+            lines.append(f"| {label} | " + " | ".join(f"{v:.3f}" for v in vals) + " |")
+        lines.append("")
+        steps.update(1)
+
+    # Fig. 6: the recommended position, AUH alone against AUH beside the ship.
+    for hd in (0.0, 90.0):
+        h = math.radians(hd)
+        r_ship, r_alone = _raos(db, RECOMMENDED, h), _raos(db, RECOMMENDED, h, alone=True)
+        tag = f"fig6_alone_vs_ship_heading{hd:g}"
+        write_rao_csv(out / f"rao_{tag}_ship.csv", db.omegas, r_ship)
+        write_rao_csv(out / f"rao_{tag}_alone.csv", db.omegas, r_alone)
+        plot_raos(db.omegas, {"beside ship": r_ship, "alone": r_alone},
+                  f"FIG6: AUH at {_fmt(RECOMMENDED)} m, heading {hd:g}°", out / f"{tag}.png")
+        ratio = np.abs(r_ship).max(axis=0) / np.maximum(np.abs(r_alone).max(axis=0), 1e-12)
+        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
+                  "Peak RAO beside the ship / peak RAO alone: " + ", ".join(
+                      f"{d} {v:.2f}" for d, v in zip(("surge", "sway", "heave", "roll", "pitch", "yaw"), ratio,
+                                                     strict=True) if np.abs(r_alone).max() > 0) + "", ""]
+    steps.update(1)
+
+    # How far the ship reaches: sway RAO in beam seas against the independent check in NOTES.md.
+    h = math.radians(90.0)
+    lines += ["## Ship influence, beam sea (sway RAO, m/m, x = 10 m, z = −2 m)", "",
+              "Ours / independent Capytaine check of NOTES.md (lens hull, 826 panels).", "",
+              "| ω (rad/s) | alone | " + " | ".join(f"y = {y:g}" for y in INFLUENCE_Y) + " |",
+              "|---|---|" + "---|" * len(INFLUENCE_Y)]
+    for n, w in enumerate(INFLUENCE_OMEGA):
+        alone = abs(auh_rao(db, (10.0, -2.4, -2.0), w, h, alone=True)[1])
+        cells = [f"{alone:.3f} / {NOTES_SWAY['alone'][n]:.3f}"]
+        for y in INFLUENCE_Y:
+            cells.append(f"{abs(auh_rao(db, (10.0, y, -2.0), w, h)[1]):.3f} / {NOTES_SWAY[y][n]:.3f}")
+        lines.append(f"| {w:g} | " + " | ".join(cells) + " |")
+    lines.append("")
+    ys = np.linspace(-45.0, 45.0, 181)
+    ys = ys[np.abs(ys) > 2.0]
+    series = {}
+    for w in (1.4, 2.2, 3.0):
+        alone = abs(auh_rao(db, (10.0, -2.4, -2.0), w, h, alone=True)[1])
+        series[f"ω = {w:g} rad/s"] = np.array([abs(auh_rao(db, (10.0, y, -2.0), w, h)[1]) / alone for y in ys])
+    plot_lines(ys, series, "y (m); weather side y < 0, waves travel toward +y", "sway RAO / AUH alone",
+               "Beam sea, x = 10 m, z = −2 m", out / "ship_influence_beam_sway.png")
+    lines += ["![influence](ship_influence_beam_sway.png)", ""]
+    steps.update(1)
+
+    # Near (multibody) and far (small-body) models where they overlap.
+    lines += ["## Multibody and far-field models in the overlap", "",
+              "Relative difference |X_near − X_far| / |X_near| of the AUH's excitation, heading 90°, z = −2 m.", "",
+              "| position (m) | distance from hull (m) | ω = 1.0 | ω = 2.2 | ω = 3.0 |", "|---|---|---|---|---|"]
+    for pos in ((0.0, -5.0, -2.0), (0.0, -8.0, -2.0), (10.0, -5.0, -2.0), (14.0, -6.0, -2.0)):
+        cells = []
+        for w in (1.0, 2.2, 3.0):
+            xn = db.coefficients(pos, w, h, model="near").excitation
+            xf = db.coefficients(pos, w, h, model="far").excitation
+            cells.append(f"{np.linalg.norm(xn - xf) / np.linalg.norm(xn):.3f}")
+        d = float(db.ship.horizontal_distance(pos[0], pos[1]))
+        lines.append(f"| {_fmt(pos)} | {d:.1f} | " + " | ".join(cells) + " |")
+    lines.append("")
+    steps.update(1)
+
+    # Station map in the study's irregular sea.
+    tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
+    for hd in (0.0, 90.0):
+        xs, ys2 = np.arange(-20.0, 20.1, 2.0), np.arange(-12.0, 12.1, 2.0)
+        res = station_map(db, xs, ys2, -2.0, math.radians(hd), SEA_HS_M, tp, "pm", progress=False)
+        tag = f"station_map_heading{hd:g}"
+        write_station_csv(out / f"{tag}.csv", res)
+        plot_station_map(res, db, f"P–M Hs {SEA_HS_M:g} m, Tp {tp:.2f} s, heading {hd:g}°, z −2 m", out / f"{tag}.png")
+        best = ranked(res)[:5]
+        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
+                  "Best five stations (x, y in m: significant rim motion in m): " +
+                  "; ".join(f"({x:g}, {y:g}): {v:.3f}" for x, y, v in best), ""]
+        for pos in (RECOMMENDED, (10.0, -2.4, -2.0)):
+            i, j = int(np.argmin(np.abs(xs - pos[0]))), int(np.argmin(np.abs(ys2 - round(pos[1] / 2) * 2)))
+            lines.append(f"- near the study's position {_fmt(pos)}: grid point ({xs[i]:g}, {ys2[j]:g}) has "
+                         f"{res['rim_index'][i, j]:.3f} m")
+        lines.append("")
+    steps.update(1)
+    steps.update(1)
+    steps.close()
+    path = out / "report.md"
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(path)
+    return path
