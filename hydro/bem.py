@@ -27,9 +27,8 @@ from capytaine.bem.airy_waves import froude_krylov_force  # noqa: E402
 
 from hydro.bodies import AUH, Ship  # noqa: E402
 from hydro.config import HydroConfig  # noqa: E402
-from hydro.constants import DOF_NAMES, wavenumber  # noqa: E402
+from hydro.constants import DOF_NAMES  # noqa: E402
 from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
-from hydro.farfield import plane_wave_equivalent  # noqa: E402
 
 LOG = logging.getLogger(__name__)
 cpt.set_logging(level="ERROR")
@@ -89,6 +88,10 @@ def _ship_body(ship: Ship) -> Any:
 
 
 # ------------------------------------------------------------------------------------------------ tasks
+TASK_VERSIONS = {"alone": 2, "near": 2, "ship": 2}
+"""Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
+
+
 @dataclass(frozen=True)
 class Task:
     """One cached unit of work."""
@@ -96,9 +99,33 @@ class Task:
     kind: str  # "alone", "ship" or "near"
     index: tuple[int, ...]
 
+    def inputs(self, cfg: HydroConfig) -> dict[str, Any]:
+        """Everything this task's result depends on (its cache key is the hash of it)."""
+        d = cfg.to_dict()
+        common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
+                  "frequencies": d["frequencies"]}
+        if self.kind == "alone":
+            return {**common, "auh": d["auh"], "z_m": cfg.alone_z_m[self.index[0]]}
+        if self.kind == "near":
+            ng = cfg.near_grid
+            i, j, k = self.index
+            return {**common, "auh": d["auh"], "ship": d["ship"], "headings_deg": d["headings_deg"],
+                    "position_m": [ng.x_m[i], ng.y_m[j], ng.z_m[k]]}
+        if self.kind == "ship":
+            return {**common, "ship": d["ship"], "headings_deg": d["headings_deg"], "far_grid": d["far_grid"],
+                    "omega_index": self.index[0]}
+        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship'")
+
+    def key(self, cfg: HydroConfig) -> str:
+        """File stem of the task's cache entry: kind, index and a hash of its inputs."""
+        import json
+
+        h = hashlib.sha256(json.dumps(self.inputs(cfg), sort_keys=True).encode()).hexdigest()[:16]
+        return f"{self.kind}_" + "_".join(str(i) for i in self.index) + f"_{h}"
+
     @property
-    def key(self) -> str:
-        """File stem of the task's cache entry."""
+    def name(self) -> str:
+        """Short label (kind and index), as a build's assembly refers to it."""
         return f"{self.kind}_" + "_".join(str(i) for i in self.index)
 
 
@@ -118,6 +145,16 @@ def far_points_half(cfg: HydroConfig) -> np.ndarray:
     ay = ax[ax <= 0.0]
     xx, yy = np.meshgrid(ax, ay, indexing="ij")
     return np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, cfg.far_grid.z_m)], axis=1)
+
+
+def _solve(solver: Any, problems: list[Any], n_threads: int) -> list[Any]:
+    """Solve ``problems``; raise ``RuntimeError`` with Capytaine's reason if any of them failed."""
+    results = solver.solve_all(problems, n_threads=n_threads, progress_bar=False)
+    failed = [r for r in results if type(r).__name__.startswith("Failed")]
+    if failed:
+        raise RuntimeError(f"Capytaine failed on {len(failed)} of {len(results)} problems "
+                           f"(first: {failed[0].problem}): {failed[0].exception}")
+    return list(results)
 
 
 def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig) -> list[Any]:
@@ -147,7 +184,10 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
 def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
     """Solve one task with Capytaine; return its arrays in our conventions."""
     auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
-    solver = cpt.BEMSolver()
+    # The direct (potential) formulation is the more accurate on coarse meshes (a sphere's added mass: −0.1 %
+    # against +3.5 % for the source formulation on 24 × 48 panels, tests/hydro/test_bem_analytic.py); the
+    # ship-alone solve needs the source strengths for its field points, so it keeps the indirect one.
+    solver = cpt.BEMSolver(method="indirect" if task.kind == "ship" else "direct")
     omegas = cfg.frequencies.omegas
     headings = cfg.all_headings_rad
     out: dict[str, list[np.ndarray]] = {}
@@ -160,7 +200,7 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         body = _alone_body(auh, cfg.alone_z_m[task.index[0]])
         for w in omegas:
             pbs = _problems(body, w, np.array([0.0]), cfg)
-            res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+            res = _solve(solver, pbs, n_threads)
             d = _split(res, None, None, 1, w, pbs)
             add({k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()})
     elif task.kind == "near":
@@ -171,7 +211,7 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         body = _auh_body(auh, pos) + _ship_body(ship)
         for w in omegas:
             pbs = _problems(body, w, headings, cfg)
-            res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+            res = _solve(solver, pbs, n_threads)
             own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
             cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs)
             add({"added_mass": own["added_mass"], "damping": own["damping"],
@@ -181,9 +221,9 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         w = float(omegas[task.index[0]])
         body = _ship_body(ship)
         pbs = _problems(body, w, headings, cfg)
-        res = solver.solve_all(pbs, n_threads=n_threads, progress_bar=False)
+        res = _solve(solver, pbs, n_threads)
         d = _split(res, None, None, len(headings), w, pbs)
-        d.update(_far_field(solver, res, cfg, w))
+        d.update(_far_field(solver, res, cfg))
         return d
     else:
         raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'near', 'ship'")
@@ -198,29 +238,32 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
                             mass=auh.mass, name=AUH_NAME)
 
 
-def _far_field(solver: Any, results: list[Any], cfg: HydroConfig, omega: float) -> dict[str, np.ndarray]:
-    """Equivalent plane waves of the ship's scattered (per heading) and radiated (per DOF) fields."""
+FIELD_STEP_M = 0.25
+"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
+
+
+def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, np.ndarray]:
+    """Local flow of the ship's radiated (per DOF) and scattered (per heading) waves at the far-grid points.
+
+    Returns ``far_velocity`` (points, 6 + headings, 3) and ``far_strain`` (points, 6 + headings, 2): the
+    velocity u and ∂u_z/∂x, ∂u_z/∂y (= φ_xz, φ_yz), per unit ship motion or wave amplitude, ours.
+    """
     pts = far_points_half(cfg)
+    n = len(pts)
+    dx, dy = np.array([FIELD_STEP_M, 0.0, 0.0]), np.array([0.0, FIELD_STEP_M, 0.0])
+    allpts = np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy])
     r0 = results[0]
     gf = dict(free_surface=r0.free_surface, water_depth=r0.water_depth, wavenumber=r0.encounter_wavenumber)
-    mesh = r0.body.mesh_including_lid
-    s_mat = solver.engine.build_S_matrix(pts, mesh, **gf)
-    grad = solver.engine.build_fullK_matrix(pts, mesh, **gf)
+    grad = solver.engine.build_fullK_matrix(allpts, r0.body.mesh_including_lid, **gf)
     sources = np.stack([r.sources for r in results], axis=1)  # (panels, 6 radiation + headings)
-    phi = from_capytaine(s_mat @ sources)
-    grad_phi = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))
-    k = wavenumber(omega, cfg.water.depth_m, cfg.water.g_m_s2)
-    amp, direction, ratio = plane_wave_equivalent(phi, grad_phi, omega, k, cfg.far_grid.z_m,
-                                                  cfg.water.g_m_s2, cfg.water.depth_m)
-    return {"far_amplitude": amp, "far_direction": direction, "far_wavenumber_ratio": ratio}
+    vel = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))  # (5n, src, 3)
+    u = vel[:n]
+    strain = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
+                       (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
+    return {"far_velocity": u, "far_strain": strain}
 
 
 # ------------------------------------------------------------------------------------------------ cache
-def cache_dir_for(cfg: HydroConfig, root: Path) -> Path:
-    """Cache folder of one configuration (its hash names it, so a changed config never mixes in)."""
-    return root / cfg.sha256()[:16]
-
-
 def _save_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
     tmp = path.with_suffix(".tmp.npz")
     np.savez(tmp, **arrays)  # type: ignore[arg-type]
@@ -233,20 +276,25 @@ def _worker(task: Task, cfg: HydroConfig, cache: Path, n_threads: int) -> tuple[
 
     with threadpool_limits(limits=n_threads):
         arrays = run_task(task, cfg, n_threads=n_threads)
-    _save_atomic(cache / f"{task.key}.npz", arrays)
+    arrays["task_seconds"] = np.array(time.perf_counter() - t0)
+    _save_atomic(cache / f"{task.key(cfg)}.npz", arrays)
     return task, time.perf_counter() - t0
 
 
 def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: bool = True
               ) -> tuple[Path, dict[str, float]]:
-    """Run every task of ``cfg`` not yet in the cache; return the cache folder and per-task seconds."""
+    """Run every task of ``cfg`` not yet in the cache; return the cache folder and per-task seconds.
+
+    A task's cache entry is named by the hash of its own inputs (:meth:`Task.inputs`), so changing one
+    part of a configuration recomputes only the tasks that depend on it.
+    """
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
 
-    cache = cache_dir_for(cfg, cache_root)
+    cache = cache_root
     cache.mkdir(parents=True, exist_ok=True)
     tasks = plan_tasks(cfg)
-    todo = [t for t in tasks if not (cache / f"{t.key}.npz").exists()]
+    todo = [t for t in tasks if not (cache / f"{t.key(cfg)}.npz").exists()]
     timings: dict[str, float] = {}
     n_threads = max(1, (os.cpu_count() or 2) // max(1, n_jobs))
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="BEM tasks", unit="task",
@@ -257,16 +305,16 @@ def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: boo
         gen = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
             delayed(_worker)(t, cfg, cache, n_threads) for t in todo)
     for task, secs in gen:
-        timings[task.key] = secs
+        timings[task.name] = secs
         bar.update(1)
-        bar.set_postfix_str(task.key)
+        bar.set_postfix_str(task.name)
     bar.close()
     return cache, timings
 
 
-def load_task(cache: Path, task: Task) -> dict[str, np.ndarray]:
+def load_task(cache: Path, task: Task, cfg: HydroConfig) -> dict[str, np.ndarray]:
     """Arrays of one finished task."""
-    with np.load(cache / f"{task.key}.npz") as f:
+    with np.load(cache / f"{task.key(cfg)}.npz") as f:
         return {k: f[k] for k in f.files}
 
 

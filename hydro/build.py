@@ -22,10 +22,11 @@ def build_database(cfg: HydroConfig, out: str | Path, cache_root: str | Path = D
 
     t0 = time.perf_counter()
     cache, _ = bem.run_tasks(cfg, Path(cache_root), n_jobs=n_jobs, progress=progress)
-    tasks = {t.key: bem.load_task(cache, t) for t in bem.plan_tasks(cfg)}
+    tasks = {t.name: bem.load_task(cache, t, cfg) for t in bem.plan_tasks(cfg)}
+    bem_seconds = sum(float(v.get("task_seconds", 0.0)) for v in tasks.values())
     prov = bem.mesh_provenance(cfg)
     secs = time.perf_counter() - t0
     prov.update({"created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-                 "build_seconds_this_run": round(secs, 1)})
+                 "build_seconds_this_run": round(secs, 1), "bem_task_seconds_total": round(bem_seconds, 1)})
     ds = assemble_dataset(cfg, tasks, prov)
     return write_database(ds, out), secs

@@ -32,7 +32,7 @@ def check_range(name: str, value: float, lo: float = -math.inf, hi: float = math
     if math.isnan(v) or bad_lo or bad_hi:
         lb = "(" if lo_open else "["
         hb = ")" if hi_open else "]"
-        raise ValueError(f"{name} = {value!r} is outside the allowed range {lb}{lo}, {hi}{hb}")
+        raise ValueError(f"{name} = {v:g} is outside the allowed range {lb}{lo:g}, {hi:g}{hb}")
     return v
 
 
@@ -195,7 +195,7 @@ class FarGridConfig:
 
     half_width_m: float = 50.0
     """The grid covers x, y in [-half_width_m, half_width_m] m around the ship's CG."""
-    spacing_m: float = 2.0
+    spacing_m: float = 2.5
     """Grid spacing in m."""
     z_m: float = -2.0
     """Depth of the field points in m (the propagating field is carried to other depths by e^{kz})."""
@@ -257,9 +257,10 @@ class HydroConfig:
         object.__setattr__(self, "alone_z_m", az)
         if any(b <= a for a, b in zip(az, az[1:], strict=False)) or not az:
             raise ValueError(f"alone_z_m must be strictly ascending and non-empty, got {az}")
-        if max(az) > -0.5 * self.auh.height_m:
+        z_top = -(0.5 * self.auh.height_m + self.auh.bg_m)  # hull top at z_cg + bg + height/2
+        if max(az) >= z_top:
             raise ValueError(f"alone_z_m: max {max(az)} m leaves the AUH above the free surface; "
-                             f"allowed ≤ {-0.5 * self.auh.height_m} m")
+                             f"allowed < {z_top:.3f} m")
         sp = tuple(float(s) for s in self.inflow_speeds_kn)
         object.__setattr__(self, "inflow_speeds_kn", sp)
         for s in sp:

@@ -30,7 +30,14 @@ from hydro.config import HydroConfig, check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
 from hydro.dbfile import complex_var, read_database
-from hydro.farfield import depth_factor, outgoing_phase, rotate_axisymmetric
+from hydro.farfield import (
+    SmallBodyModel,
+    depth_factor,
+    outgoing_phase,
+    rotate_axisymmetric,
+    small_body_load,
+    small_body_model,
+)
 
 _HEADING_GAP_MAX = math.radians(45.0) + 1e-9
 """Widest gap between stored headings across which the ship's effect is interpolated (rad)."""
@@ -179,16 +186,19 @@ class HydroDatabase:
 
     @cached_property
     def _far(self) -> dict[str, np.ndarray]:
+        """Far-grid envelopes: the ship's scattered and radiated flow with the outgoing phase removed."""
         ds = self.ds
         X, Y = np.meshgrid(*self.far_axes, indexing="ij")
         d = self.ship.horizontal_distance(X, Y)
-        back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)  # (x, y, ω)
-        sca = complex_var(ds, "far_scattered_amplitude") * back[..., None]
-        rad = complex_var(ds, "far_radiated_amplitude") * back[..., None]
-        ts, tr = ds["far_scattered_direction"].values, ds["far_radiated_direction"].values
-        return {"sca_env": sca, "rad_env": rad,
-                "sca_dir": np.stack([np.cos(ts), np.sin(ts)], axis=-1).astype(float),
-                "rad_dir": np.stack([np.cos(tr), np.sin(tr)], axis=-1).astype(float)}
+        back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)[..., None, None]  # (x, y, ω, 1, 1)
+        return {name: complex_var(ds, f"far_{name}") * back for name in
+                ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+
+    def _small_body(self, iw: int, z: float) -> SmallBodyModel:
+        a_al, _, x0 = self._alone_at(iw, z)
+        w = self.cfg.water
+        return small_body_model(x0, a_al, w.rho_kg_m3 * self.auh.volume, self.cfg.auh.bg_m, float(self.omegas[iw]),
+                                float(self.k[iw]), z, w.g_m_s2, w.depth_m)
 
     # ---------------------------------------------------------------------------------------- models
     def blend_weight(self, x_s: float, y_s: float) -> float:
@@ -214,14 +224,15 @@ class HydroDatabase:
                     res_h, _multilinear(nr["coupling_env"][:, :, :, iw], br) * f)
         fr = self._far
         br = [_bracket(self.far_axes[0], p[0]), _bracket(self.far_axes[1], p[1])]
-        amp = _multilinear(fr["sca_env"][:, :, iw], br)  # (h,)
-        u = _multilinear(fr["sca_dir"][:, :, iw], br)  # (h, 2)
-        res0 = amp[j0] * rotate_axisymmetric(x0, math.atan2(u[j0, 1], u[j0, 0]))
-        res1 = amp[j1] * rotate_axisymmetric(x0, math.atan2(u[j1, 1], u[j1, 0]))
-        ramp = _multilinear(fr["rad_env"][:, :, iw], br)  # (6 ship dofs,)
-        ru = _multilinear(fr["rad_dir"][:, :, iw], br)
-        cpl = np.stack([ramp[j] * rotate_axisymmetric(x0, math.atan2(ru[j, 1], ru[j, 0])) for j in range(6)], axis=1)
-        return a_al, b_al, (1 - th) * res0 + th * res1, cpl
+        scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
+                      / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
+        sb = self._small_body(iw, p[2])
+        w = float(self.omegas[iw])
+        sca = small_body_load(sb, w, _multilinear(fr["scattered_velocity"][:, :, iw], br) * scale,
+                              _multilinear(fr["scattered_strain"][:, :, iw], br) * scale)  # (h, 6)
+        rad = small_body_load(sb, w, _multilinear(fr["radiated_velocity"][:, :, iw], br) * scale,
+                              _multilinear(fr["radiated_strain"][:, :, iw], br) * scale)  # (ship dof, 6)
+        return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad.T
 
     def coefficients(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float,
                      model: str = "blend") -> AUHCoefficients:

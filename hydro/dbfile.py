@@ -6,8 +6,9 @@ The file holds, in our conventions (:mod:`hydro.conventions`) and SI units:
 - the ship alone (its 6 × 6 coefficients and excitation for every heading),
 - the AUH + ship multibody at every near-grid position (the AUH's own 6 × 6 added mass and damping, its
   coupling to the ship's motion, its Froude–Krylov and diffraction loads with the ship fixed),
-- the far-field wave model: at every far-grid point the amplitude and direction of the plane wave
-  equivalent to the ship's scattered wave (per heading) and radiated wave (per ship DOF).
+- the far field: at every far-grid point the local flow (velocity and strain φ_xz, φ_yz) of the ship's
+  scattered wave (per heading) and radiated wave (per unit ship motion), for the small-body load model
+  of :mod:`hydro.farfield`.
 
 The excitation is stored as its two parts (Froude–Krylov and diffraction); their sum is computed.
 Complex arrays are stored as ``<name>_re`` / ``<name>_im`` float32 pairs.
@@ -31,23 +32,22 @@ from hydro.bodies import AUH, Ship
 from hydro.config import HydroConfig
 from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 """Version of the file layout; bumped whenever a variable is added, renamed or changes meaning."""
 
 COMPLEX_VARS = ("alone_froude_krylov", "alone_diffraction", "ship_froude_krylov", "ship_diffraction",
-                "near_froude_krylov", "near_diffraction", "far_scattered_amplitude",
-                "far_radiated_amplitude")
+                "near_froude_krylov", "near_diffraction", "far_scattered_velocity",
+                "far_scattered_strain", "far_radiated_velocity", "far_radiated_strain")
 REQUIRED_VARS = ("auh_mass_matrix", "auh_hydrostatic_stiffness", "ship_mass_matrix",
                  "ship_hydrostatic_stiffness", "alone_added_mass", "alone_radiation_damping",
                  "ship_added_mass", "ship_radiation_damping", "near_added_mass", "near_radiation_damping",
-                 "near_coupling_added_mass", "near_coupling_damping", "far_scattered_direction",
-                 "far_radiated_direction") + COMPLEX_VARS
+                 "near_coupling_added_mass", "near_coupling_damping") + COMPLEX_VARS
 UNITS = {
     "added_mass": "kg, kg m, kg m2 (by DOF pair)", "radiation_damping": "kg/s, kg m/s, kg m2/s (by DOF pair)",
     "froude_krylov": "N/m, N m/m (per metre of wave amplitude)", "diffraction": "N/m, N m/m",
     "mass_matrix": "kg, kg m2", "hydrostatic_stiffness": "N/m, N m/rad",
-    "amplitude": "m/m (per metre of incident wave amplitude, or per m or rad of ship motion)",
-    "direction": "rad", "wavenumber_ratio": "1",
+    "velocity": "m/s/m (per metre of incident wave amplitude)", "strain": "1/s/m",
+    "velocity_rad": "m/s/m or m/s/rad (per unit ship motion)", "strain_rad": "1/s/m or 1/s/rad",
 }
 
 
@@ -94,16 +94,14 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     fy_half = far_axis[far_axis <= 0.0]
     fy_full, fsl = _full_axis(fy_half)
     far: dict[str, np.ndarray] = {}
-    for key in ("far_amplitude", "far_direction", "far_wavenumber_ratio"):
-        arr = np.stack([t[key] for t in ships])  # (ω, points, 6 rad + nh)
-        arr = arr.reshape(nw, len(far_axis), len(fy_half), 6 + nh).transpose(1, 2, 0, 3)  # (x, y, ω, src)
-        rad, sca = arr[..., :6], arr[..., 6:]
-        rad_m = np.flip(rad, axis=1)
-        sca_m = np.take(np.flip(sca, axis=1), heading_map, axis=3)
-        if key == "far_amplitude":
-            rad_m = rad_m * s
-        elif key == "far_direction":
-            rad_m, sca_m = -rad_m, -sca_m
+    comp_signs = {"far_velocity": np.array([1.0, -1.0, 1.0]), "far_strain": np.array([1.0, -1.0])}
+    for key, csign in comp_signs.items():
+        arr = np.stack([t[key] for t in ships])  # (ω, points, 6 rad + nh, components)
+        nc = arr.shape[-1]
+        arr = arr.reshape(nw, len(far_axis), len(fy_half), 6 + nh, nc).transpose(1, 2, 0, 3, 4)  # (x,y,ω,src,c)
+        rad, sca = arr[..., :6, :], arr[..., 6:, :]
+        rad_m = np.flip(rad, axis=1) * csign * s[:, None]
+        sca_m = np.take(np.flip(sca, axis=1), heading_map, axis=3) * csign
         far["rad" + key[3:]] = np.concatenate([rad, rad_m[:, fsl]], axis=1)
         far["sca" + key[3:]] = np.concatenate([sca, sca_m[:, fsl]], axis=1)
 
@@ -122,6 +120,8 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
             "near_z": ("near_z", np.asarray(ng.z_m), {"units": "m", "long_name": "AUH CG z, ship frame"}),
             "far_x": ("far_x", far_axis, {"units": "m", "long_name": "field point x, ship frame"}),
             "far_y": ("far_y", fy_full, {"units": "m", "long_name": "field point y, ship frame"}),
+            "component": ("component", ["x", "y", "z"], {"long_name": "vector component, ship frame"}),
+            "strain": ("strain", ["dxz", "dyz"], {"long_name": "d(u_z)/dx, d(u_z)/dy"}),
         })
 
     def put(name: str, dims: Sequence[str], value: np.ndarray, units: str, long_name: str) -> None:
@@ -171,18 +171,14 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     put("near_diffraction", (*nd, "heading", "dof"), near["diffraction"], UNITS["diffraction"],
         "AUH diffraction force beside the fixed ship, phase at the ship frame origin")
     fd = ("far_x", "far_y", "omega")
-    put("far_scattered_amplitude", (*fd, "heading"), far["sca_amplitude"], UNITS["amplitude"],
-        "amplitude of the plane wave equivalent to the ship's scattered wave, phase at the point")
-    put("far_scattered_direction", (*fd, "heading"), far["sca_direction"], UNITS["direction"],
-        "direction of the plane wave equivalent to the ship's scattered wave")
-    put("far_scattered_wavenumber_ratio", (*fd, "heading"), far["sca_wavenumber_ratio"],
-        UNITS["wavenumber_ratio"], "|Re k_vec|/k of the scattered field (1 for a plane wave)")
-    put("far_radiated_amplitude", (*fd, "ship_dof"), far["rad_amplitude"], UNITS["amplitude"],
-        "amplitude of the plane wave equivalent to the ship's radiated wave per unit ship motion")
-    put("far_radiated_direction", (*fd, "ship_dof"), far["rad_direction"], UNITS["direction"],
-        "direction of the plane wave equivalent to the ship's radiated wave")
-    put("far_radiated_wavenumber_ratio", (*fd, "ship_dof"), far["rad_wavenumber_ratio"],
-        UNITS["wavenumber_ratio"], "|Re k_vec|/k of the radiated field")
+    put("far_scattered_velocity", (*fd, "heading", "component"), far["sca_velocity"], UNITS["velocity"],
+        "fluid velocity of the ship's scattered wave (diffraction, ship fixed) per m of incident amplitude")
+    put("far_scattered_strain", (*fd, "heading", "strain"), far["sca_strain"], UNITS["strain"],
+        "d(u_z)/dx and d(u_z)/dy of the ship's scattered wave per m of incident amplitude")
+    put("far_radiated_velocity", (*fd, "ship_dof", "component"), far["rad_velocity"], UNITS["velocity_rad"],
+        "fluid velocity of the ship's radiated wave per unit ship motion (m or rad)")
+    put("far_radiated_strain", (*fd, "ship_dof", "strain"), far["rad_strain"], UNITS["strain_rad"],
+        "d(u_z)/dx and d(u_z)/dy of the ship's radiated wave per unit ship motion")
 
     ds.attrs.update({
         "title": "auh-recovery hydrodynamic database",
@@ -192,6 +188,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
                        "x forward, z up; SI units, radians",
         "rho_kg_m3": cfg.water.rho_kg_m3, "g_m_s2": cfg.water.g_m_s2,
         "water_depth_m": "inf" if math.isinf(cfg.water.depth_m) else cfg.water.depth_m,
+        "far_grid_z_m": cfg.far_grid.z_m,
         "config_sha256": cfg.sha256(),
         "config_json": json.dumps(cfg.to_dict(), sort_keys=True),
     })
@@ -208,6 +205,7 @@ def write_database(ds: xr.Dataset, path: str | Path) -> Path:
     os.close(fd)
     try:
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=enc)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a database is meant to be shared
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

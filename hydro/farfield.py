@@ -1,21 +1,25 @@
 """Small-body load model: the AUH in the wave field that the ship scatters and radiates.
 
-Far from the hull (beyond the multibody grid) the ship's scattered and radiated waves are, seen from a
-body 1 m across, locally plane: at each field point the ship-alone solution's potential φ and its
-gradient give the amplitude a and direction θ of the equivalent plane wave,
+Far from the hull (beyond the multibody grid) the AUH, 1 m across, is small against the ship and, at
+most frequencies, against the waves. Its load from the ship's scattered and radiated waves is built from
+the local flow at its centre — velocity u and strain φ_xz = ∂u_z/∂x, φ_yz = ∂u_z/∂y, from the ship-alone
+solution at field points — and from its own coefficients (our e^{+iωt} convention, u̇ = iωu):
 
-    φ = (i g a / ω) f(z) e^{−i k·x}     (our e^{+iωt} convention, f(z) = e^{kz} in deep water),
-    a = −i ω φ / (g f(z)),               k_vec = Re(i ∇_h φ / φ),   θ = atan2(k_y, k_x).
+    F_x = c_h iω u_x,   F_y = c_h iω u_y,   F_z = c_v iω u_z,
+    M_y = α iω u_x + β iω φ_xz,   M_x = −α iω u_y − β iω φ_yz,   M_z = 0 (axisymmetric hull).
 
-The AUH's load from that wave is its own (AUH-alone) excitation for heading θ, scaled by a. Because the
-hull is axisymmetric, the excitation for any heading is the heading-0 one rotated (see
-:func:`rotate_axisymmetric`). Where the multibody grid and the field-point grid overlap the two models
-are compared (tests/hydro/test_farfield.py, ``bench/``).
+α = ρV·BG + A_51 is G.I. Taylor's uniform-acceleration moment about the CG (buoyancy BG above the CG
+plus the surge-pitch added mass); c_h, c_v and β are fixed, frequency by frequency, so that the model
+reproduces the AUH-alone excitation in a plane wave exactly (in long waves c_h → ρV + A_11 and
+c_v → ρV + A_33, Taylor's small-body limit). A plane-wave-only model (equivalent amplitude and direction
+from φ and its phase gradient) was tried first and failed where the field is not locally plane: at the
+nodes of the ship's antisymmetric radiated waves and in its near field at low frequency.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,43 +32,79 @@ def depth_factor(k: float, z: np.ndarray | float, depth: float = math.inf) -> np
     return np.cosh(k * (z + depth)) / np.cosh(k * depth)
 
 
-def plane_wave_equivalent(phi: np.ndarray, grad_phi: np.ndarray, omega: float, k: float, z: float,
-                          g: float, depth: float = math.inf) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Locally plane wave (amplitude, direction) that has potential ``phi`` and gradient ``grad_phi``.
+class SmallBodyModel(NamedTuple):
+    """Coefficients of the small-body load model at one frequency and depth (complex)."""
+
+    c_h: complex
+    """Horizontal force per unit horizontal fluid acceleration, kg."""
+    c_v: complex
+    """Vertical force per unit vertical fluid acceleration, kg."""
+    alpha: complex
+    """Pitch moment per unit surge fluid acceleration, kg·m."""
+    beta: complex
+    """Pitch moment per unit rate of strain iω φ_xz, kg·m²."""
+
+
+def vertical_wavenumber(k: float, z: float, depth: float = math.inf) -> float:
+    """f'(z)/f(z) of a linear wave's potential, rad/m: k in deep water, k tanh(k(z + h)) in depth h."""
+    if math.isinf(depth) or k * depth > 20.0:
+        return k
+    return k * math.tanh(k * (z + depth))
+
+
+def plane_wave_kinematics(omega: float, k: float, z: float, g: float, heading: float = 0.0,
+                          depth: float = math.inf) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity (3,) and strain (φ_xz, φ_yz) (2,) at (0, 0, z) of a unit-amplitude wave, our convention.
+
+    φ = (i g / ω) f(z) e^{−ik(x cos β + y sin β)}.
+    """
+    phi = 1j * g / omega * float(depth_factor(k, z, depth))
+    kz = vertical_wavenumber(k, z, depth)
+    c, s = math.cos(heading), math.sin(heading)
+    u = np.array([-1j * k * c * phi, -1j * k * s * phi, kz * phi])
+    strain = np.array([-1j * k * c * u[2], -1j * k * s * u[2]])
+    return u, strain
+
+
+def small_body_model(x0: np.ndarray, added_mass: np.ndarray, rho_volume: float, bg: float, omega: float,
+                     k: float, z: float, g: float, depth: float = math.inf) -> SmallBodyModel:
+    """Calibrate the small-body model on the AUH-alone excitation ``x0`` (heading 0, phase at the CG).
 
     Parameters
     ----------
-    phi : ndarray of complex, shape (...)
-        Potential (m²/s per unit source amplitude) in our convention.
-    grad_phi : ndarray of complex, shape (..., 3)
-        Its gradient (m/s).
+    x0 : ndarray of complex, shape (6,)
+        AUH-alone excitation in a unit wave travelling toward +x, at depth z, our convention.
+    added_mass : ndarray, shape (6, 6)
+        AUH-alone added mass about the CG at (ω, z).
+    rho_volume : float
+        Displaced mass ρV, kg.
+    bg : float
+        Height of the centre of buoyancy above the CG, m.
     omega, k : float
         Angular frequency (rad/s) and wavenumber (rad/m).
     z : float
-        Depth of the points (m, negative).
+        Depth of the CG, m.
     g : float
-        Gravity (m/s²).
+        Gravity, m/s².
     depth : float
-        Water depth (m).
-
-    Returns
-    -------
-    amplitude : ndarray of complex, shape (...)
-        Elevation amplitude a of the equivalent wave (m per unit source) with its phase at the point.
-    direction : ndarray of float, shape (...)
-        Direction θ (rad) the equivalent wave travels toward.
-    wavenumber_ratio : ndarray of float, shape (...)
-        |Re k_vec| / k: 1 for a plane wave; far from 1 where the field is not locally plane.
+        Water depth, m.
     """
-    phi = np.asarray(phi, dtype=complex)
-    grad_phi = np.asarray(grad_phi, dtype=complex)
-    amp = -1j * omega * phi / (g * depth_factor(k, z, depth))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kvec = np.real(1j * grad_phi[..., :2] / phi[..., None])
-    kvec = np.nan_to_num(kvec)
-    direction = np.arctan2(kvec[..., 1], kvec[..., 0])
-    ratio = np.hypot(kvec[..., 0], kvec[..., 1]) / k
-    return amp, direction, ratio
+    u, strain = plane_wave_kinematics(omega, k, z, g, 0.0, depth)
+    iw = 1j * omega
+    alpha = rho_volume * bg + float(added_mass[4, 0])
+    return SmallBodyModel(c_h=complex(x0[0] / (iw * u[0])), c_v=complex(x0[2] / (iw * u[2])), alpha=alpha,
+                          beta=complex((x0[4] - alpha * iw * u[0]) / (iw * strain[0])))
+
+
+def small_body_load(model: SmallBodyModel, omega: float, u: np.ndarray, strain: np.ndarray) -> np.ndarray:
+    """Load (..., 6) on the AUH from the local flow: velocity ``u`` (..., 3), strain ``strain`` (..., 2)."""
+    u = np.asarray(u, dtype=complex)
+    strain = np.asarray(strain, dtype=complex)
+    iw = 1j * omega
+    ux, uy, uz = u[..., 0], u[..., 1], u[..., 2]
+    return np.stack([model.c_h * iw * ux, model.c_h * iw * uy, model.c_v * iw * uz,
+                     -model.alpha * iw * uy - model.beta * iw * strain[..., 1],
+                     model.alpha * iw * ux + model.beta * iw * strain[..., 0], 0.0 * ux], axis=-1)
 
 
 def rotate_axisymmetric(x0: np.ndarray, theta: np.ndarray | float) -> np.ndarray:

@@ -48,30 +48,73 @@ class ExtraDamping:
             raise ValueError(f"wave_amplitude_m = {self.wave_amplitude_m}; allowed: > 0")
 
 
-def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
-    """Ship roll and pitch damping 2ζ√((I + A(ωn)) K) at their natural frequencies (6 × 6)."""
-    ds = db.ds
-    m = ds["ship_mass_matrix"].values
-    k = ds["ship_hydrostatic_stiffness"].values
-    a = ds["ship_added_mass"].values
+def viscous_damping(mass: np.ndarray, stiffness: np.ndarray, omegas: np.ndarray, added_mass: np.ndarray,
+                    ratios: dict[int, float]) -> np.ndarray:
+    """Damping 2ζ√((I + A(ωn)) K) of the DOFs in ``ratios`` (index → ζ) at their natural frequencies.
+
+    Parameters
+    ----------
+    mass, stiffness : ndarray, shape (6, 6)
+        Mass and restoring matrices.
+    omegas : ndarray, shape (n,)
+        Frequencies (rad/s) of ``added_mass``.
+    added_mass : ndarray, shape (n, 6, 6)
+        Frequency-dependent added mass.
+    ratios : dict
+        Fraction of critical damping per DOF index.
+
+    Returns
+    -------
+    ndarray, shape (6, 6): diagonal damping matrix (N·m·s/rad for rotations).
+    """
     out = np.zeros((6, 6))
-    for i, zeta in ((3, db.cfg.ship.roll_damping_ratio), (4, db.cfg.ship.pitch_damping_ratio)):
-        wn = math.sqrt(k[i, i] / m[i, i])
+    for i, zeta in ratios.items():
+        if stiffness[i, i] <= 0.0 or zeta == 0.0:
+            continue
+        wn = math.sqrt(stiffness[i, i] / mass[i, i])
         for _ in range(30):  # fixed point ωn = √(K / (I + A(ωn)))
-            ai = float(np.interp(wn, db.omegas, a[:, i, i]))
-            wn = math.sqrt(k[i, i] / (m[i, i] + ai))
-        ai = float(np.interp(wn, db.omegas, a[:, i, i]))
-        out[i, i] = 2.0 * zeta * math.sqrt((m[i, i] + ai) * k[i, i])
+            wn = math.sqrt(stiffness[i, i] / (mass[i, i] + float(np.interp(wn, omegas, added_mass[:, i, i]))))
+        ai = float(np.interp(wn, omegas, added_mass[:, i, i]))
+        out[i, i] = 2.0 * zeta * math.sqrt((mass[i, i] + ai) * stiffness[i, i])
     return out
+
+
+def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
+    """Ship roll and pitch viscous damping (6 × 6) from the database's configured ratios."""
+    return viscous_damping(db.ds["ship_mass_matrix"].values, db.ds["ship_hydrostatic_stiffness"].values,
+                           db.omegas, db.ds["ship_added_mass"].values,
+                           {3: db.cfg.ship.roll_damping_ratio, 4: db.cfg.ship.pitch_damping_ratio})
 
 
 def ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
     """Ship motion per m of wave amplitude (complex, phase at the ship frame origin), shape (6,)."""
     a, b, x = db.ship_coefficients(omega, heading)
-    m = db.ds["ship_mass_matrix"].values
-    k = db.ds["ship_hydrostatic_stiffness"].values
-    z = -omega**2 * (m + a) + 1j * omega * (b + ship_viscous_damping(db)) + k
-    return np.linalg.solve(z, x)
+    return solve_motion(omega, db.ds["ship_mass_matrix"].values, db.ds["ship_hydrostatic_stiffness"].values,
+                        a, b + ship_viscous_damping(db), x)
+
+
+def solve_motion(omega: float, mass: np.ndarray, stiffness: np.ndarray, added_mass: np.ndarray,
+                 damping: np.ndarray, force: np.ndarray, quadratic: np.ndarray | None = None,
+                 wave_amplitude_m: float = 1.0) -> np.ndarray:
+    """Solve [−ω²(M + A) + iω(B + B_eq) + K] ξ = F for ξ (per m of wave amplitude), shape (6,).
+
+    ``quadratic`` (6,) is linearised as B_eq = (8/3π) B_q ω |ξ| a at wave amplitude a (m), iterated
+    to a relaxed fixed point.
+    """
+    bq = np.zeros(6) if quadratic is None else np.asarray(quadratic, dtype=float)
+    beq = np.zeros(6)
+    xi = np.zeros(6, dtype=complex)
+    for _ in range(_EQLIN_ITERATIONS):
+        z = -omega**2 * (mass + added_mass) + 1j * omega * (damping + np.diag(beq)) + stiffness
+        xi_new = np.linalg.solve(z, force)
+        if not bq.any():
+            return xi_new
+        beq_new = 8.0 / (3.0 * math.pi) * bq * omega * np.abs(xi_new) * wave_amplitude_m
+        done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
+        xi, beq = xi_new, 0.5 * (beq + beq_new)
+        if done:
+            break
+    return xi
 
 
 def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: float, *, alone: bool = False,
@@ -104,26 +147,12 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
     """
     damping = damping or ExtraDamping()
     c = db.coefficients(pos_s, omega, heading, model="alone" if alone else model)
-    m = db.ds["auh_mass_matrix"].values
-    k = db.ds["auh_hydrostatic_stiffness"].values
     rhs = c.excitation
     if not alone:
         rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)
-    blin = np.diag(damping.linear)
-    bq = np.asarray(damping.quadratic)
-    beq = np.zeros(6)
-    xi = np.zeros(6, dtype=complex)
-    for _ in range(_EQLIN_ITERATIONS):
-        z = -omega**2 * (m + c.added_mass) + 1j * omega * (c.damping + blin + np.diag(beq)) + k
-        xi_new = np.linalg.solve(z, rhs)
-        if not bq.any():
-            xi = xi_new
-            break
-        beq_new = 8.0 / (3.0 * math.pi) * bq * omega * np.abs(xi_new) * damping.wave_amplitude_m
-        done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
-        xi, beq = xi_new, 0.5 * (beq + beq_new)  # relaxed fixed point
-        if done:
-            break
+    xi = solve_motion(omega, db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values,
+                      c.added_mass, c.damping + np.diag(damping.linear), rhs,
+                      np.asarray(damping.quadratic), damping.wave_amplitude_m)
     kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
     return xi / complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
 

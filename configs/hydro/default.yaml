@@ -32,7 +32,7 @@ near_grid:                              # multibody positions (AUH CG), ship fra
   z_m: [-2.0]
 far_grid:                               # ship-alone field points for the far-field load model
   half_width_m: 50.0
-  spacing_m: 2.0
+  spacing_m: 2.5
   z_m: -2.0
 blend:                                  # hand-over by horizontal distance from the hull
   inner_m: 3.0

@@ -1,0 +1,136 @@
+"""`auh hydro convergence`: how the AUH's RAOs change with panel count.
+
+Solves the AUH alone and the AUH + ship multibody at the study's recovery position, in beam seas,
+for a few frequencies, on meshes from coarse to fine; reports each level's RAOs and their largest
+relative change against the finest level. The default resolution (configs/hydro/default.yaml) is the
+coarsest level within the tolerance the README states.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hydro.bodies import AUH, Ship
+from hydro.config import FarGridConfig, FrequencyConfig, HydroConfig, NearGridConfig, load_hydro_config
+from hydro.constants import DOF_NAMES
+from hydro.rao import solve_motion, viscous_damping
+
+LEVELS: tuple[tuple[str, int, int, float], ...] = (
+    ("coarse", 6, 12, 1.0),
+    ("medium", 10, 20, 0.5),
+    ("fine", 14, 28, 0.35),
+    ("finest", 20, 40, 0.25),
+)
+"""(name, AUH panels along the meridian, AUH panels around, ship panel size in m)."""
+POSITION = (3.0, -2.4, -2.0)
+HEADING_DEG = 90.0
+OMEGAS = FrequencyConfig(min_rad_s=0.6, max_rad_s=3.0, count=5)
+
+
+def _level_config(base: HydroConfig, n_profile: int, n_theta: int, panel_m: float) -> HydroConfig:
+    return dataclasses.replace(
+        base,
+        auh=dataclasses.replace(base.auh, n_profile=n_profile, n_theta=n_theta),
+        ship=dataclasses.replace(base.ship, panel_size_m=panel_m),
+        frequencies=OMEGAS,
+        near_grid=NearGridConfig(x_m=(POSITION[0],), y_m=(POSITION[1],), z_m=(POSITION[2],)),
+        far_grid=FarGridConfig(half_width_m=5.0, spacing_m=5.0, z_m=POSITION[2]),
+        alone_z_m=(POSITION[2],),
+    )
+
+
+def level_raos(cfg: HydroConfig) -> dict[str, np.ndarray]:
+    """RAOs (n_omega, 6) of the AUH alone and beside the ship at :data:`POSITION` for one mesh level."""
+    from hydro import bem
+    from hydro.constants import wavenumber
+    from hydro.conventions import incident_phase
+
+    auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
+    omegas = cfg.frequencies.omegas
+    ih = int(np.argmin(np.abs(np.angle(np.exp(1j * (cfg.all_headings_rad - math.radians(HEADING_DEG)))))))
+    h = float(cfg.all_headings_rad[ih])
+    near = bem.run_task(bem.Task("near", (0, 0, 0)), cfg, n_threads=2)
+    alone = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)
+    ships = [bem.run_task(bem.Task("ship", (i,)), cfg, n_threads=2) for i in range(len(omegas))]
+    a_ship = np.stack([s["added_mass"] for s in ships])
+    b_visc = viscous_damping(ship.mass_matrix, ship.hydrostatic_stiffness, omegas, a_ship,
+                             {3: cfg.ship.roll_damping_ratio, 4: cfg.ship.pitch_damping_ratio})
+    out: dict[str, list[np.ndarray]] = {"alone": [], "ship": []}
+    from hydro.farfield import rotate_axisymmetric
+
+    for n, w in enumerate(omegas):
+        k = wavenumber(w, cfg.water.depth_m, cfg.water.g_m_s2)
+        phase = complex(incident_phase(k, h, POSITION[0], POSITION[1]))
+        xs = ships[n]["froude_krylov"][ih] + ships[n]["diffraction"][ih]
+        xi_s = solve_motion(w, ship.mass_matrix, ship.hydrostatic_stiffness, ships[n]["added_mass"],
+                            ships[n]["damping"] + b_visc, xs)
+        x_near = near["froude_krylov"][n, ih] + near["diffraction"][n, ih]
+        coupling = w * w * near["coupling_added_mass"][n] - 1j * w * near["coupling_damping"][n]
+        xi = solve_motion(w, auh.mass_matrix, auh.hydrostatic_stiffness, near["added_mass"][n], near["damping"][n],
+                          x_near + coupling @ xi_s)
+        out["ship"].append(xi / phase)
+        x0 = rotate_axisymmetric(alone["froude_krylov"][n] + alone["diffraction"][n], h)
+        out["alone"].append(solve_motion(w, auh.mass_matrix, auh.hydrostatic_stiffness, alone["added_mass"][n],
+                                         alone["damping"][n], x0))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def run_convergence(config: str | Path, out: str | Path) -> Path:
+    """Run every level, write ``convergence.csv``, ``convergence.md`` and a plot into ``out``."""
+    from tqdm.auto import tqdm
+
+    from hydro.plots import plot_lines
+
+    base = load_hydro_config(config)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results, panels, secs = {}, {}, {}
+    for name, npf, nth, ps in tqdm(LEVELS, desc="mesh levels"):
+        cfg = _level_config(base, npf, nth, ps)
+        t0 = time.perf_counter()
+        results[name] = level_raos(cfg)
+        secs[name] = time.perf_counter() - t0
+        from hydro import bem
+
+        prov = bem.mesh_provenance(cfg)
+        panels[name] = (prov["auh_panels"], prov["ship_panels"] + prov["ship_lid_panels"])
+    omegas = OMEGAS.omegas
+    ref = results[LEVELS[-1][0]]
+    rows, summary = [], {}
+    for name, *_ in LEVELS:
+        worst = 0.0
+        for case in ("alone", "ship"):
+            r, r_ref = np.abs(results[name][case]), np.abs(ref[case])
+            scale = np.maximum(r_ref.max(axis=0), 1e-9)  # per DOF: change relative to the DOF's peak
+            rel = np.abs(r - r_ref) / scale
+            active = r_ref.max(axis=0) > 1e-3 * r_ref.max()
+            worst = max(worst, float(rel[:, active].max()))
+            for n, w in enumerate(omegas):
+                for i, dof in enumerate(DOF_NAMES):
+                    rows.append([name, panels[name][0], panels[name][1], case, f"{w:.3f}", dof,
+                                 f"{r[n, i]:.6g}", f"{rel[n, i]:.4f}"])
+        summary[name] = worst
+    csv_path = out / "convergence.csv"
+    with csv_path.open("w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["level", "auh_panels", "ship_panels", "case", "omega_rad_s", "dof", "amplitude",
+                     "rel_change_vs_finest"])
+        wr.writerows(rows)
+    md = ["# Mesh convergence of the AUH's RAOs", "",
+          f"Position {POSITION} m, heading {HEADING_DEG:g}°, ω = {', '.join(f'{w:g}' for w in omegas)} rad/s.",
+          "Largest change of any DOF's RAO against the finest level, relative to that DOF's peak.", "",
+          "| level | AUH panels | ship + lid panels | solve time (s) | max relative change |", "|---|---|---|---|---|"]
+    for name, *_ in LEVELS:
+        md.append(f"| {name} | {panels[name][0]} | {panels[name][1]} | {secs[name]:.0f} | {summary[name]:.3f} |")
+    (out / "convergence.md").write_text("\n".join(md) + "\n")
+    plot_lines(np.arange(len(LEVELS)), {"max relative change": np.array([summary[n] for n, *_ in LEVELS])},
+               "level (" + ", ".join(n for n, *_ in LEVELS) + ")", "vs finest", "RAO mesh convergence",
+               out / "convergence.png")
+    print("\n".join(md))
+    return csv_path
