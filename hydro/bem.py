@@ -41,11 +41,17 @@ SHIP_NAME = "ship"
 def auh_mesh(auh: AUH, center_s: tuple[float, float, float] | None = None) -> Any:
     """Capytaine mesh of the AUH hull with its CB at ``center_s`` (m, ship frame).
 
+    Panels inscribed in the curved hull displace less than it (1.9 % less on 10 × 20 panels), which
+    would make the AUH heavier than the water it displaces in the BEM's eyes; the meridian is therefore
+    widened by √(V_exact / V_mesh), which makes the mesh volume exact while keeping the height.
     Without ``center_s`` it is the axisymmetric :class:`capytaine.RotationSymmetricMesh` at the origin,
     which Capytaine solves 4–10× faster; with it, a plain mesh (``RotationSymmetricMesh.translated``
     drops a negative y shift in Capytaine 3.0, so the merged mesh is translated instead).
     """
-    mesh = cpt.RotationSymmetricMesh.from_profile_points(auh.meridian(), n=auh.cfg.n_theta, name="auh")
+    meridian = auh.meridian()
+    raw = cpt.RotationSymmetricMesh.from_profile_points(meridian, n=auh.cfg.n_theta)
+    widen = np.array([math.sqrt(auh.volume / raw.merged().volume), 1.0, 1.0])
+    mesh = cpt.RotationSymmetricMesh.from_profile_points(meridian * widen, n=auh.cfg.n_theta, name="auh")
     if center_s is None:
         return mesh
     return mesh.merged().translated(np.asarray(center_s, dtype=float), name="auh")
@@ -88,7 +94,7 @@ def _ship_body(ship: Ship) -> Any:
 
 
 # ------------------------------------------------------------------------------------------------ tasks
-TASK_VERSIONS = {"alone": 2, "near": 2, "ship": 2}
+TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
 

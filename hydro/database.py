@@ -124,11 +124,11 @@ class HydroDatabase:
     def check_position(self, pos_s: Sequence[float] | np.ndarray) -> np.ndarray:
         """Return the position (m, ship frame) or raise ``ValueError`` (outside the area, in the hull, dry)."""
         p = np.asarray(pos_s, dtype=float).reshape(3)
+        self.auh.check_position(p, self.ship)
         fx, fy = self.far_axes
         check_range("position x (m)", p[0], float(fx[0]), float(fx[-1]))
         check_range("position y (m)", p[1], float(fy[0]), float(fy[-1]))
         check_range("position z (m)", p[2], float(self.alone_z[0]), float(self.alone_z[-1]))
-        self.auh.check_position(p, self.ship)
         return p
 
     def _heading_bracket(self, h: float) -> tuple[int, int, float]:

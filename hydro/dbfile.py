@@ -233,7 +233,7 @@ def read_database(path: str | Path, expect_config: HydroConfig | None = None) ->
         raise ValueError(f"{path} is not a readable netCDF hydro database ({type(exc).__name__}: {exc})") from exc
     ver = ds.attrs.get("schema_version")
     if ver is None or int(ver) != SCHEMA_VERSION:
-        raise ValueError(f"{path}: schema_version = {ver!r}, this software reads schema_version = {SCHEMA_VERSION}; "
+        raise ValueError(f"{path}: schema_version = {ver}, this software reads schema_version = {SCHEMA_VERSION}; "
                          "rebuild the database with `auh hydro build`")
     missing = [v for v in REQUIRED_VARS
                if v not in ds and not (v in COMPLEX_VARS and f"{v}_re" in ds and f"{v}_im" in ds)]
