@@ -94,7 +94,7 @@ def _ship_body(ship: Ship) -> Any:
 
 
 # ------------------------------------------------------------------------------------------------ tasks
-TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2}
+TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2, "inflow": 1}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
 
@@ -120,7 +120,12 @@ class Task:
         if self.kind == "ship":
             return {**common, "ship": d["ship"], "headings_deg": d["headings_deg"], "far_grid": d["far_grid"],
                     "omega_index": self.index[0]}
-        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship'")
+        if self.kind == "inflow":
+            i, j = self.index
+            return {**common, "frequencies": d["inflow_frequencies"], "auh": d["auh"], "ship": d["ship"],
+                    "speed_kn": cfg.inflow_speeds_kn[i],
+                    "position_m": list(cfg.inflow_positions_m[j]), "headings_deg": d["inflow_headings_deg"]}
+        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
 
     def key(self, cfg: HydroConfig) -> str:
         """File stem of the task's cache entry: kind, index and a hash of its inputs."""
@@ -142,7 +147,9 @@ def plan_tasks(cfg: HydroConfig) -> list[Task]:
             for k in range(len(ng.z_m))]
     ships = [Task("ship", (i,)) for i in range(cfg.frequencies.count)]
     alone = [Task("alone", (i,)) for i in range(len(cfg.alone_z_m))]
-    return near + ships + alone
+    inflow = [Task("inflow", (i, j)) for i in range(len(cfg.inflow_speeds_kn))
+              for j in range(len(cfg.inflow_positions_m))]
+    return near + inflow + ships + alone
 
 
 def far_points_half(cfg: HydroConfig) -> np.ndarray:
@@ -192,8 +199,9 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
     auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
     # The direct (potential) formulation is the more accurate on coarse meshes (a sphere's added mass: −0.1 %
     # against +3.5 % for the source formulation on 24 × 48 panels, tests/hydro/test_bem_analytic.py); the
-    # ship-alone solve needs the source strengths for its field points, so it keeps the indirect one.
-    solver = cpt.BEMSolver(method="indirect" if task.kind == "ship" else "direct")
+    # ship-alone solve needs the source strengths for its field points and Capytaine solves forward speed
+    # (the inflow tasks) only with sources, so these two keep the indirect one.
+    solver = cpt.BEMSolver(method="indirect" if task.kind in ("ship", "inflow") else "direct")
     omegas = cfg.frequencies.omegas
     headings = cfg.all_headings_rad
     out: dict[str, list[np.ndarray]] = {}
@@ -231,8 +239,10 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         d = _split(res, None, None, len(headings), w, pbs)
         d.update(_far_field(solver, res, cfg))
         return d
+    elif task.kind == "inflow":
+        return _inflow(task, cfg, solver, auh, ship, n_threads)
     else:
-        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'near', 'ship'")
+        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
     return {k: np.stack(v) for k, v in out.items()}
 
 
@@ -242,6 +252,41 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
     mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.cfg.bg_m))
     return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
                             mass=auh.mass, name=AUH_NAME)
+
+
+def _inflow(task: Task, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_threads: int
+            ) -> dict[str, np.ndarray]:
+    """AUH + ship in a current: full 12 × 12 coefficients at the encounter frequency, per heading and ω."""
+    from hydro.constants import kn2ms
+
+    i, j = task.index
+    speed = kn2ms(cfg.inflow_speeds_kn[i])
+    pos = cfg.inflow_positions_m[j]
+    auh.check_position(pos, ship)
+    body = _auh_body(auh, pos) + _ship_body(ship)
+    names = [capytaine_dof_name(d, b) for b in (AUH_NAME, SHIP_NAME) for d in DOF_NAMES]
+    w_ = cfg.water
+    out: dict[str, list[Any]] = {"added_mass": [], "damping": [], "froude_krylov": [], "diffraction": [],
+                                 "encounter_omega": []}
+    for hdeg in cfg.inflow_headings_deg:
+        beta = math.radians(hdeg)
+        rows: dict[str, list[Any]] = {k: [] for k in out}
+        for w in cfg.inflow_frequencies.omegas:
+            kw = dict(omega=float(w), rho=w_.rho_kg_m3, g=w_.g_m_s2, water_depth=w_.depth_m, forward_speed=speed,
+                      wave_direction=beta)
+            pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in names]
+            pbs.append(cpt.DiffractionProblem(body=body, **kw))
+            res = _solve(solver, pbs, n_threads)
+            we = float(res[0].encounter_omega)
+            rows["added_mass"].append([[res[c].forces[r].real / we**2 for c in range(12)] for r in names])
+            rows["damping"].append([[res[c].forces[r].imag / we for c in range(12)] for r in names])
+            rows["diffraction"].append(from_capytaine(np.array([res[-1].forces[r] for r in names])))
+            fk = froude_krylov_force(pbs[-1])
+            rows["froude_krylov"].append(from_capytaine(np.array([fk[r] for r in names])))
+            rows["encounter_omega"].append(we)
+        for k in out:
+            out[k].append(np.array(rows[k]))
+    return {k: np.stack(v) for k, v in out.items()}  # (heading, ω, ...)
 
 
 FIELD_STEP_M = 0.25

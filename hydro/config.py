@@ -243,8 +243,16 @@ class HydroConfig:
     blend: BlendConfig = field(default_factory=BlendConfig)
     alone_z_m: tuple[float, ...] = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.5, -1.0, -0.6)
     """Depths in m at which the AUH alone is solved (ascending, < -height/2)."""
-    inflow_speeds_kn: tuple[float, ...] = ()
-    """Optional current (inflow) speeds in kn for extra multibody solves at the study positions."""
+    inflow_speeds_kn: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+    """Inflow (current) speeds in kn of extra multibody solves (the study's Fig. 7): both bodies advance at
+    this speed along +x through the water, i.e. a current toward −x (Capytaine's forward-speed,
+    encounter-frequency approximation, which holds for every body of the multibody alike)."""
+    inflow_positions_m: tuple[tuple[float, float, float], ...] = ((3.0, -2.4, -2.0),)
+    """AUH CG positions (ship frame, m) of the inflow solves."""
+    inflow_headings_deg: tuple[float, ...] = (0.0,)
+    """Wave headings (deg) of the inflow solves."""
+    inflow_frequencies: FrequencyConfig = field(default_factory=lambda: FrequencyConfig(0.3, 3.3, 11))
+    """Wave frequencies of the inflow solves (forward-speed solves cost ≈ 30× a zero-speed one)."""
 
     def __post_init__(self) -> None:
         hd = tuple(float(h) for h in self.headings_deg)
@@ -265,6 +273,14 @@ class HydroConfig:
         object.__setattr__(self, "inflow_speeds_kn", sp)
         for s in sp:
             check_range("inflow_speeds_kn", s, 0.0, 10.0)
+        pos = tuple(tuple(float(v) for v in p) for p in self.inflow_positions_m)
+        if any(len(p) != 3 for p in pos) or (sp and not pos):
+            raise ValueError(f"inflow_positions_m must be a non-empty list of [x, y, z] in m, got {pos}")
+        object.__setattr__(self, "inflow_positions_m", pos)
+        ih = tuple(float(h) for h in self.inflow_headings_deg)
+        object.__setattr__(self, "inflow_headings_deg", ih)
+        for h in ih:
+            check_range("inflow_headings_deg", h, -360.0, 360.0)
 
     @property
     def all_headings_rad(self) -> np.ndarray:
@@ -302,6 +318,7 @@ class HydroConfig:
         if unknown:
             raise ValueError(f"hydro config: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
         sub = {"water": WaterConfig, "auh": AUHConfig, "ship": ShipConfig, "frequencies": FrequencyConfig,
+               "inflow_frequencies": FrequencyConfig,
                "near_grid": NearGridConfig, "far_grid": FarGridConfig, "blend": BlendConfig}
         kwargs: dict[str, Any] = {}
         for k, v in data.items():
@@ -311,8 +328,10 @@ class HydroConfig:
                     if vv in ("inf", ".inf"):
                         v[kk] = math.inf
                 kwargs[k] = _from_mapping(sub[k], v, k)
-            elif k in ("headings_deg", "alone_z_m", "inflow_speeds_kn"):
+            elif k in ("headings_deg", "alone_z_m", "inflow_speeds_kn", "inflow_headings_deg"):
                 kwargs[k] = tuple(v)
+            elif k == "inflow_positions_m":
+                kwargs[k] = tuple(tuple(p) for p in v)
             else:
                 kwargs[k] = v
         return HydroConfig(**kwargs)

@@ -180,6 +180,9 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     put("far_radiated_strain", (*fd, "ship_dof", "strain"), far["rad_strain"], UNITS["strain_rad"],
         "d(u_z)/dx and d(u_z)/dy of the ship's radiated wave per unit ship motion")
 
+    if cfg.inflow_speeds_kn:
+        _put_inflow(ds, cfg, tasks, put)
+
     ds.attrs.update({
         "title": "auh-recovery hydrodynamic database",
         "schema_version": SCHEMA_VERSION,
@@ -194,6 +197,39 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     })
     ds.attrs.update({k: v for k, v in provenance.items()})
     return ds
+
+
+def _put_inflow(ds: xr.Dataset, cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], put: Any) -> None:
+    """Add the current (forward-speed) multibody solves of the study's Fig. 7."""
+    from hydro.constants import kn2ms
+
+    ns, npnt = len(cfg.inflow_speeds_kn), len(cfg.inflow_positions_m)
+    pos = np.asarray(cfg.inflow_positions_m)
+    names12 = [f"{b}_{d}" for b in ("auh", "ship") for d in DOF_NAMES]
+    ds.coords["inflow_speed"] = ("inflow_speed", [kn2ms(v) for v in cfg.inflow_speeds_kn],
+                                 {"units": "m/s", "long_name": "speed of both bodies along +x through the water"})
+    ds.coords["inflow_point"] = ("inflow_point", np.arange(npnt))
+    for c, name in enumerate(("x", "y", "z")):
+        ds.coords[f"inflow_{name}"] = ("inflow_point", pos[:, c], {"units": "m", "long_name": f"AUH CG {name}"})
+    ds.coords["inflow_heading"] = ("inflow_heading", np.radians(cfg.inflow_headings_deg), {"units": "rad"})
+    ds.coords["inflow_omega"] = ("inflow_omega", cfg.inflow_frequencies.omegas,
+                                 {"units": "rad/s", "long_name": "wave angular frequency (absolute)"})
+    ds.coords["dof12"] = ("dof12", names12)
+    ds.coords["dof12_j"] = ("dof12_j", names12)
+
+    def stack(key: str) -> np.ndarray:
+        return np.stack([np.stack([tasks[f"inflow_{i}_{j}"][key] for j in range(npnt)]) for i in range(ns)])
+
+    dims = ("inflow_speed", "inflow_point", "inflow_heading", "inflow_omega")
+    put("inflow_added_mass", (*dims, "dof12", "dof12_j"), stack("added_mass"), UNITS["added_mass"],
+        "AUH + ship added mass in a current, at the encounter frequency")
+    put("inflow_radiation_damping", (*dims, "dof12", "dof12_j"), stack("damping"), UNITS["radiation_damping"],
+        "AUH + ship radiation damping in a current")
+    put("inflow_froude_krylov", (*dims, "dof12"), stack("froude_krylov"), UNITS["froude_krylov"],
+        "Froude-Krylov force in a current")
+    put("inflow_diffraction", (*dims, "dof12"), stack("diffraction"), UNITS["diffraction"],
+        "diffraction force in a current")
+    put("inflow_encounter_omega", dims, stack("encounter_omega"), "rad/s", "encounter frequency")
 
 
 def write_database(ds: xr.Dataset, path: str | Path) -> Path:

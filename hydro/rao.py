@@ -157,6 +157,40 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
     return xi / complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
 
 
+def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0) -> dict[float, np.ndarray]:
+    """AUH RAOs (n_omega, 6) in a current, per inflow speed (m/s), from the coupled 12-DOF AUH + ship solve.
+
+    Frequencies are the database's ``inflow_omega`` (absolute wave frequencies); the coefficients are at the
+    encounter frequency ω_e = ω − kU cos β, at which the bodies respond.
+    """
+    ds = db.ds
+    if "inflow_added_mass" not in ds:
+        raise ValueError(f"{db.path} holds no inflow solves; set inflow_speeds_kn in its config and rebuild")
+    m = np.zeros((12, 12))
+    k = np.zeros((12, 12))
+    m[:6, :6], m[6:, 6:] = ds["auh_mass_matrix"].values, ds["ship_mass_matrix"].values
+    k[:6, :6], k[6:, 6:] = ds["auh_hydrostatic_stiffness"].values, ds["ship_hydrostatic_stiffness"].values
+    bv = np.zeros((12, 12))
+    bv[6:, 6:] = ship_viscous_damping(db)
+    out = {}
+    for i, u in enumerate(ds["inflow_speed"].values):
+        sel = ds.isel(inflow_speed=i, inflow_point=point, inflow_heading=heading_index)
+        a, b = sel["inflow_added_mass"].values, sel["inflow_radiation_damping"].values
+        x = (sel["inflow_froude_krylov_re"] + sel["inflow_diffraction_re"]).values + 1j * (
+            sel["inflow_froude_krylov_im"] + sel["inflow_diffraction_im"]).values
+        we = sel["inflow_encounter_omega"].values
+        out[float(u)] = np.array([solve_motion12(float(we[n]), m, k, a[n], b[n] + bv, x[n])[:6]
+                                  for n in range(len(we))])
+    return out
+
+
+def solve_motion12(omega_e: float, mass: np.ndarray, stiffness: np.ndarray, added_mass: np.ndarray,
+                   damping: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """Solve the coupled [−ωe²(M + A) + iωe B + K] ξ = F of any size (here AUH + ship, 12 DOFs)."""
+    z = -omega_e**2 * (mass + added_mass) + 1j * omega_e * damping + stiffness
+    return np.linalg.solve(z, force)
+
+
 def rao_rows(omegas: np.ndarray, raos: np.ndarray) -> list[tuple[float, str, float, str, float]]:
     """Long-format rows (omega_rad_s, dof, amplitude, unit, phase_deg) of RAOs shaped (n_omega, 6)."""
     rows = []

@@ -92,6 +92,26 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
                                                      strict=True) if np.abs(r_alone).max() > 0) + "", ""]
     steps.update(1)
 
+    # Fig. 7: the recommended position in a current (inflow speeds), roll and yaw.
+    if "inflow_added_mass" in db.ds:
+        from hydro.constants import KNOT
+        from hydro.rao import inflow_raos
+
+        io = db.ds["inflow_omega"].values
+        curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db).items()}
+        pos7 = tuple(float(db.ds[f"inflow_{c}"].values[0]) for c in "xyz")
+        h7 = float(db.ds["inflow_heading"].values[0])
+        curves["0 kn (zero-speed database)"] = np.array([auh_rao(db, pos7, w, h7) for w in io])
+        tag = "fig7_inflow_speeds"
+        plot_raos(io, curves, f"FIG7: AUH beside the ship at {_fmt(pos7)} m in a current, heading "
+                  f"{math.degrees(h7):g}°", out / f"{tag}.png", ("surge", "heave", "roll", "pitch", "yaw"))
+        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "", "| inflow | max roll (deg/m) | max yaw (deg/m) |",
+                  "|---|---|---|"]
+        for label, r in curves.items():
+            roll, yaw = np.degrees(np.abs(r[:, 3])).max(), np.degrees(np.abs(r[:, 5])).max()
+            lines.append(f"| {label} | {roll:.3f} | {yaw:.3f} |")
+        lines.append("")
+
     # How far the ship reaches: sway RAO in beam seas against the independent check in NOTES.md.
     h = math.radians(90.0)
     lines += ["## Ship influence, beam sea (sway RAO, m/m, x = 10 m, z = −2 m)", "",

@@ -38,3 +38,8 @@ blend:                                  # hand-over by horizontal distance from 
   inner_m: 3.0
   outer_m: 6.0
 alone_z_m: [-12, -8, -5, -3, -2, -1.5, -1.0, -0.6]
+# The study's Fig. 7: AUH and ship in a current (both advance at this speed along +x through the water)
+inflow_speeds_kn: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+inflow_positions_m: [[3.0, -2.4, -2.0]]
+inflow_headings_deg: [0.0]
+inflow_frequencies: {min_rad_s: 0.3, max_rad_s: 3.3, count: 11}

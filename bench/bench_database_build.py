@@ -1,0 +1,75 @@
+"""Benchmark: build the default hydrodynamic database from scratch and time its use.
+
+    .venv/bin/python bench/bench_database_build.py [--config configs/hydro/default.yaml] [--jobs 2]
+
+Prints the wall time of a full build (fresh cache) against the 20-minute target, the time per kind of
+BEM task, the database size, and how fast the interpolating database answers (coefficients and RAOs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+TARGET_S = 20 * 60
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--config", type=Path, default=Path("configs/hydro/default.yaml"))
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--db", type=Path, default=None, help="skip the build and time this database only")
+    args = ap.parse_args()
+
+    from hydro.config import load_hydro_config
+    from hydro.database import HydroDatabase
+    from hydro.rao import auh_rao, ship_rao
+
+    cfg = load_hydro_config(args.config)
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.db is None:
+            from hydro import bem
+            from hydro.build import build_database
+
+            t0 = time.perf_counter()
+            path, _ = build_database(cfg, Path(tmp) / "db.nc", Path(tmp) / "cache", n_jobs=args.jobs)
+            wall = time.perf_counter() - t0
+            per_kind: dict[str, list[float]] = {}
+            for t in bem.plan_tasks(cfg):
+                with np.load(Path(tmp) / "cache" / f"{t.key(cfg)}.npz") as f:
+                    per_kind.setdefault(t.kind, []).append(float(f["task_seconds"]))
+            print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 20 min target")
+            for kind, secs in per_kind.items():
+                print(f"  {kind:5s}: {len(secs):3d} tasks, {np.mean(secs):6.1f} s each, {np.sum(secs):7.0f} s in all")
+            print(f"  database size: {path.stat().st_size / 1e6:.1f} MB")
+        else:
+            path = args.db
+        db = HydroDatabase(path)
+        t0 = time.perf_counter()
+        _ = db._near, db._far, db._alone  # envelopes are built once, on first use
+        t_env = time.perf_counter() - t0
+        rng = np.random.default_rng(0)
+        pts = [(rng.uniform(-40, 40), rng.uniform(-40, -6), -2.0) for _ in range(100)]
+        pts += [(rng.uniform(-14, 14), rng.uniform(-7, -3), -2.0) for _ in range(100)]
+        t0 = time.perf_counter()
+        for p in pts:
+            db.coefficients(p, 1.234, 0.7)
+        t_coef = (time.perf_counter() - t0) / len(pts)
+        xi = ship_rao(db, 1.234, 0.7)
+        t0 = time.perf_counter()
+        for p in pts:
+            auh_rao(db, p, 1.234, 0.7, ship_xi=xi)
+        t_rao = (time.perf_counter() - t0) / len(pts)
+        print(f"database load + envelopes: {t_env:.2f} s; coefficients(): {1e3 * t_coef:.2f} ms per call; "
+              f"auh_rao(): {1e3 * t_rao:.2f} ms per call; a 34-frequency RAO ≈ {34 * t_rao:.2f} s")
+        print(f"(frequency grid {len(db.omegas)} values {db.omegas[0]:.2f}–{db.omegas[-1]:.2f} rad/s, "
+              f"{len(db.headings)} headings every {math.degrees(db.headings[1] - db.headings[0]):.0f}°)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,79 @@
+"""The `auh hydro …` commands on the small synthetic database."""
+
+import csv
+import math
+
+import pytest
+import yaml
+
+from agents.cli import main
+from hydro.constants import DOF_NAMES
+
+
+def test_rao_csv_contract(tmp_path, tiny_db_path, tiny_db):
+    out = tmp_path / "rao.csv"
+    assert main(["hydro", "rao", "--position", "0", "-3", "-1.5", "--heading-deg", "90", "--db", str(tiny_db_path),
+                 "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0].keys()) == ["omega_rad_s", "dof", "amplitude", "unit", "phase_deg"]
+    assert len(rows) == 6 * len(tiny_db.omegas)
+    assert [r["dof"] for r in rows[:6]] == list(DOF_NAMES)
+    units = {r["dof"]: r["unit"] for r in rows}
+    assert units["heave"] == "m/m" and units["roll"] == "deg/m"
+    assert all(-180.0 <= float(r["phase_deg"]) <= 180.0 for r in rows)
+    assert (tmp_path / "rao.png").stat().st_size > 10_000
+
+
+def test_rao_alone_equals_library(tmp_path, tiny_db_path, tiny_db):
+    from hydro.rao import auh_rao
+
+    out = tmp_path / "alone.csv"
+    main(["hydro", "rao", "--position", "2", "-4", "-2.5", "--heading-deg", "30", "--alone", "--db",
+          str(tiny_db_path), "--out", str(out)])
+    rows = [r for r in csv.DictReader(out.open()) if r["dof"] == "pitch"]
+    w = float(rows[1]["omega_rad_s"])
+    lib = auh_rao(tiny_db, (2, -4, -2.5), w, math.radians(30), alone=True)
+    assert float(rows[1]["amplitude"]) == pytest.approx(abs(lib[4]) * 180 / math.pi, rel=1e-5)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--position", "0", "0", "-0.5"], "inside the ship's hull"),
+    (["--position", "0", "-3", "0.2"], "above the free surface"),
+])
+def test_rao_bad_input_exits_2(tmp_path, tiny_db_path, capsys, args, match):
+    code = main(["hydro", "rao", *args, "--heading-deg", "0", "--db", str(tiny_db_path), "--out",
+                 str(tmp_path / "x.csv")])
+    assert code == 2
+    assert match in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_station_map(tmp_path, tiny_db_path):
+    out = tmp_path / "map.csv"
+    assert main(["hydro", "station-map", "--db", str(tiny_db_path), "--hs-m", "0.5", "--tp-s", "4", "--z-m", "-1.5",
+                 "--x-range-m", "-4", "4", "--y-range-m", "-4", "4", "--spacing-m", "2", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert rows[0]["rank"] == "1"
+    vals = [float(r["rim_index_m"]) for r in rows]
+    assert vals == sorted(vals) and all(v > 0 for v in vals)
+    assert len(rows) == 25  # all 5 × 5 stations are valid at z = −1.5 m (below the 0.3 m draft)
+    assert (tmp_path / "map.png").exists()
+
+
+def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
+    from hydro import bem
+
+    cfg_path = tmp_path / "tiny.yaml"
+    cfg_path.write_text(yaml.safe_dump(tiny_cfg.to_dict()))
+    cache = tmp_path / "cache"
+    out = tmp_path / "db.nc"
+    assert main(["hydro", "build", "--config", str(cfg_path), "--out", str(out), "--cache", str(cache),
+                 "--no-progress"]) == 0
+    assert out.exists()
+    n_tasks = len(bem.plan_tasks(tiny_cfg))
+    assert len(list(cache.glob("*.npz"))) == n_tasks
+    # an interrupted build: one task's result lost; the rebuild redoes only that one
+    victim = sorted(cache.glob("near_*.npz"))[3]
+    victim.unlink()
+    _, timings = bem.run_tasks(tiny_cfg, cache, n_jobs=1, progress=False)
+    assert list(timings) == [victim.name.rsplit("_", 1)[0]]
