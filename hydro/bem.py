@@ -94,6 +94,9 @@ def _ship_body(ship: Ship) -> Any:
 
 
 # ------------------------------------------------------------------------------------------------ tasks
+FIELD_STEP_M = 0.25
+"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
+
 TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2, "inflow": 1}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
@@ -109,7 +112,8 @@ class Task:
         """Everything this task's result depends on (its cache key is the hash of it)."""
         d = cfg.to_dict()
         common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
-                  "frequencies": d["frequencies"]}
+                  "frequencies": d["frequencies"], "method": solver_method(self.kind),
+                  "field_step_m": FIELD_STEP_M, "capytaine": cpt.__version__}
         if self.kind == "alone":
             return {**common, "auh": d["auh"], "z_m": cfg.alone_z_m[self.index[0]]}
         if self.kind == "near":
@@ -138,6 +142,11 @@ class Task:
     def name(self) -> str:
         """Short label (kind and index), as a build's assembly refers to it."""
         return f"{self.kind}_" + "_".join(str(i) for i in self.index)
+
+
+def solver_method(kind: str) -> str:
+    """Capytaine formulation of a kind of task (part of its cache key)."""
+    return "indirect" if kind in ("ship", "inflow") else "direct"
 
 
 def plan_tasks(cfg: HydroConfig) -> list[Task]:
@@ -197,11 +206,11 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
 def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
     """Solve one task with Capytaine; return its arrays in our conventions."""
     auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
-    # The direct (potential) formulation is the more accurate on coarse meshes (a sphere's added mass: −0.1 %
-    # against +3.5 % for the source formulation on 24 × 48 panels, tests/hydro/test_bem_analytic.py); the
+    # The direct (potential) formulation is the more accurate on coarse meshes (a deep sphere's added mass on
+    # 24 × 48 panels: +0.4 % against +3.5 % for the source formulation, tests/hydro/test_bem_analytic.py); the
     # ship-alone solve needs the source strengths for its field points and Capytaine solves forward speed
     # (the inflow tasks) only with sources, so these two keep the indirect one.
-    solver = cpt.BEMSolver(method="indirect" if task.kind in ("ship", "inflow") else "direct")
+    solver = cpt.BEMSolver(method=solver_method(task.kind))
     omegas = cfg.frequencies.omegas
     headings = cfg.all_headings_rad
     out: dict[str, list[np.ndarray]] = {}
@@ -287,10 +296,6 @@ def _inflow(task: Task, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_t
         for k in out:
             out[k].append(np.array(rows[k]))
     return {k: np.stack(v) for k, v in out.items()}  # (heading, ω, ...)
-
-
-FIELD_STEP_M = 0.25
-"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
 
 
 def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, np.ndarray]:

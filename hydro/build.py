@@ -16,7 +16,8 @@ def build_database(cfg: HydroConfig, out: str | Path, cache_root: str | Path = D
                    progress: bool = True) -> tuple[Path, float]:
     """Build the database of ``cfg`` into ``out``; return the path and the wall time in s.
 
-    Finished tasks are cached under ``cache_root/<config hash>/``: an interrupted build resumes.
+    Finished tasks are cached in ``cache_root``, each file named by the hash of that task's own inputs:
+    an interrupted build resumes, and a changed config recomputes only the tasks it affects.
     """
     from hydro import bem  # the only Capytaine importer, imported when a build is asked for
 

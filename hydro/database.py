@@ -39,6 +39,8 @@ from hydro.farfield import (
     small_body_model,
 )
 
+LONG_WAVE_KR = 0.1
+"""Below this kR (R: AUH radius) the small-body strain coefficient is held at its value just above."""
 _HEADING_GAP_MAX = math.radians(45.0) + 1e-9
 """Widest gap between stored headings across which the ship's effect is interpolated (rad)."""
 
@@ -92,6 +94,8 @@ class HydroDatabase:
         self.headings = self.ds["heading"].values.astype(float)
         self.k = np.array([wavenumber(w, self.cfg.water.depth_m, self.cfg.water.g_m_s2) for w in self.omegas])
         self.alone_z = self.ds["alone_z"].values.astype(float)
+        self._alone_cache: dict[tuple[int, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._sb_cache: dict[tuple[int, float], SmallBodyModel] = {}
         self.near_axes = [self.ds[a].values.astype(float) for a in ("near_x", "near_y", "near_z")]
         self.far_axes = [self.ds[a].values.astype(float) for a in ("far_x", "far_y")]
         b = self.cfg.blend
@@ -135,6 +139,7 @@ class HydroDatabase:
         order = np.argsort(self.headings)
         hs = self.headings[order]
         ext = np.concatenate([hs, [hs[0] + 2 * np.pi]])
+        h = float(hs[0] + np.mod(h - hs[0], 2 * np.pi))  # into [hs[0], hs[0] + 2π)
         i = int(np.clip(np.searchsorted(ext, h, side="right") - 1, 0, len(hs) - 1))
         t = (h - ext[i]) / (ext[i + 1] - ext[i])
         return int(order[i]), int(order[(i + 1) % len(hs)]), float(t)
@@ -148,13 +153,33 @@ class HydroDatabase:
         return {"x0_env": x0 / f[..., None], "A": ds["alone_added_mass"].values.astype(float),
                 "B": ds["alone_radiation_damping"].values.astype(float)}
 
+    def scatter_phase(self, k: float, heading: float, x_s: np.ndarray | float, y_s: np.ndarray | float
+                      ) -> np.ndarray:
+        """Phase of a wave the hull scatters: the incident phase at the nearest hull point, then e^{−ikd}.
+
+        Beside the hull the scattered wave stays locked to the incident one along the side, and away from it
+        it travels outward; dividing the ship-induced load by this phase leaves an envelope that varies
+        slowly along x, y and heading (removing e^{−ikd} alone left it aliased along the sides).
+        """
+        half_l, half_b = 0.5 * self.cfg.ship.length_m, 0.5 * self.cfg.ship.beam_m
+        xh, yh = np.clip(x_s, -half_l, half_l), np.clip(y_s, -half_b, half_b)
+        return incident_phase(k, heading, xh, yh) * outgoing_phase(k, self.ship.horizontal_distance(x_s, y_s))
+
     def _alone_at(self, iw: int, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """AUH-alone A, B and heading-0 excitation (phase at its CG) at stored frequency ``iw``, depth z."""
+        key = (iw, float(z))
+        hit = self._alone_cache.get(key)
+        if hit is not None:
+            return hit
         br = [_bracket(self.alone_z, z)]
         al = self._alone
         f = float(depth_factor(self.k[iw], z, self.cfg.water.depth_m))
-        return (_multilinear(al["A"][:, iw], br), _multilinear(al["B"][:, iw], br),
-                _multilinear(al["x0_env"][:, iw], br) * f)
+        out = (_multilinear(al["A"][:, iw], br), _multilinear(al["B"][:, iw], br),
+               _multilinear(al["x0_env"][:, iw], br) * f)
+        if len(self._alone_cache) > 4096:
+            self._alone_cache.clear()
+        self._alone_cache[key] = out
+        return out
 
     @cached_property
     def _near(self) -> dict[str, np.ndarray]:
@@ -173,6 +198,7 @@ class HydroDatabase:
         cpl = np.empty(Ac.shape, dtype=complex)
         for iw, (w, k) in enumerate(zip(self.omegas, self.k, strict=True)):
             back = 1.0 / outgoing_phase(k, d)[:, :, None]
+            sback = [1.0 / self.scatter_phase(k, h, X, Y)[..., None] for h in self.headings]
             for iz, z in enumerate(zg):
                 a_al, b_al, x0 = self._alone_at(iw, z)
                 f = float(depth_factor(k, z, self.cfg.water.depth_m))
@@ -180,7 +206,7 @@ class HydroDatabase:
                 dB[:, :, iz, iw] = B[:, :, iz, iw] - b_al
                 for ih, h in enumerate(self.headings):
                     inc = rotate_axisymmetric(x0, h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
-                    res[:, :, iz, iw, ih] = (exc[:, :, iz, iw, ih] - inc) * back / f
+                    res[:, :, iz, iw, ih] = (exc[:, :, iz, iw, ih] - inc) * sback[ih] / f
                 cpl[:, :, iz, iw] = (w * w * Ac[:, :, iz, iw] - 1j * w * Bc[:, :, iz, iw]) * back[..., None] / f
         return {"residual_env": res, "dA": dA, "dB": dB, "coupling_env": cpl}
 
@@ -191,14 +217,35 @@ class HydroDatabase:
         X, Y = np.meshgrid(*self.far_axes, indexing="ij")
         d = self.ship.horizontal_distance(X, Y)
         back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)[..., None, None]  # (x, y, ω, 1, 1)
-        return {name: complex_var(ds, f"far_{name}") * back for name in
-                ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+        sback = 1.0 / np.stack([np.stack([self.scatter_phase(k, h, X, Y) for h in self.headings], axis=-1)
+                                for k in self.k], axis=2)[..., None]  # (x, y, ω, heading, 1)
+        out = {name: complex_var(ds, f"far_{name}") * back for name in ("radiated_velocity", "radiated_strain")}
+        out.update({name: complex_var(ds, f"far_{name}") * sback
+                    for name in ("scattered_velocity", "scattered_strain")})
+        return out
 
     def _small_body(self, iw: int, z: float) -> SmallBodyModel:
+        """Small-body model at stored frequency ``iw`` and depth z.
+
+        Its strain coefficient β divides by φ_xz ∝ k, so in long waves (kR below
+        :data:`LONG_WAVE_KR`) it is taken from the first frequency above, where it is well conditioned
+        (the strain term itself vanishes with k there).
+        """
+        key = (iw, float(z))
+        hit = self._sb_cache.get(key)
+        if hit is not None:
+            return hit
         a_al, _, x0 = self._alone_at(iw, z)
         w = self.cfg.water
-        return small_body_model(x0, a_al, w.rho_kg_m3 * self.auh.volume, self.cfg.auh.bg_m, float(self.omegas[iw]),
-                                float(self.k[iw]), z, w.g_m_s2, w.depth_m)
+        sb = small_body_model(x0, a_al, w.rho_kg_m3 * self.auh.volume, self.cfg.auh.bg_m, float(self.omegas[iw]),
+                              float(self.k[iw]), z, w.g_m_s2, w.depth_m)
+        ok = np.nonzero(self.k * self.auh.radius >= LONG_WAVE_KR)[0]
+        if self.k[iw] * self.auh.radius < LONG_WAVE_KR and len(ok):
+            sb = sb._replace(beta=self._small_body(int(ok[0]), z).beta)
+        if len(self._sb_cache) > 4096:
+            self._sb_cache.clear()
+        self._sb_cache[key] = sb
+        return sb
 
     # ---------------------------------------------------------------------------------------- models
     def blend_weight(self, x_s: float, y_s: float) -> float:
@@ -277,9 +324,9 @@ class HydroDatabase:
                     r, c = r + w_omega * wgt * er, c + w_omega * wgt * ec
             x0 = x0 + w_omega * self._alone_at(iw, p[2])[2]
         d = float(self.ship.horizontal_distance(p[0], p[1]))
-        out = complex(outgoing_phase(k, d))
-        exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + r * out
-        return AUHCoefficients(a, b, exc, c * out)
+        scat = complex(self.scatter_phase(k, h, p[0], p[1]))
+        exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + r * scat
+        return AUHCoefficients(a, b, exc, c * complex(outgoing_phase(k, d)))
 
     def ship_coefficients(self, omega: float, heading: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ship (6 × 6 added mass, 6 × 6 damping, (6,) complex excitation, phase at the origin)."""

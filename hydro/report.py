@@ -8,6 +8,7 @@ ship-influence table in beam seas, the near/far model agreement in the overlap, 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,7 @@ def _raos(db: HydroDatabase, pos: tuple[float, float, float], heading: float, al
                      for w, s in zip(db.omegas, ship, strict=True)])
 
 
-def _fmt(pos: tuple[float, float, float]) -> str:
+def _fmt(pos: Sequence[float]) -> str:
     return "(" + ", ".join(f"{v:g}" for v in pos) + ")"
 
 
@@ -55,7 +56,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
              f"Database `{db_path}` (config {db.cfg.sha256()[:12]}, Capytaine {db.ds.attrs.get('capytaine_version')}, "
              f"AUH {db.ds.attrs.get('auh_panels')} panels, ship {db.ds.attrs.get('ship_panels')} + lid "
              f"{db.ds.attrs.get('ship_lid_panels')} panels).", ""]
-    steps = tqdm(total=6, desc="report", unit="part")
+    steps = tqdm(total=7, desc="report", unit="part")
 
     # Figs. 4 and 5 of the study: positions of Tables 2 and 3, following sea.
     for name, table, dofs in (("fig4_table2_following", TABLE2, ("surge", "heave", "roll", "pitch")),
@@ -85,11 +86,14 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         write_rao_csv(out / f"rao_{tag}_alone.csv", db.omegas, r_alone)
         plot_raos(db.omegas, {"beside ship": r_ship, "alone": r_alone},
                   f"FIG6: AUH at {_fmt(RECOMMENDED)} m, heading {hd:g}°", out / f"{tag}.png")
-        ratio = np.abs(r_ship).max(axis=0) / np.maximum(np.abs(r_alone).max(axis=0), 1e-12)
+        peak_s, peak_a = np.abs(r_ship).max(axis=0), np.abs(r_alone).max(axis=0)
+        names = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+        unit = ["m/m"] * 3 + ["deg/m"] * 3
+        scale = [1.0] * 3 + [180 / math.pi] * 3
+        cells = [f"{d} {peak_s[i] / peak_a[i]:.2f}" if peak_a[i] > 1e-6 * peak_a.max() else
+                 f"{d} (alone 0, beside {peak_s[i] * scale[i]:.3f} {unit[i]})" for i, d in enumerate(names)]
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
-                  "Peak RAO beside the ship / peak RAO alone: " + ", ".join(
-                      f"{d} {v:.2f}" for d, v in zip(("surge", "sway", "heave", "roll", "pitch", "yaw"), ratio,
-                                                     strict=True) if np.abs(r_alone).max() > 0) + "", ""]
+                  "Peak RAO beside the ship / peak RAO alone: " + ", ".join(cells), ""]
     steps.update(1)
 
     # Fig. 7: the recommended position in a current (inflow speeds), roll and yaw.

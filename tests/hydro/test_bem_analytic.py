@@ -3,14 +3,19 @@
 Bodies are spheres and a thin oblate spheroid built through :class:`hydro.config.AUHConfig` with
 ``profile="ellipsoid"``, so the whole chain (meridian → axisymmetric mesh → CG/rotation centre →
 Capytaine → our e^{+iωt} convention) is exercised. Every solve uses the axisymmetric mesh, 2–3
-frequencies and at most a few thousand panels; the module runs in a few seconds on 2 cores.
+frequencies and at most a few thousand panels; the module runs in ~15 s on 2 cores.
 
-Accuracy of the pipeline's solver. ``run_task`` uses Capytaine's default *indirect* (source) method with
-constant panels and centroid collocation. On a sphere its added mass converges only to first order in
-the panel size h and from above (+6.6 % surge / +3.9 % heave at 10×20 panels, +3.5 % / +2.7 % at 24×48,
-+2.2 % / +1.8 % at 40×80), while the inscribed polyhedron's volume (which drives the Froude–Krylov force)
-converges to second order (−4.0 %, −0.7 %, −0.3 %). Tolerances below are set from these measured
-discretisation errors with some margin, and the convergence test checks the O(h) behaviour itself.
+Accuracy of the pipeline's solver. ``run_task`` solves the AUH with Capytaine's *direct* (potential)
+formulation, constant panels and centroid collocation, on a mesh whose meridian :func:`hydro.bem.auh_mesh`
+widens radially by √(V / V_inscribed) so that it displaces exactly the analytic volume V (to 1e-14). The
+Froude–Krylov force is then exact to ≤ 2e-6. The sphere's added mass converges from above, against ρV/2
+(with its 0.02 % / 0.04 % wall-image correction at 10 radii depth): surge / heave +1.17 % / +2.81 % on
+12×24 panels, +0.36 % / +0.76 % on 24×48, +0.18 % / +0.31 % on 40×80 — observed orders 1.4–1.9, not a
+clean power of h. Most of it is the widening itself: it makes the sphere a slightly oblate polyhedron
+(radius × 1.0036 at 24×48), raising heave more than surge; on the unwidened inscribed mesh the same
+solver gives −0.12 % / −0.35 % at 24×48 (and a −0.71 % volume). Tolerances below are set from these
+measured errors with a margin of about 1.5–3, and the convergence tests check monotone, at least
+first-order convergence without assuming an asymptotic rate (no Richardson extrapolation).
 
 Notation: a = radius, c = polar semi-axis, V = displaced volume, ρ = water density, k = ω²/g (deep water),
 z_c = depth of the body's centre (< 0). DOF order surge, sway, heave, roll, pitch, yaw.
@@ -123,7 +128,7 @@ def deep_sphere() -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def sphere_mesh_series(deep_sphere: dict[str, Any]) -> dict[tuple[int, int], dict[str, Any]]:
-    """The deep sphere on a coarse, the reference and a fine mesh (the latter ≈ 3200 panels, ~2 s)."""
+    """The deep sphere on a coarse, the reference and a fine mesh (the latter 3200 panels, ~4 s)."""
     out = {N_FINE: deep_sphere}
     for mesh in ((12, 24), (40, 80)):
         out[mesh] = solve(ellipsoid_cfg(SPHERE_D, SPHERE_D, (DEEP_ZC - SPHERE_BG,), (0.3, 1.0, 2), mesh,
@@ -188,33 +193,43 @@ def test_deep_sphere_translational_added_mass(deep_sphere: dict[str, Any]) -> No
     assert deep_sphere["volume"] == pytest.approx(SPHERE_V, rel=1e-12)
     am = deep_sphere["added_mass"]
     for j in TRANSLATION:
-        # measured +3.5 % (surge, sway) and +2.7 % (heave): O(h) error of the indirect source method
-        assert np.all(np.abs(am[:, j, j] / a_an - 1.0) < 0.05), (j, am[:, j, j] / a_an)
+        # measured +0.38 … +0.40 % (surge, sway) and +0.79 … +0.84 % (heave), ω = 0.3 … 1 rad/s: the mesh
+        # error (mostly the radial widening, see the module docstring) plus the 0.02–0.05 % free-surface effect
+        assert np.all(np.abs(am[:, j, j] / a_an - 1.0) < 0.015), (j, am[:, j, j] / a_an)
     # axisymmetry: surge and sway identical
     np.testing.assert_allclose(am[:, 0, 0], am[:, 1, 1], rtol=1e-9)
-    # the free surface 10 radii above changes A by < 0.1 % between ω = 0.3 and 1.0 rad/s
+    # the free surface 10 radii above changes A by < 0.1 % between ω = 0.3 and 1.0 rad/s (measured 0.02 % surge,
+    # 0.05 % heave)
     np.testing.assert_allclose(am[0, TRANSLATION, TRANSLATION], am[1, TRANSLATION, TRANSLATION], rtol=1e-3)
 
 
 def test_deep_sphere_added_mass_converges(sphere_mesh_series: dict[tuple[int, int], dict[str, Any]]) -> None:
-    """Errors shrink monotonically with refinement, at first order, toward ρV/2."""
-    a_an = 0.5 * RHO * SPHERE_V
+    """Errors shrink monotonically with refinement, from above and at least at first order, toward ρV/2.
+
+    Reference at ω = 0.3 rad/s, where k · 2|z_c| = 0.09 and the free surface acts as a rigid wall:
+    ρV/2 · (1 + c ε³), ε = a/|z_c| = 0.1, c = 3/8 (heave) or 3/16 (surge) (Lamb, Art. 98; see the wall
+    test), a +0.04 % / +0.02 % correction. Measured errors on 12×24, 24×48, 40×80 panels: surge +1.17,
+    +0.36, +0.18 %; heave +2.81, +0.76, +0.31 %. The error ratios 3.2, 2.1 (surge) and 3.7, 2.4 (heave)
+    exceed the first-order ratios n₂/n₁ = 2, 1.67 but correspond to orders 1.4–1.9 that drift with n: the
+    O(h²) radial widening of the mesh and the solver's own error (of opposite sign, see the module
+    docstring) do not combine into one power of h, so no extrapolation is attempted.
+    """
     meshes = sorted(sphere_mesh_series)  # (12, 24), (24, 48), (40, 80)
-    for j in (0, 2):
-        err = np.array([sphere_mesh_series[m]["added_mass"][0, j, j] / a_an - 1.0 for m in meshes])
-        assert np.all(err > 0.0)  # the indirect method overestimates, from above
-        assert np.all(np.diff(err) < 0.0), err  # finer mesh closer
-        assert err[-1] < 0.025, err  # measured 2.2 % surge, 1.8 % heave on 3200 panels
-        # first order in h ∝ 1/n_profile: Richardson extrapolation of the two finer meshes removes the
-        # leading error; measured residual +0.2 % (surge), +0.4 % (heave)
-        n1, n2 = meshes[1][0], meshes[2][0]
-        a1, a2 = 1.0 + err[1], 1.0 + err[2]
-        extrapolated = (n2 * a2 - n1 * a1) / (n2 - n1)
-        assert abs(extrapolated - 1.0) < 0.01, (j, extrapolated)
-    # the Froude–Krylov volume (inscribed polyhedron) converges at second order
-    vol_err = [abs(sphere_mesh_series[m]["mesh_volume"] / SPHERE_V - 1.0) for m in meshes]
-    assert vol_err[0] > vol_err[1] > vol_err[2]
-    assert vol_err[1] < 0.01 and vol_err[2] < 0.004
+    n = np.array([m[0] for m in meshes], dtype=float)
+    z_c = sphere_mesh_series[meshes[0]]["z_c"]
+    assert z_c == DEEP_ZC
+    eps3 = (SPHERE_A / abs(z_c)) ** 3
+    for j, coef in ((0, 3.0 / 16.0), (2, 3.0 / 8.0)):
+        a_ref = 0.5 * RHO * SPHERE_V * (1.0 + coef * eps3)
+        err = np.array([sphere_mesh_series[m]["added_mass"][0, j, j] / a_ref - 1.0 for m in meshes])
+        assert np.all(err > 0.0), (j, err)  # from above on every mesh
+        # each refinement divides the error by more than n₂/n₁ (at least first order, hence also monotone)
+        assert np.all(err[:-1] / err[1:] > n[1:] / n[:-1]), (j, err)
+        assert err[-1] < 0.005, (j, err)  # measured +0.18 % surge, +0.31 % heave on 3200 panels
+    # every mesh displaces exactly the analytic volume (hydro.bem.auh_mesh widens the inscribed polyhedron,
+    # whose own deficit would be −2.8 %, −0.71 %, −0.26 %)
+    for m in meshes:
+        assert sphere_mesh_series[m]["mesh_volume"] == pytest.approx(SPHERE_V, rel=1e-12), m
 
 
 def test_deep_sphere_rotation_centre(deep_sphere: dict[str, Any]) -> None:
@@ -224,20 +239,21 @@ def test_deep_sphere_rotation_centre(deep_sphere: dict[str, Any]) -> None:
     CG at r_G = c − (0, 0, bg): pitch = surge × bg, roll = sway × (−bg). Hence A15 = A51 = bg A11,
     A55 = bg² A11, A24 = A42 = −bg A22, A44 = bg² A22, A66 = 0, and likewise for damping; the pressure
     force on a sphere passes through its centre, so the pitch moment about the CG is bg × surge force.
-    Panels of the inscribed polyhedron are not exactly normal to the radius: measured deviations < 0.1 %.
+    The widened polyhedron is not a sphere (its panels are not exactly normal to the radius): measured
+    deviations ≤ 0.02 % (A), ≤ 0.07 % (B, at ω = 1 rad/s) and ≤ 0.05 % (FK and diffraction moments).
     """
     bg = SPHERE_BG
     am, bd = deep_sphere["added_mass"], deep_sphere["damping"]
     for mat in (am, bd):
-        np.testing.assert_allclose(mat[:, 0, 4], bg * mat[:, 0, 0], rtol=5e-3)
-        np.testing.assert_allclose(mat[:, 4, 0], bg * mat[:, 0, 0], rtol=5e-3)
-        np.testing.assert_allclose(mat[:, 4, 4], bg**2 * mat[:, 0, 0], rtol=5e-3)
-        np.testing.assert_allclose(mat[:, 1, 3], -bg * mat[:, 1, 1], rtol=5e-3)
-        np.testing.assert_allclose(mat[:, 3, 3], bg**2 * mat[:, 1, 1], rtol=5e-3)
+        np.testing.assert_allclose(mat[:, 0, 4], bg * mat[:, 0, 0], rtol=2e-3)
+        np.testing.assert_allclose(mat[:, 4, 0], bg * mat[:, 0, 0], rtol=2e-3)
+        np.testing.assert_allclose(mat[:, 4, 4], bg**2 * mat[:, 0, 0], rtol=2e-3)
+        np.testing.assert_allclose(mat[:, 1, 3], -bg * mat[:, 1, 1], rtol=2e-3)
+        np.testing.assert_allclose(mat[:, 3, 3], bg**2 * mat[:, 1, 1], rtol=2e-3)
     assert np.all(np.abs(am[:, 5, 5]) < 1e-6 * RHO * SPHERE_V * SPHERE_A**2)
     for key in ("froude_krylov", "diffraction"):
         f = deep_sphere[key]
-        np.testing.assert_allclose(f[:, 4], bg * f[:, 0], rtol=5e-3)
+        np.testing.assert_allclose(f[:, 4], bg * f[:, 0], rtol=2e-3)
         assert np.all(np.abs(f[:, [1, 3, 5]]) < 1e-6 * np.abs(f[:, [0]]))  # head waves: no sway/roll/yaw
 
 
@@ -254,20 +270,22 @@ def test_deep_sphere_damping_small_and_haskind(deep_sphere: dict[str, Any]) -> N
     am, bd = deep_sphere["added_mass"], deep_sphere["damping"]
     x = deep_sphere["froude_krylov"] + deep_sphere["diffraction"]
     for j in TRANSLATION:
-        # measured B/(ωA) = 8e-7 (ω = 0.3) and 4.5e-4 (ω = 1): the body barely makes waves
+        # measured B/(ωA) = 4e-7 / 8e-7 (surge / heave, ω = 0.3) and 2.3e-4 / 4.5e-4 (ω = 1): barely any waves
         assert np.all(bd[:, j, j] < 1e-3 * om * am[:, j, j])
         assert np.all(bd[:, j, j] > 0.0)
     # Haskind with the BEM's own excitation: independent solves (radiation vs diffraction), each with its
-    # own O(h) mesh error; measured B/Haskind = 1.020 … 1.026 (24×48), 1.013 … 1.016 (40×80)
+    # own mesh error; measured B/Haskind = 1.0029 … 1.0055 (heave), 1.0018 (surge) on 24×48 and
+    # 1.0018 / 1.0012 on 40×80
     hask33 = om * k * np.abs(x[:, 2]) ** 2 / (2.0 * RHO * G**2)
     hask11 = om * k * np.abs(x[:, 0]) ** 2 / (4.0 * RHO * G**2)
-    np.testing.assert_allclose(bd[:, 2, 2], hask33, rtol=0.04)
-    np.testing.assert_allclose(bd[:, 0, 0], hask11, rtol=0.04)
-    # analytic small-body value: carries the radiation mesh error twice plus O((ka)²); measured +2.9 % …
-    # +3.1 % (heave) and +4.0 % (surge)
+    np.testing.assert_allclose(bd[:, 2, 2], hask33, rtol=0.015)
+    np.testing.assert_allclose(bd[:, 0, 0], hask11, rtol=0.015)
+    # analytic small-body value: carries the excitation's error twice (|X|² with |X| +0.27 % / +0.13 %, see
+    # the excitation test), the Haskind mismatch above and O((ka)²); measured +0.85 … +1.08 % (heave) and
+    # +0.43 … +0.45 % (surge)
     b33_an = 9.0 / 8.0 * RHO * SPHERE_V**2 * om**5 * k * np.exp(2.0 * k * zc) / G**2
-    np.testing.assert_allclose(bd[:, 2, 2], b33_an, rtol=0.06)
-    np.testing.assert_allclose(bd[:, 0, 0], 0.5 * b33_an, rtol=0.06)
+    np.testing.assert_allclose(bd[:, 2, 2], b33_an, rtol=0.02)
+    np.testing.assert_allclose(bd[:, 0, 0], 0.5 * b33_an, rtol=0.02)
 
 
 # ------------------------------------------------------------------------ 1b. sphere near the free surface
@@ -278,9 +296,11 @@ def test_sphere_near_surface_low_frequency_wall_limit(wall_spheres: tuple[dict[s
     ε³ = (a/h)³, ρV/2 · (1 + 3/8 ε³) moving normal to it and ρV/2 · (1 + 3/16 ε³) parallel to it
     (Lamb, *Hydrodynamics*, Art. 98; next terms O(ε⁶) ≈ 0.1 % at ε = 1/2).
 
-    Taking the ratio to the same mesh at 10 radii depth cancels the mesh error (≈ 3 %), leaving a
-    4.6 % (heave) / 2.3 % (surge) free-surface effect that is checked to 5 % of itself (measured 2.4 % and
-    1.6 %) — this also pins the sign: the high-frequency limit φ = 0 would lower A by as much.
+    Taking the ratio to the same mesh at 10 radii depth cancels most of the mesh error (+0.75 % heave,
+    +0.36 % surge there), leaving a 4.6 % (heave) / 2.3 % (surge) free-surface effect that is checked to
+    5 % of itself (measured 1.9–2.0 % and 1.0–1.2 % of it) — this also pins the sign: the high-frequency
+    limit φ = 0 would lower A by as much. The near sphere's A is also checked against the analytic value
+    itself (measured +0.84 % heave, +0.39 % surge: the mesh error plus O(ε⁶) ≈ 0.07 %).
     """
     near, deep = wall_spheres
     assert near["z_c"] == -1.0 and deep["z_c"] == DEEP_ZC
@@ -290,14 +310,24 @@ def test_sphere_near_surface_low_frequency_wall_limit(wall_spheres: tuple[dict[s
         ratio = near["added_mass"][:, j, j] / deep["added_mass"][:, j, j]
         expected = (1.0 + coef * eps3) / (1.0 + coef * eps3_deep)
         np.testing.assert_allclose(ratio - 1.0, expected - 1.0, rtol=0.05, err_msg=f"dof {j}")
-    # at these frequencies (k a ≤ 5e-4) there is essentially no wave damping
+        a_wall = 0.5 * RHO * SPHERE_V * (1.0 + coef * eps3)
+        np.testing.assert_allclose(near["added_mass"][:, j, j], a_wall, rtol=0.015, err_msg=f"dof {j}")
+    # at these frequencies (k a ≤ 5e-4) there is essentially no wave damping (measured B/(ωA) ≤ 1.3e-9)
     om = near["omega"]
     assert np.all(near["damping"][:, 2, 2] < 1e-3 * om * near["added_mass"][:, 2, 2])
 
 
 # ----------------------------------------------------------------------------------- 2. thin-disc limit
 def test_thin_disc_heave_added_mass(thin_discs: dict[tuple[int, int], dict[str, Any]]) -> None:
-    """Very oblate spheroid (c/a = 0.05) broadside: A33 → Lamb's value, close to the disc's (8/3) ρ a³."""
+    """Very oblate spheroid (c/a = 0.05) broadside: A33 → Lamb's value, close to the disc's (8/3) ρ a³.
+
+    Measured A33 / Lamb − 1: +9.28 % (12×24) and +2.19 % (24×48), the same on both frequencies. About half
+    is the mesh widening: at fixed volume it enlarges the rim radius by √(V / V_inscribed) (× 1.0036 at
+    24×48) and A33 ∝ a³; on the unwidened inscribed mesh the same solver gives +4.6 % and +1.09 %. The
+    error is not in an asymptotic regime (measured +0.90 % on 32×64 and −0.21 % on 48×96: it changes sign),
+    so no extrapolation is made; the test asserts the error on the finer mesh and at least a first-order
+    reduction from the coarser one (measured ratio 4.2 for n_profile 12 → 24).
+    """
     a = 0.5 * SPHERE_D
     c = DISC_C_OVER_A * a
     kz, _ = lamb_oblate_coefficients(DISC_C_OVER_A)
@@ -307,21 +337,19 @@ def test_thin_disc_heave_added_mass(thin_discs: dict[tuple[int, int], dict[str, 
     assert a_lamb / a_disc == pytest.approx(0.9854, abs=1e-4)  # the spheroid's thickness lowers A by 1.5 %
     coarse, fine = thin_discs[(12, 24)], thin_discs[(24, 48)]
     assert fine["volume"] == pytest.approx(volume, rel=1e-12)
+    for res in (coarse, fine):
+        assert res["mesh_volume"] == pytest.approx(volume, rel=1e-12)
     err_c = coarse["added_mass"][:, 2, 2] / a_lamb - 1.0
     err_f = fine["added_mass"][:, 2, 2] / a_lamb - 1.0
-    # measured +5.6 % (12×24) and +2.7 % (24×48): the same first-order error as the sphere, here driven by
-    # the rim where the normal turns through 180° over ~c
-    assert np.all(np.abs(err_f) < 0.04), err_f
-    assert np.all(np.abs(err_f) < np.abs(err_c))
-    # first-order Richardson extrapolation (n_profile 12 → 24), measured −0.2 %
-    extrapolated = 2.0 * (1.0 + err_f) - (1.0 + err_c)
-    assert np.all(np.abs(extrapolated - 1.0) < 0.01), extrapolated
-    # the disc limit itself, within the 1.5 % thickness effect plus the mesh error (measured +1.2 %)
-    assert np.all(np.abs(fine["added_mass"][:, 2, 2] / a_disc - 1.0) < 0.04)
+    assert np.all(np.abs(err_f) < 0.03), err_f  # measured +2.19 %
+    assert np.all(np.abs(err_f) < 0.5 * np.abs(err_c)), (err_c, err_f)  # 12 → 24: at least first order
+    # the disc limit itself, within the 1.5 % thickness effect plus the mesh error (measured +0.70 %)
+    assert np.all(np.abs(fine["added_mass"][:, 2, 2] / a_disc - 1.0) < 0.02)
     # edgewise (surge) the thin spheroid displaces almost no fluid: A11 = k_x ρ V with k_x = 0.0383 (Lamb),
-    # 0.05 % of A33; measured +3.1 % on both meshes
+    # 0.3 % of A33; measured +0.33 % (12×24) and +0.12 … +0.13 % (24×48)
     _, kx = lamb_oblate_coefficients(DISC_C_OVER_A)
-    np.testing.assert_allclose(fine["added_mass"][:, 0, 0], kx * RHO * volume, rtol=0.05)
+    np.testing.assert_allclose(coarse["added_mass"][:, 0, 0], kx * RHO * volume, rtol=0.01)
+    np.testing.assert_allclose(fine["added_mass"][:, 0, 0], kx * RHO * volume, rtol=0.005)
 
 
 # --------------------------------------------------------------------- 3. long-wave excitation, phases
@@ -337,19 +365,18 @@ def test_sphere_froude_krylov_long_wave_and_phase(deep_sphere: dict[str, Any]) -
         F_1 = +i ρ g k a V e^{k z_c} = +i ρ V ω² a e^{k z_c}  (phase +90°: leads the elevation at x = 0).
     Both are ρV times the fluid acceleration at the centre. The heave phase is insensitive to the time
     convention (the force is real); the surge phase (+i, not −i) is the test of the e^{-iωt} → e^{+iωt}
-    conversion. On the mesh the ball is an inscribed polyhedron: |F| ≈ ρ V_mesh ω² e^{kz}, 0.7 % low.
+    conversion. The mesh displaces exactly V (:func:`hydro.bem.auh_mesh` widens the inscribed polyhedron)
+    but is not a ball, so the mean-value theorem holds up to O((ka)²) times its out-of-roundness (0.4 %):
+    measured |F / F_exact − 1| = 1e-8 (ω = 0.3 rad/s) and 1.7e-6 (ω = 1 rad/s), phases exact to 1e-11°.
     """
     om, k, zc = deep_sphere["omega"], deep_sphere["k"], deep_sphere["z_c"]
     fk = deep_sphere["froude_krylov"]
+    assert deep_sphere["mesh_volume"] == pytest.approx(SPHERE_V, rel=1e-12)
     ref = RHO * SPHERE_V * om**2 * np.exp(k * zc)
-    np.testing.assert_allclose(fk[:, 2], -ref, rtol=0.015)  # measured −0.71 %: the polyhedron's volume
-    np.testing.assert_allclose(fk[:, 0], 1j * ref, rtol=0.015)
-    # against the mesh's own volume, the mean-value theorem holds to the panel quadrature, measured 2e-7
-    vm = deep_sphere["mesh_volume"] / SPHERE_V
-    np.testing.assert_allclose(fk[:, 2], -ref * vm, rtol=1e-3)
-    np.testing.assert_allclose(fk[:, 0], 1j * ref * vm, rtol=1e-3)
-    assert np.all(np.abs(phase_error_deg(fk[:, 2], -1.0)) < 0.5)
-    assert np.all(np.abs(phase_error_deg(fk[:, 0], 1j)) < 0.5)
+    np.testing.assert_allclose(fk[:, 2], -ref, rtol=1e-4)
+    np.testing.assert_allclose(fk[:, 0], 1j * ref, rtol=1e-4)
+    assert np.all(np.abs(phase_error_deg(fk[:, 2], -1.0)) < 0.01)
+    assert np.all(np.abs(phase_error_deg(fk[:, 0], 1j)) < 0.01)
 
 
 def test_sphere_excitation_long_wave_taylor(deep_sphere: dict[str, Any]) -> None:
@@ -361,18 +388,21 @@ def test_sphere_excitation_long_wave_taylor(deep_sphere: dict[str, Any]) -> None
     om, k, zc = deep_sphere["omega"], deep_sphere["k"], deep_sphere["z_c"]
     x = deep_sphere["froude_krylov"] + deep_sphere["diffraction"]
     ref = 1.5 * RHO * SPHERE_V * om**2 * np.exp(k * zc)
-    # measured +0.4 %: FK 0.7 % low (volume) and diffraction 2.7 % / 3.5 % high (as the added mass)
-    np.testing.assert_allclose(np.abs(x[:, 2]), ref, rtol=0.03)
-    np.testing.assert_allclose(np.abs(x[:, 0]), ref, rtol=0.03)
-    # phases: heave 180°, surge +90° (wave damping shifts them by ~B/(ωA) < 1e-3 rad)
-    assert np.all(np.abs(phase_error_deg(x[:, 2], -1.0)) < 1.0)
-    assert np.all(np.abs(phase_error_deg(x[:, 0], 1j)) < 1.0)
+    # measured +0.26 … +0.28 % (heave), +0.13 % (surge): FK exact (volume-exact mesh), diffraction
+    # +0.79 … +0.84 % / +0.38 … +0.40 % high (as the added mass), a third of X
+    np.testing.assert_allclose(np.abs(x[:, 2]), ref, rtol=0.01)
+    np.testing.assert_allclose(np.abs(x[:, 0]), ref, rtol=0.01)
+    # phases: heave 180°, surge +90° (wave damping shifts them by ~B/(ωA) < 1e-3 rad = 0.06°; measured
+    # ≤ 0.009°)
+    assert np.all(np.abs(phase_error_deg(x[:, 2], -1.0)) < 0.1)
+    assert np.all(np.abs(phase_error_deg(x[:, 0], 1j)) < 0.1)
     # the diffraction part alone is the added mass times the fluid acceleration: this ties the diffraction
-    # solve to the radiation solve on the same mesh (measured agreement 0.04 %)
+    # solve to the radiation solve on the same mesh (measured agreement: real parts 1e-7, the complex
+    # ratio 4.5e-4 at ω = 1 rad/s — the wave-damping phase B/(ωA))
     am = deep_sphere["added_mass"]
     acc = om**2 * np.exp(k * zc)
-    np.testing.assert_allclose(deep_sphere["diffraction"][:, 2], -am[:, 2, 2] * acc, rtol=5e-3)
-    np.testing.assert_allclose(deep_sphere["diffraction"][:, 0], 1j * am[:, 0, 0] * acc, rtol=5e-3)
+    np.testing.assert_allclose(deep_sphere["diffraction"][:, 2], -am[:, 2, 2] * acc, rtol=2e-3)
+    np.testing.assert_allclose(deep_sphere["diffraction"][:, 0], 1j * am[:, 0, 0] * acc, rtol=2e-3)
 
 
 # ---------------------------------------------------------------------- 4. symmetry and energy balance
@@ -382,9 +412,9 @@ def test_matrices_symmetric_damping_nonnegative(case: str, request: pytest.Fixtu
 
     Coefficients are normalised by ρV L^{n_i+n_j} (A) and ωρV L^{n_i+n_j} (B), L = radius, and the
     asymmetry is bounded by 2e-3 of the largest normalised coefficient: a BEM does not enforce the
-    reciprocity exactly (measured ≤ 1e-4 for the 16×32 lens; e.g. B15 vs B51 differ by up to 11 % of
-    their size at 16×32 and 3 % at 32×64 — a small difference of large surge/pitch terms that shrinks with
-    the mesh).
+    reciprocity exactly (measured ≤ 1.4e-4 for the 16×32 lens, ≤ 2.1e-8 for the 24×48 sphere; e.g. the
+    lens's B15 and B51 differ by up to 9 % of their size at 16×32 and 5 % at 32×64 — a small difference of
+    large surge/pitch terms that shrinks with the mesh).
     """
     res = request.getfixturevalue(case)
     scale = normaliser(res["radius"])
@@ -402,15 +432,15 @@ def test_matrices_symmetric_damping_nonnegative(case: str, request: pytest.Fixtu
 
 
 def test_lens_near_surface_haskind(lens_near_surface: dict[str, Any]) -> None:
-    """Haskind relation for the lens AUH at 0.6 m CG depth, where waves matter (B33/(ωA33) up to 0.1).
+    """Haskind relation for the lens AUH at 0.6 m CG depth, where waves matter (B33/(ωA33) up to 0.08).
 
     Same formulas as for the deep sphere (body of revolution, deep water): B33 = ω k |X3|² / (2ρg²),
-    B11 = ω k |X1|² / (4ρg²). Measured agreement +0.5 % (heave) and +1.4 % (surge) on 16×32 panels,
-    +0.5 % / +0.6 % on 32×64.
+    B11 = ω k |X1|² / (4ρg²). Measured B/Haskind − 1: +0.77 … +0.84 % (heave) and +0.31 % (surge) on
+    16×32 panels, +0.32 … +0.37 % / +0.09 % on 32×64.
     """
     om, k = lens_near_surface["omega"], lens_near_surface["k"]
     bd = lens_near_surface["damping"]
     x = lens_near_surface["froude_krylov"] + lens_near_surface["diffraction"]
-    np.testing.assert_allclose(bd[:, 2, 2], om * k * np.abs(x[:, 2]) ** 2 / (2.0 * RHO * G**2), rtol=0.03)
-    np.testing.assert_allclose(bd[:, 0, 0], om * k * np.abs(x[:, 0]) ** 2 / (4.0 * RHO * G**2), rtol=0.03)
+    np.testing.assert_allclose(bd[:, 2, 2], om * k * np.abs(x[:, 2]) ** 2 / (2.0 * RHO * G**2), rtol=0.015)
+    np.testing.assert_allclose(bd[:, 0, 0], om * k * np.abs(x[:, 0]) ** 2 / (4.0 * RHO * G**2), rtol=0.015)
     assert np.max(bd[:, 2, 2] / (om * lens_near_surface["added_mass"][:, 2, 2])) > 0.01  # waves matter here

@@ -1,0 +1,46 @@
+"""The database shipped in data/hydro/ was built by `auh hydro build` from the committed config."""
+
+from pathlib import Path
+
+import numpy as np
+
+from hydro.config import load_hydro_config
+from hydro.database import HydroDatabase
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_provenance_matches_the_committed_config(default_db):
+    cfg = load_hydro_config(ROOT / "configs" / "hydro" / "default.yaml")
+    assert default_db.ds.attrs["config_sha256"] == cfg.sha256()
+    HydroDatabase(default_db.path, expect_config=cfg)  # raises on mismatch
+
+
+def test_mesh_provenance_matches_this_code(default_db):
+    from hydro import bem
+
+    prov = bem.mesh_provenance(default_db.cfg)
+    for key in ("auh_panels", "auh_mesh_sha256", "ship_panels", "ship_mesh_sha256", "ship_lid_sha256"):
+        assert default_db.ds.attrs[key] == prov[key], key
+
+
+def test_size_and_coverage(default_db):
+    assert default_db.path.stat().st_size < 60e6
+    fx, fy = default_db.far_axes
+    assert fx[0] <= -50 and fx[-1] >= 50 and fy[0] <= -42 and fy[-1] >= 42  # 40 m beyond the hull
+    assert default_db.omegas[0] <= 0.2 and default_db.omegas[-1] >= 3.5 and len(default_db.omegas) >= 30
+    assert np.allclose(np.degrees(default_db.headings), np.arange(0, 360, 45))
+
+
+def test_near_and_far_agree_in_the_overlap(default_db):
+    """Where both models apply (3–6 m from the hull) the AUH's excitation agrees."""
+    errs = []
+    for pos in ((0.0, -5.0, -2.0), (0.0, -8.0, -2.0), (10.0, -5.0, -2.0), (14.0, -6.0, -2.0), (-12.0, -3.0, -2.0)):
+        for w in (0.6, 1.0, 1.8, 2.6, 3.4):
+            for h in np.radians([0.0, 45.0, 90.0, 135.0, 180.0]):
+                n = default_db.coefficients(pos, w, h, model="near").excitation
+                f = default_db.coefficients(pos, w, h, model="far").excitation
+                errs.append(np.linalg.norm(n - f) / np.linalg.norm(n))
+    print(f"overlap: median {np.median(errs):.4f}, max {np.max(errs):.4f}")
+    assert np.median(errs) < 0.05
+    assert np.max(errs) < 0.15
