@@ -4,9 +4,11 @@ Loads a database file (:mod:`hydro.dbfile`) and interpolates it:
 
 - over frequency, linearly between stored frequencies, on envelopes whose wave phases were removed
   with each stored frequency's own wavenumber and are put back with the wanted one;
-- over position, multilinearly, after removing the incident phase e^{−ik(x cos β + y sin β)} (the
-  incident part of the AUH's load is known exactly anywhere from the AUH-alone solution) and the
-  outgoing phase e^{−ik d} of the ship's scattered and radiated waves (d: distance from the hull);
+- over position, multilinearly: the incident part of the AUH's load is known exactly anywhere (the
+  AUH-alone solution times the incident phase e^{−ik(x cos β + y sin β)}); the ship-induced part is
+  interpolated after dividing out the phase of a scattered wave (:meth:`HydroDatabase.scatter_phase`:
+  the incident phase at the nearest hull point, then e^{−ikd}, d the distance from the hull), the
+  radiated part after dividing out e^{−ikd};
 - over depth, with the decay f(z) of a wave's potential;
 - over heading: the incident part exactly (the AUH is axisymmetric), the ship's effect linearly.
 

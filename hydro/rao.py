@@ -6,11 +6,14 @@ Equation of motion of the AUH at one frequency (our e^{+iωt} convention, about 
 
 with F_c the force per unit ship motion (one-way coupling: the 70 t ship is not disturbed by the
 0.12 t AUH) and B_eq the equivalent linearisation of quadratic damping B_q|ẋ|ẋ at the motion amplitude,
-B_eq = (8/3π) B_q ω|ξ| (Lloyd's energy-equivalence), iterated to a fixed point.
+B_eq = (8/3π) B_q a |u − iωξ| on the velocity relative to the water (Lloyd's energy equivalence), iterated
+to a fixed point. The water's velocity u is the incident wave's orbital velocity at the AUH (the ship's
+scattered flow is left out of the drag).
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -20,8 +23,10 @@ import numpy as np
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
+from hydro.farfield import plane_wave_kinematics
 from hydro.waves import spectrum
 
+LOG = logging.getLogger(__name__)
 _EQLIN_ITERATIONS = 50
 _EQLIN_RTOL = 1e-8
 ROTATIONS = (3, 4, 5)
@@ -95,25 +100,30 @@ def ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
 
 def solve_motion(omega: float, mass: np.ndarray, stiffness: np.ndarray, added_mass: np.ndarray,
                  damping: np.ndarray, force: np.ndarray, quadratic: np.ndarray | None = None,
-                 wave_amplitude_m: float = 1.0) -> np.ndarray:
-    """Solve [−ω²(M + A) + iω(B + B_eq) + K] ξ = F for ξ (per m of wave amplitude), shape (6,).
+                 wave_amplitude_m: float = 1.0, fluid_velocity: np.ndarray | None = None) -> np.ndarray:
+    """Solve [−ω²(M + A) + iω(B + B_eq) + K] ξ = F + B_eq u for ξ (per m of wave amplitude), shape (6,).
 
-    ``quadratic`` (6,) is linearised as B_eq = (8/3π) B_q ω |ξ| a at wave amplitude a (m), iterated
-    to a relaxed fixed point.
+    Quadratic drag acts on the velocity relative to the water, F = B_q |u − iωξ| (u − iωξ) per DOF, with
+    ``fluid_velocity`` u (6,) per m of wave amplitude (zero for rotations: potential flow does not rotate).
+    It is linearised as B_eq = (8/3π) B_q a |u − iωξ| at wave amplitude a (m) (Lloyd's energy equivalence)
+    and iterated to a relaxed fixed point.
     """
     bq = np.zeros(6) if quadratic is None else np.asarray(quadratic, dtype=float)
+    u = np.zeros(6, dtype=complex) if fluid_velocity is None else np.asarray(fluid_velocity, dtype=complex)
     beq = np.zeros(6)
     xi = np.zeros(6, dtype=complex)
     for _ in range(_EQLIN_ITERATIONS):
         z = -omega**2 * (mass + added_mass) + 1j * omega * (damping + np.diag(beq)) + stiffness
-        xi_new = np.linalg.solve(z, force)
+        xi_new = np.linalg.solve(z, force + beq * u)
         if not bq.any():
             return xi_new
-        beq_new = 8.0 / (3.0 * math.pi) * bq * omega * np.abs(xi_new) * wave_amplitude_m
+        beq_new = 8.0 / (3.0 * math.pi) * bq * np.abs(u - 1j * omega * xi_new) * wave_amplitude_m
         done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
         xi, beq = xi_new, 0.5 * (beq + beq_new)
         if done:
-            break
+            return xi
+    LOG.warning("equivalent linearisation did not converge in %d iterations at ω = %.3f rad/s",
+                _EQLIN_ITERATIONS, omega)
     return xi
 
 
@@ -150,11 +160,16 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
     rhs = c.excitation
     if not alone:
         rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)
+    kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
+    phase = complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
+    u = np.zeros(6, dtype=complex)
+    if any(damping.quadratic):  # drag on the velocity relative to the incident wave's orbital flow
+        u[:3] = plane_wave_kinematics(omega, kk, float(pos_s[2]), db.cfg.water.g_m_s2, heading,
+                                      db.cfg.water.depth_m)[0] * phase
     xi = solve_motion(omega, db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values,
                       c.added_mass, c.damping + np.diag(damping.linear), rhs,
-                      np.asarray(damping.quadratic), damping.wave_amplitude_m)
-    kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
-    return xi / complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
+                      np.asarray(damping.quadratic), damping.wave_amplitude_m, u)
+    return xi / phase
 
 
 def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0) -> dict[float, np.ndarray]:

@@ -73,6 +73,15 @@ def test_quadratic_damping_equivalent_linearisation():
     assert x < f / abs(kk - w * w * m)
 
 
+def test_quadratic_drag_acts_on_relative_velocity(default_db):
+    """A body that follows the water feels no drag: the long-wave heave RAO stays e^{kz} with drag on."""
+    w, pos = 0.3, (10.0, -30.0, -2.0)
+    drag = ExtraDamping(quadratic=(200.0, 200.0, 500.0, 0, 0, 0), wave_amplitude_m=1.0)
+    plain = abs(auh_rao(default_db, pos, w, 0.0, alone=True)[2])
+    with_drag = abs(auh_rao(default_db, pos, w, 0.0, alone=True, damping=drag)[2])
+    assert with_drag == pytest.approx(plain, rel=0.01)
+
+
 def test_extra_linear_damping_lowers_the_roll_peak(default_db):
     pos = (10.0, -20.0, -2.0)
     omegas = default_db.omegas
