@@ -132,11 +132,12 @@ class Task:
         raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
 
     def key(self, cfg: HydroConfig) -> str:
-        """File stem of the task's cache entry: kind, index and a hash of its inputs."""
+        """File stem of the task's cache entry: its kind and a hash of its inputs (not of its index, which
+        shifts when a grid gains a point)."""
         import json
 
-        h = hashlib.sha256(json.dumps(self.inputs(cfg), sort_keys=True).encode()).hexdigest()[:16]
-        return f"{self.kind}_" + "_".join(str(i) for i in self.index) + f"_{h}"
+        h = hashlib.sha256(json.dumps(self.inputs(cfg), sort_keys=True).encode()).hexdigest()[:20]
+        return f"{self.kind}_{h}"
 
     @property
     def name(self) -> str:

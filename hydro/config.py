@@ -170,8 +170,8 @@ class FrequencyConfig:
 class NearGridConfig:
     """Multibody (AUH + ship) positions in the ship frame; y ≤ 0 side, mirrored to y > 0 by symmetry."""
 
-    x_m: tuple[float, ...] = (-16.0, -13.0, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 3.0, 5.0, 7.0, 8.5, 10.0,
-                              13.0, 16.0)
+    x_m: tuple[float, ...] = (-16.0, -13.0, -11.5, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 3.0, 5.0, 7.0, 8.5,
+                              10.0, 11.5, 13.0, 16.0)
     """Longitudinal positions in m (ascending)."""
     y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -2.4, -1.2, 0.0)
     """Transverse positions in m (ascending, all ≤ 0; the side y > 0 follows by mirror symmetry)."""

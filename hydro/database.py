@@ -6,9 +6,10 @@ Loads a database file (:mod:`hydro.dbfile`) and interpolates it:
   with each stored frequency's own wavenumber and are put back with the wanted one;
 - over position, multilinearly: the incident part of the AUH's load is known exactly anywhere (the
   AUH-alone solution times the incident phase e^{−ik(x cos β + y sin β)}); the ship-induced part is
-  interpolated after dividing out the phase of a scattered wave (:meth:`HydroDatabase.scatter_phase`:
-  the incident phase at the nearest hull point, then e^{−ikd}, d the distance from the hull), the
-  radiated part after dividing out e^{−ikd};
+  interpolated after dividing out the phase of a scattered wave — on the multibody grid the incident
+  phase at the nearest hull point, then e^{−ikd} (:meth:`HydroDatabase.scatter_phase`), on the far grid
+  e^{−ikd} alone (d: distance from the hull) — and the radiated part after dividing out e^{−ikd};
+  multilinearly on the multibody grid, bicubically (Catmull–Rom) on the far grid;
 - over depth, with the decay f(z) of a wave's potential;
 - over heading: the incident part exactly (the AUH is axisymmetric), the ship's effect linearly.
 
@@ -76,6 +77,27 @@ def _multilinear(values: np.ndarray, brackets: list[tuple[int, int, float]]) -> 
     for i0, i1, t in brackets:
         out = (1.0 - t) * out[i0] + t * out[i1] if t > 0.0 else out[i0]
     return out
+
+
+def _cubic(axis: np.ndarray, value: float) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (4,) and Catmull–Rom weights (4,) for cubic interpolation on a uniform axis (edges clamped)."""
+    n = len(axis)
+    h = (axis[-1] - axis[0]) / (n - 1)
+    u = (value - axis[0]) / h
+    i = int(np.clip(np.floor(u), 0, n - 2))
+    t = float(np.clip(u - i, 0.0, 1.0))
+    w = np.array([(-t + 2 * t * t - t**3) / 2, (2 - 5 * t * t + 3 * t**3) / 2, (t + 4 * t * t - 3 * t**3) / 2,
+                  (-t * t + t**3) / 2])
+    idx = np.clip(np.arange(i - 1, i + 3), 0, n - 1)
+    return idx, w
+
+
+def _bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np.ndarray, np.ndarray]
+             ) -> np.ndarray:
+    """Cubic interpolation of the two leading axes of ``values`` (separable Catmull–Rom)."""
+    (ix, wx), (iy, wy) = cx, cy
+    block = values[np.ix_(ix, iy)]
+    return np.tensordot(wx, np.tensordot(wy, block, axes=(0, 1)), axes=(0, 0))
 
 
 def smoothstep(u: np.ndarray | float) -> np.ndarray:
@@ -218,13 +240,11 @@ class HydroDatabase:
         ds = self.ds
         X, Y = np.meshgrid(*self.far_axes, indexing="ij")
         d = self.ship.horizontal_distance(X, Y)
+        # Out here the scattered waves spread from the whole hull, and e^{−ikd} alone leaves the smoother
+        # envelope (median midpoint error 4.6 % against 7.6 % with the near grid's side-locked phase at 3 rad/s).
         back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)[..., None, None]  # (x, y, ω, 1, 1)
-        sback = 1.0 / np.stack([np.stack([self.scatter_phase(k, h, X, Y) for h in self.headings], axis=-1)
-                                for k in self.k], axis=2)[..., None]  # (x, y, ω, heading, 1)
-        out = {name: complex_var(ds, f"far_{name}") * back for name in ("radiated_velocity", "radiated_strain")}
-        out.update({name: complex_var(ds, f"far_{name}") * sback
-                    for name in ("scattered_velocity", "scattered_strain")})
-        return out
+        return {name: complex_var(ds, f"far_{name}") * back for name in
+                ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
 
     def _small_body(self, iw: int, z: float) -> SmallBodyModel:
         """Small-body model at stored frequency ``iw`` and depth z.
@@ -272,15 +292,15 @@ class HydroDatabase:
             return (a_al + _multilinear(nr["dA"][:, :, :, iw], br), b_al + _multilinear(nr["dB"][:, :, :, iw], br),
                     res_h, _multilinear(nr["coupling_env"][:, :, :, iw], br) * f)
         fr = self._far
-        br = [_bracket(self.far_axes[0], p[0]), _bracket(self.far_axes[1], p[1])]
+        cx, cy = _cubic(self.far_axes[0], p[0]), _cubic(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
                       / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
         sb = self._small_body(iw, p[2])
         w = float(self.omegas[iw])
-        sca = small_body_load(sb, w, _multilinear(fr["scattered_velocity"][:, :, iw], br) * scale,
-                              _multilinear(fr["scattered_strain"][:, :, iw], br) * scale)  # (h, 6)
-        rad = small_body_load(sb, w, _multilinear(fr["radiated_velocity"][:, :, iw], br) * scale,
-                              _multilinear(fr["radiated_strain"][:, :, iw], br) * scale)  # (ship dof, 6)
+        sca = small_body_load(sb, w, _bicubic(fr["scattered_velocity"][:, :, iw], cx, cy) * scale,
+                              _bicubic(fr["scattered_strain"][:, :, iw], cx, cy) * scale)  # (h, 6)
+        rad = small_body_load(sb, w, _bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale,
+                              _bicubic(fr["radiated_strain"][:, :, iw], cx, cy) * scale)  # (ship dof, 6)
         return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad.T
 
     def coefficients(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float,
@@ -312,7 +332,8 @@ class HydroDatabase:
         w_near = {"near": 1.0, "far": 0.0, "alone": 0.0, "blend": self.blend_weight(p[0], p[1])}[model]
         i0, i1, t = _bracket(self.omegas, omega)
         a, b = np.zeros((6, 6)), np.zeros((6, 6))
-        r, c, x0 = np.zeros(6, dtype=complex), np.zeros((6, 6), dtype=complex), np.zeros(6, dtype=complex)
+        r = {"near": np.zeros(6, dtype=complex), "far": np.zeros(6, dtype=complex)}
+        c, x0 = np.zeros((6, 6), dtype=complex), np.zeros(6, dtype=complex)
         for iw, w_omega in ((i0, 1.0 - t), (i1, t)):
             if w_omega == 0.0:
                 continue
@@ -323,12 +344,13 @@ class HydroDatabase:
                 if wgt > 0.0:
                     ea, eb, er, ec = self._envelopes(m, iw, p, h)
                     a, b = a + w_omega * wgt * ea, b + w_omega * wgt * eb
-                    r, c = r + w_omega * wgt * er, c + w_omega * wgt * ec
+                    r[m], c = r[m] + w_omega * wgt * er, c + w_omega * wgt * ec
             x0 = x0 + w_omega * self._alone_at(iw, p[2])[2]
         d = float(self.ship.horizontal_distance(p[0], p[1]))
-        scat = complex(self.scatter_phase(k, h, p[0], p[1]))
-        exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + r * scat
-        return AUHCoefficients(a, b, exc, c * complex(outgoing_phase(k, d)))
+        out = complex(outgoing_phase(k, d))
+        ship_part = r["near"] * complex(self.scatter_phase(k, h, p[0], p[1])) + r["far"] * out
+        exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + ship_part
+        return AUHCoefficients(a, b, exc, c * out)
 
     def ship_coefficients(self, omega: float, heading: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ship (6 × 6 added mass, 6 × 6 damping, (6,) complex excitation, phase at the origin)."""

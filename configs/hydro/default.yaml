@@ -27,7 +27,7 @@ frequencies:
   count: 34
 headings_deg: [0, 45, 90, 135, 180]     # mirrored to 225, 270, 315 by symmetry
 near_grid:                              # multibody positions (AUH CG), ship frame; y > 0 by symmetry
-  x_m: [-16, -13, -10, -8, -6, -4, -2, 0, 2, 3, 5, 7, 8.5, 10, 13, 16]
+  x_m: [-16, -13, -11.5, -10, -8, -6, -4, -2, 0, 2, 3, 5, 7, 8.5, 10, 11.5, 13, 16]
   y_m: [-8, -5, -3.5, -2.4, -1.2, 0]
   z_m: [-2.0]
 far_grid:                               # ship-alone field points for the far-field load model

@@ -75,5 +75,6 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
     # an interrupted build: one task's result lost; the rebuild redoes only that one
     victim = sorted(cache.glob("near_*.npz"))[3]
     victim.unlink()
+    lost = [t.name for t in bem.plan_tasks(tiny_cfg) if t.key(tiny_cfg) == victim.stem]
     _, timings = bem.run_tasks(tiny_cfg, cache, n_jobs=1, progress=False)
-    assert list(timings) == [victim.name.rsplit("_", 1)[0]]
+    assert list(timings) == lost and len(lost) == 1

@@ -13,54 +13,54 @@ import pytest
 from hydro.config import FarGridConfig, FrequencyConfig, NearGridConfig
 from hydro.farfield import small_body_load
 
-OMEGA = 3.0
 
-
-def _ship_induced(db, pos, h, model):
-    c = db.coefficients(pos, OMEGA, h, model=model)
-    return c.excitation - db.coefficients(pos, OMEGA, h, model="alone").excitation
-
-
-@pytest.mark.parametrize("heading_deg", [0.0, 45.0, 90.0])
-def test_near_grid_midpoint_along_the_side(default_db, heading_deg):
+@pytest.mark.parametrize("omega, tol", [(2.2, 0.1), (3.0, 0.2)])
+def test_near_grid_midpoint_along_the_side(default_db, omega, tol):
     from hydro import bem
 
-    pos = (4.0, -2.4, -2.0)  # between the nodes x = 3 and x = 5
-    cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(OMEGA, OMEGA + 0.1, 2),
+    pos = (4.0, -2.4, -2.0)  # between the nodes x = 3 and x = 5, beside the hull
+    cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(omega, omega + 0.1, 2),
                               near_grid=NearGridConfig(x_m=(pos[0],), y_m=(pos[1],), z_m=(pos[2],)))
     direct = bem.run_task(bem.Task("near", (0, 0, 0)), cfg)
-    ih = int(np.argmin(np.abs(np.degrees(default_db.headings) - heading_deg)))
-    h = float(default_db.headings[ih])
-    truth = direct["froude_krylov"][0, ih] + direct["diffraction"][0, ih]
-    truth = truth - default_db.coefficients(pos, OMEGA, h, model="alone").excitation
-    ours = _ship_induced(default_db, pos, h, "near")
-    err = np.linalg.norm(ours - truth) / np.linalg.norm(truth)
-    print(f"near midpoint, heading {heading_deg:g}°: ship-induced load error {err:.3f}")
-    assert err < 0.25
+    errs = []
+    for ih in range(5):  # 0° … 180°
+        h = float(default_db.headings[ih])
+        alone = default_db.coefficients(pos, omega, h, model="alone").excitation
+        truth = direct["froude_krylov"][0, ih] + direct["diffraction"][0, ih] - alone
+        ours = default_db.coefficients(pos, omega, h, model="near").excitation - alone
+        errs.append(np.linalg.norm(ours - truth) / np.linalg.norm(truth))
+    print(f"near midpoint at {omega} rad/s: ship-induced load error by heading {np.round(errs, 3)}")
+    assert max(errs) < tol
 
 
-def test_far_grid_midpoints(default_db):
+@pytest.mark.parametrize("omega, tol_median, tol_max_total", [(1.5, 0.02, 0.02), (2.2, 0.05, 0.05),
+                                                              (3.0, 0.1, 0.25)])
+def test_far_grid_midpoints(default_db, omega, tol_median, tol_max_total):
+    """Half-way between the 2.5 m far-grid nodes, against the same model on the ship's flow computed there."""
     from hydro import bem
 
-    half = 1.25  # field points half-way between the database's 2.5 m nodes
-    cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(OMEGA, OMEGA + 0.1, 2),
-                              far_grid=FarGridConfig(half_width_m=21.25, spacing_m=half, z_m=-2.0))
+    cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(omega, omega + 0.1, 2),
+                              far_grid=FarGridConfig(half_width_m=21.25, spacing_m=1.25, z_m=-2.0))
     ship = bem.run_task(bem.Task("ship", (0,)), cfg)
     pts = bem.far_points_half(cfg)
-    iw = int(np.argmin(np.abs(default_db.omegas - OMEGA)))
+    iw = int(np.argmin(np.abs(default_db.omegas - omega)))
     sb = default_db._small_body(iw, -2.0)
-    errs = []
-    for pos in ((1.25, -11.25, -2.0), (13.75, -8.75, -2.0), (-18.75, -16.25, -2.0), (6.25, -21.25, -2.0)):
+    ship_err, total_err = [], []
+    for pos in ((1.25, -11.25, -2.0), (13.75, -8.75, -2.0), (-18.75, -16.25, -2.0), (6.25, -21.25, -2.0),
+                (-8.75, -6.25, -2.0), (16.25, -3.75, -2.0)):
         n = int(np.argmin(np.linalg.norm(pts[:, :2] - np.array(pos[:2]), axis=1)))
         assert np.allclose(pts[n, :2], pos[:2])
-        for ih in (0, 1, 2):  # 0°, 45°, 90°
+        for ih in range(5):
             h = float(default_db.headings[ih])
-            load = small_body_load(sb, OMEGA, ship["far_velocity"][n, 6 + ih], ship["far_strain"][n, 6 + ih])
-            ours = _ship_induced(default_db, pos, h, "far")
-            errs.append(np.linalg.norm(ours - load) / np.linalg.norm(load))
-    print(f"far midpoints: ship-induced load error median {np.median(errs):.3f}, max {np.max(errs):.3f}")
-    assert np.median(errs) < 0.1
-    assert np.max(errs) < 0.3
+            load = small_body_load(sb, omega, ship["far_velocity"][n, 6 + ih], ship["far_strain"][n, 6 + ih])
+            alone = default_db.coefficients(pos, omega, h, model="alone").excitation
+            ours = default_db.coefficients(pos, omega, h, model="far").excitation - alone
+            ship_err.append(np.linalg.norm(ours - load) / np.linalg.norm(load))
+            total_err.append(np.linalg.norm(ours - load) / np.linalg.norm(load + alone))
+    print(f"far midpoints at {omega} rad/s: ship-induced load error median {np.median(ship_err):.4f}, "
+          f"max {np.max(ship_err):.3f}; on the total excitation max {np.max(total_err):.4f}")
+    assert np.median(ship_err) < tol_median
+    assert np.max(total_err) < tol_max_total
 
 
 def test_heading_interpolation_is_exact_for_the_incident_part(default_db):
