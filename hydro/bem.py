@@ -132,8 +132,10 @@ class Task:
         raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
 
     def key(self, cfg: HydroConfig) -> str:
-        """File stem of the task's cache entry: its kind and a hash of its inputs (not of its index, which
-        shifts when a grid gains a point)."""
+        """File stem of the task's cache entry: its kind and a hash of its inputs.
+
+        Not its index, which shifts when a grid gains a point.
+        """
         import json
 
         h = hashlib.sha256(json.dumps(self.inputs(cfg), sort_keys=True).encode()).hexdigest()[:20]

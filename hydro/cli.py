@@ -16,6 +16,8 @@ if TYPE_CHECKING:
 
 DEFAULT_DB = Path("data/hydro/default.nc")
 DEFAULT_CONFIG = Path("configs/hydro/default.yaml")
+STATION_MAP_DAMPING_RATIO = 0.1
+"""Assumed roll/pitch damping (fraction of critical) of station maps until calibration (issue 6) measures it."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -43,6 +45,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--quadratic-damping", nargs=6, type=float, default=None, metavar="BQ",
                    help="extra quadratic damping per DOF (N s²/m², N m s²/rad²)")
     r.add_argument("--wave-amplitude-m", type=float, default=1.0, help="amplitude for linearising quadratic damping")
+    r.add_argument("--roll-pitch-damping-ratio", type=float, default=0.0,
+                   help="viscous roll/pitch damping as a fraction of critical (default 0: inviscid BEM)")
     r.set_defaults(func=cmd_rao)
 
     m = hs.add_parser("station-map", help="rank recovery positions by the AUH's significant motion")
@@ -55,6 +59,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--x-range-m", nargs=2, type=float, default=(-20.0, 20.0))
     m.add_argument("--y-range-m", nargs=2, type=float, default=(-14.0, 14.0))
     m.add_argument("--spacing-m", type=float, default=2.0)
+    m.add_argument("--roll-pitch-damping-ratio", type=float, default=STATION_MAP_DAMPING_RATIO,
+                   help="viscous roll/pitch damping as a fraction of critical; without it the inviscid roll and "
+                        f"pitch resonances decide the ranking (default {STATION_MAP_DAMPING_RATIO})")
     m.add_argument("--out", type=Path, default=Path("results/station_map.csv"))
     m.set_defaults(func=cmd_station_map)
 
@@ -81,7 +88,7 @@ def _extra_damping(args: argparse.Namespace) -> ExtraDamping:
 
     return ExtraDamping(linear=tuple(args.linear_damping or (0.0,) * 6),
                         quadratic=tuple(args.quadratic_damping or (0.0,) * 6),
-                        wave_amplitude_m=args.wave_amplitude_m)
+                        wave_amplitude_m=args.wave_amplitude_m, roll_pitch_ratio=args.roll_pitch_damping_ratio)
 
 
 def write_rao_csv(path: Path, omegas: np.ndarray, raos: np.ndarray) -> Path:
@@ -131,10 +138,14 @@ def cmd_station_map(args: argparse.Namespace) -> int:
     xs = np.arange(args.x_range_m[0], args.x_range_m[1] + 1e-9, args.spacing_m)
     ys = np.arange(args.y_range_m[0], args.y_range_m[1] + 1e-9, args.spacing_m)
     h = db.check_heading(math.radians(args.heading_deg))
-    res = station_map(db, xs, ys, args.z_m, h, args.hs_m, args.tp_s, args.spectrum)
+    from hydro.rao import ExtraDamping
+
+    res = station_map(db, xs, ys, args.z_m, h, args.hs_m, args.tp_s, args.spectrum,
+                      damping=ExtraDamping(roll_pitch_ratio=args.roll_pitch_damping_ratio))
     write_station_csv(args.out, res)
     png = plot_station_map(res, db, f"Hs {args.hs_m:g} m, Tp {args.tp_s:g} s ({args.spectrum}), heading "
-                           f"{args.heading_deg:g}°, z {args.z_m:g} m", args.out.with_suffix(".png"))
+                           f"{args.heading_deg:g}°, z {args.z_m:g} m, roll/pitch ζ {args.roll_pitch_damping_ratio:g}",
+                           args.out.with_suffix(".png"))
     best = ranked(res)[:5]
     print("best stations (x, y, rim index m):", ", ".join(f"({x:g}, {y:g}): {v:.3f}" for x, y, v in best))
     print(f"wrote {args.out} and {png}")

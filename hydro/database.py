@@ -189,6 +189,10 @@ class HydroDatabase:
         xh, yh = np.clip(x_s, -half_l, half_l), np.clip(y_s, -half_b, half_b)
         return incident_phase(k, heading, xh, yh) * outgoing_phase(k, self.ship.horizontal_distance(x_s, y_s))
 
+    def alone_coefficients(self, iw: int, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """AUH-alone (A, B, heading-0 excitation with phase at its CG) at stored frequency index ``iw``, depth z."""
+        return self._alone_at(iw, z)
+
     def _alone_at(self, iw: int, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """AUH-alone A, B and heading-0 excitation (phase at its CG) at stored frequency ``iw``, depth z."""
         key = (iw, float(z))

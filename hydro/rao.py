@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hydro.config import check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
@@ -42,8 +43,12 @@ class ExtraDamping:
     """Quadratic damping per DOF, N·s²/m² or N·m·s²/rad²."""
     wave_amplitude_m: float = 1.0
     """Wave amplitude in m at which quadratic damping is linearised."""
+    roll_pitch_ratio: float = 0.0
+    """Linear roll and pitch damping as a fraction of critical, D = 2ζ√((I + ΔI) K) (the reference study's
+    eq. 16 correction), ΔI the AUH-alone added inertia at the natural frequency."""
 
     def __post_init__(self) -> None:
+        check_range("roll_pitch_ratio", self.roll_pitch_ratio, 0.0, 2.0)
         for name in ("linear", "quadratic"):
             v = tuple(float(x) for x in getattr(self, name))
             if len(v) != 6 or any(x < 0 for x in v):
@@ -82,6 +87,15 @@ def viscous_damping(mass: np.ndarray, stiffness: np.ndarray, omegas: np.ndarray,
         ai = float(np.interp(wn, omegas, added_mass[:, i, i]))
         out[i, i] = 2.0 * zeta * math.sqrt((mass[i, i] + ai) * stiffness[i, i])
     return out
+
+
+def auh_roll_pitch_damping(db: HydroDatabase, z: float, ratio: float) -> np.ndarray:
+    """AUH roll and pitch damping (6 × 6) at a fraction ``ratio`` of critical, at CG depth z (m)."""
+    if ratio == 0.0:
+        return np.zeros((6, 6))
+    added = np.stack([db.alone_coefficients(iw, z)[0] for iw in range(len(db.omegas))])
+    return viscous_damping(db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values, db.omegas,
+                           added, {3: ratio, 4: ratio})
 
 
 def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
@@ -162,17 +176,19 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
         rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)
     kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
     phase = complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
+    b_extra = np.diag(damping.linear) + auh_roll_pitch_damping(db, float(pos_s[2]), damping.roll_pitch_ratio)
     u = np.zeros(6, dtype=complex)
     if any(damping.quadratic):  # drag on the velocity relative to the incident wave's orbital flow
         u[:3] = plane_wave_kinematics(omega, kk, float(pos_s[2]), db.cfg.water.g_m_s2, heading,
                                       db.cfg.water.depth_m)[0] * phase
     xi = solve_motion(omega, db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values,
-                      c.added_mass, c.damping + np.diag(damping.linear), rhs,
+                      c.added_mass, c.damping + b_extra, rhs,
                       np.asarray(damping.quadratic), damping.wave_amplitude_m, u)
     return xi / phase
 
 
-def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0) -> dict[float, np.ndarray]:
+def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0, roll_pitch_ratio: float = 0.0
+                ) -> dict[float, np.ndarray]:
     """AUH RAOs (n_omega, 6) in a current, per inflow speed (m/s), from the coupled 12-DOF AUH + ship solve.
 
     Frequencies are the database's ``inflow_omega`` (absolute wave frequencies); the coefficients are at the
@@ -187,6 +203,7 @@ def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0) -> di
     k[:6, :6], k[6:, 6:] = ds["auh_hydrostatic_stiffness"].values, ds["ship_hydrostatic_stiffness"].values
     bv = np.zeros((12, 12))
     bv[6:, 6:] = ship_viscous_damping(db)
+    bv[:6, :6] = auh_roll_pitch_damping(db, float(ds["inflow_z"].values[point]), roll_pitch_ratio)
     out = {}
     for i, u in enumerate(ds["inflow_speed"].values):
         sel = ds.isel(inflow_speed=i, inflow_point=point, inflow_heading=heading_index)

@@ -13,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from hydro.cli import STATION_MAP_DAMPING_RATIO as ZETA
 from hydro.cli import ranked, write_rao_csv, write_station_csv
 from hydro.database import HydroDatabase
 from hydro.plots import plot_lines, plot_raos, plot_station_map
-from hydro.rao import auh_rao, ship_rao, station_map
+from hydro.rao import ExtraDamping, auh_rao, ship_rao, station_map
 
 TABLE2 = ((10.0, -2.4, -2.0), (7.0, -2.4, -2.0), (3.0, -2.4, -2.0))
 """Reference study, Table 2: positions along the ship (x), y = −2.4 m, z = −2 m."""
@@ -35,9 +36,11 @@ SEA_HS_M = 1.0
 """The study's irregular sea: P–M, Hs = 1 m; its peak ω0 = 0.4√(g/Hs) ≈ 1.25 rad/s gives Tp ≈ 5.0 s."""
 
 
-def _raos(db: HydroDatabase, pos: tuple[float, float, float], heading: float, alone: bool = False) -> np.ndarray:
+def _raos(db: HydroDatabase, pos: Sequence[float], heading: float, alone: bool = False, zeta: float = 0.0
+          ) -> np.ndarray:
     ship = [ship_rao(db, w, heading) for w in db.omegas]
-    return np.array([auh_rao(db, pos, w, heading, alone=alone, ship_xi=s)
+    damping = ExtraDamping(roll_pitch_ratio=zeta)
+    return np.array([auh_rao(db, pos, w, heading, alone=alone, ship_xi=s, damping=damping)
                      for w, s in zip(db.omegas, ship, strict=True)])
 
 
@@ -81,10 +84,12 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     for hd in (0.0, 90.0):
         h = math.radians(hd)
         r_ship, r_alone = _raos(db, RECOMMENDED, h), _raos(db, RECOMMENDED, h, alone=True)
+        r_ship_d, r_alone_d = _raos(db, RECOMMENDED, h, zeta=ZETA), _raos(db, RECOMMENDED, h, alone=True, zeta=ZETA)
         tag = f"fig6_alone_vs_ship_heading{hd:g}"
         write_rao_csv(out / f"rao_{tag}_ship.csv", db.omegas, r_ship)
         write_rao_csv(out / f"rao_{tag}_alone.csv", db.omegas, r_alone)
-        plot_raos(db.omegas, {"beside ship": r_ship, "alone": r_alone},
+        plot_raos(db.omegas, {"beside ship": r_ship, "alone": r_alone, f"beside ship, ζ = {ZETA:g}": r_ship_d,
+                              f"alone, ζ = {ZETA:g}": r_alone_d},
                   f"FIG6: AUH at {_fmt(RECOMMENDED)} m, heading {hd:g}°", out / f"{tag}.png")
         peak_s, peak_a = np.abs(r_ship).max(axis=0), np.abs(r_alone).max(axis=0)
         names = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -93,7 +98,11 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         cells = [f"{d} {peak_s[i] / peak_a[i]:.2f}" if peak_a[i] > 1e-6 * peak_a.max() else
                  f"{d} (alone 0, beside {peak_s[i] * scale[i]:.3f} {unit[i]})" for i, d in enumerate(names)]
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
-                  "Peak RAO beside the ship / peak RAO alone: " + ", ".join(cells), ""]
+                  "Peak RAO beside the ship / peak RAO alone (inviscid): " + ", ".join(cells), "",
+                  f"With roll/pitch damping ζ = {ZETA:g}: peak roll {np.degrees(np.abs(r_ship_d[:, 3]).max()):.1f} "
+                  f"(alone {np.degrees(np.abs(r_alone_d[:, 3]).max()):.1f}) deg/m, peak pitch "
+                  f"{np.degrees(np.abs(r_ship_d[:, 4]).max()):.1f} "
+                  f"(alone {np.degrees(np.abs(r_alone_d[:, 4]).max()):.1f}) deg/m.", ""]
     steps.update(1)
 
     # Fig. 7: the recommended position in a current (inflow speeds), roll and yaw.
@@ -102,15 +111,19 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         from hydro.rao import inflow_raos
 
         io = db.ds["inflow_omega"].values
-        curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db).items()}
+        curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db, roll_pitch_ratio=ZETA).items()}
         pos7 = tuple(float(db.ds[f"inflow_{c}"].values[0]) for c in "xyz")
         h7 = float(db.ds["inflow_heading"].values[0])
-        curves["0 kn (zero-speed database)"] = np.array([auh_rao(db, pos7, w, h7) for w in io])
+        curves["0 kn (zero-speed database)"] = np.array([auh_rao(db, pos7, w, h7, damping=ExtraDamping(
+            roll_pitch_ratio=ZETA)) for w in io])
         tag = "fig7_inflow_speeds"
         plot_raos(io, curves, f"FIG7: AUH beside the ship at {_fmt(pos7)} m in a current, heading "
-                  f"{math.degrees(h7):g}°", out / f"{tag}.png", ("surge", "heave", "roll", "pitch", "yaw"))
-        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "", "| inflow | max roll (deg/m) | max yaw (deg/m) |",
-                  "|---|---|---|"]
+                  f"{math.degrees(h7):g}°, roll/pitch ζ = {ZETA:g}", out / f"{tag}.png",
+                  ("surge", "heave", "roll", "pitch", "yaw"))
+        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
+                  f"Roll/pitch damping ζ = {ZETA:g}; {len(io)} wave frequencies, plotted against the absolute wave "
+                  "frequency (the bodies respond at the encounter frequency ω − kU cos β).", "",
+                  "| inflow | max roll (deg/m) | max yaw (deg/m) |", "|---|---|---|"]
         for label, r in curves.items():
             roll, yaw = np.degrees(np.abs(r[:, 3])).max(), np.degrees(np.abs(r[:, 5])).max()
             lines.append(f"| {label} | {roll:.3f} | {yaw:.3f} |")
@@ -159,10 +172,12 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
     for hd in (0.0, 90.0):
         xs, ys2 = np.arange(-20.0, 20.1, 2.0), np.arange(-12.0, 12.1, 2.0)
-        res = station_map(db, xs, ys2, -2.0, math.radians(hd), SEA_HS_M, tp, "pm", progress=False)
+        res = station_map(db, xs, ys2, -2.0, math.radians(hd), SEA_HS_M, tp, "pm", progress=False,
+                          damping=ExtraDamping(roll_pitch_ratio=ZETA))
         tag = f"station_map_heading{hd:g}"
         write_station_csv(out / f"{tag}.csv", res)
-        plot_station_map(res, db, f"P–M Hs {SEA_HS_M:g} m, Tp {tp:.2f} s, heading {hd:g}°, z −2 m", out / f"{tag}.png")
+        plot_station_map(res, db, f"P–M Hs {SEA_HS_M:g} m, Tp {tp:.2f} s, heading {hd:g}°, z −2 m, roll/pitch "
+                         f"ζ = {ZETA:g}", out / f"{tag}.png")
         best = ranked(res)[:5]
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
                   "Best five stations (x, y in m: significant rim motion in m): " +
