@@ -9,6 +9,7 @@ is assembled from the cache and written atomically by :func:`hydro.database.writ
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import logging
 import math
@@ -97,7 +98,7 @@ def _ship_body(ship: Ship) -> Any:
 FIELD_STEP_M = 0.25
 """Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
 
-TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2, "inflow": 1}
+TASK_VERSIONS = {"alone": 3, "alone_near": 1, "near": 3, "ship": 2, "inflow": 1}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
 
@@ -105,7 +106,7 @@ TASK_VERSIONS = {"alone": 3, "near": 3, "ship": 2, "inflow": 1}
 class Task:
     """One cached unit of work."""
 
-    kind: str  # "alone", "ship" or "near"
+    kind: str  # "alone", "alone_near", "near", "ship" or "inflow"
     index: tuple[int, ...]
 
     def inputs(self, cfg: HydroConfig) -> dict[str, Any]:
@@ -115,7 +116,9 @@ class Task:
                   "frequencies": d["frequencies"], "method": solver_method(self.kind),
                   "field_step_m": FIELD_STEP_M, "capytaine": cpt.__version__}
         if self.kind == "alone":
-            return {**common, "auh": d["auh"], "z_m": cfg.alone_z_m[self.index[0]]}
+            return {**common, "auh": d["auh"], "alone_mesh": d["alone_mesh"], "z_m": cfg.alone_z_m[self.index[0]]}
+        if self.kind == "alone_near":
+            return {**common, "auh": d["auh"], "z_m": cfg.near_grid.z_m[self.index[0]]}
         if self.kind == "near":
             ng = cfg.near_grid
             i, j, k = self.index
@@ -129,7 +132,7 @@ class Task:
             return {**common, "frequencies": d["inflow_frequencies"], "auh": d["auh"], "ship": d["ship"],
                     "speed_kn": cfg.inflow_speeds_kn[i],
                     "position_m": list(cfg.inflow_positions_m[j]), "headings_deg": d["inflow_headings_deg"]}
-        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
+        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
 
     def key(self, cfg: HydroConfig) -> str:
         """File stem of the task's cache entry: its kind and a hash of its inputs.
@@ -159,6 +162,7 @@ def plan_tasks(cfg: HydroConfig) -> list[Task]:
             for k in range(len(ng.z_m))]
     ships = [Task("ship", (i,)) for i in range(cfg.frequencies.count)]
     alone = [Task("alone", (i,)) for i in range(len(cfg.alone_z_m))]
+    alone += [Task("alone_near", (i,)) for i in range(len(cfg.near_grid.z_m))]
     inflow = [Task("inflow", (i, j)) for i in range(len(cfg.inflow_speeds_kn))
               for j in range(len(cfg.inflow_positions_m))]
     return near + inflow + ships + alone
@@ -222,8 +226,14 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         for k, v in d.items():
             out.setdefault(k, []).append(v)
 
-    if task.kind == "alone":
-        body = _alone_body(auh, cfg.alone_z_m[task.index[0]])
+    if task.kind in ("alone", "alone_near"):
+        if task.kind == "alone":  # the AUH's own coefficients: the fine axisymmetric mesh
+            am = cfg.alone_mesh
+            auh = AUH(dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta), cfg.water)
+            z = cfg.alone_z_m[task.index[0]]
+        else:  # the reference for the ship's increment: the multibody's AUH mesh
+            z = cfg.near_grid.z_m[task.index[0]]
+        body = _alone_body(auh, z)
         for w in omegas:
             pbs = _problems(body, w, np.array([0.0]), cfg)
             res = _solve(solver, pbs, n_threads)
@@ -254,7 +264,7 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
     elif task.kind == "inflow":
         return _inflow(task, cfg, solver, auh, ship, n_threads)
     else:
-        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'near', 'ship', 'inflow'")
+        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
     return {k: np.stack(v) for k, v in out.items()}
 
 
@@ -381,8 +391,12 @@ def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:
     """Panel counts and hashes of the meshes a build uses."""
     auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
     am = auh_mesh(auh).merged()
+    amesh = cfg.alone_mesh
+    fine = auh_mesh(AUH(dataclasses.replace(cfg.auh, n_profile=amesh.n_profile, n_theta=amesh.n_theta),
+                        cfg.water)).merged()
     hull, lid = ship_meshes(ship)
     return {"auh_panels": int(am.nb_faces), "auh_mesh_sha256": mesh_sha256(am),
+            "auh_alone_panels": int(fine.nb_faces), "auh_alone_mesh_sha256": mesh_sha256(fine),
             "ship_panels": int(hull.nb_faces), "ship_mesh_sha256": mesh_sha256(hull),
             "ship_lid_panels": int(lid.nb_faces), "ship_lid_sha256": mesh_sha256(lid),
             "auh_mesh_volume_m3": float(am.volume), "capytaine_version": cpt.__version__}

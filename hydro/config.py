@@ -101,8 +101,8 @@ class AUHConfig:
             object.__setattr__(self, "inertia_kg_m2", tuple(float(v) for v in self.inertia_kg_m2))
             for i, v in zip("xyz", self.inertia_kg_m2, strict=True):
                 check_range(f"auh.inertia_kg_m2[I{i}{i}]", v, 0.0, 1e6, lo_open=True)
-        check_range("auh.n_profile", self.n_profile, 4, 200)
-        check_range("auh.n_theta", self.n_theta, 8, 400)
+        object.__setattr__(self, "n_profile", int(check_range("auh.n_profile", self.n_profile, 4, 200)))
+        object.__setattr__(self, "n_theta", int(check_range("auh.n_theta", self.n_theta, 8, 400)))
 
 
 @dataclass(frozen=True)
@@ -158,7 +158,7 @@ class FrequencyConfig:
     def __post_init__(self) -> None:
         check_range("frequencies.min_rad_s", self.min_rad_s, 0.0, 20.0, lo_open=True)
         check_range("frequencies.max_rad_s", self.max_rad_s, self.min_rad_s, 20.0, lo_open=True)
-        check_range("frequencies.count", self.count, 2, 1000)
+        object.__setattr__(self, "count", int(check_range("frequencies.count", self.count, 2, 1000)))
 
     @property
     def omegas(self) -> np.ndarray:
@@ -228,6 +228,24 @@ class BlendConfig:
 
 
 @dataclass(frozen=True)
+class AloneMeshConfig:
+    """Mesh of the AUH-alone solves (axisymmetric, so a fine one is cheap).
+
+    The AUH's own coefficients come from these; the multibody solves, on the coarser ``auh`` mesh, give
+    only the ship's increment to them (multibody minus AUH alone on the same mesh).
+    """
+
+    n_profile: int = 32
+    """Panels along the meridian."""
+    n_theta: int = 32
+    """Panels around the axis."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "n_profile", int(check_range("alone_mesh.n_profile", self.n_profile, 4, 400)))
+        object.__setattr__(self, "n_theta", int(check_range("alone_mesh.n_theta", self.n_theta, 8, 800)))
+
+
+@dataclass(frozen=True)
 class HydroConfig:
     """Everything that determines the hydrodynamic database."""
 
@@ -241,6 +259,7 @@ class HydroConfig:
     their mirror images (−β) are solved too, so the database holds both."""
     near_grid: NearGridConfig = field(default_factory=NearGridConfig)
     far_grid: FarGridConfig = field(default_factory=FarGridConfig)
+    alone_mesh: AloneMeshConfig = field(default_factory=AloneMeshConfig)
     blend: BlendConfig = field(default_factory=BlendConfig)
     alone_z_m: tuple[float, ...] = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.5, -1.0, -0.6)
     """Depths in m at which the AUH alone is solved (ascending, < -height/2)."""
@@ -319,7 +338,7 @@ class HydroConfig:
         if unknown:
             raise ValueError(f"hydro config: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
         sub = {"water": WaterConfig, "auh": AUHConfig, "ship": ShipConfig, "frequencies": FrequencyConfig,
-               "inflow_frequencies": FrequencyConfig,
+               "inflow_frequencies": FrequencyConfig, "alone_mesh": AloneMeshConfig,
                "near_grid": NearGridConfig, "far_grid": FarGridConfig, "blend": BlendConfig}
         kwargs: dict[str, Any] = {}
         for k, v in data.items():

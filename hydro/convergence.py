@@ -45,8 +45,12 @@ def _level_config(base: HydroConfig, n_profile: int, n_theta: int, panel_m: floa
     )
 
 
-def level_raos(cfg: HydroConfig) -> dict[str, np.ndarray]:
-    """RAOs (n_omega, 6) of the AUH alone and beside the ship at :data:`POSITION` for one mesh level."""
+def level_raos(cfg: HydroConfig, zeta: float = 0.0) -> dict[str, np.ndarray]:
+    """RAOs (n_omega, 6) of the AUH alone and beside the ship at :data:`POSITION` for one mesh level.
+
+    ``zeta`` adds roll/pitch damping as a fraction of critical; the key ``roll_natural_frequency`` holds
+    ω_n = √(K44 / (I44 + A44(ω_n))) of the AUH alone (rad/s).
+    """
     from hydro import bem
     from hydro.constants import wavenumber
     from hydro.conventions import incident_phase
@@ -56,7 +60,8 @@ def level_raos(cfg: HydroConfig) -> dict[str, np.ndarray]:
     ih = int(np.argmin(np.abs(np.angle(np.exp(1j * (cfg.all_headings_rad - math.radians(HEADING_DEG)))))))
     h = float(cfg.all_headings_rad[ih])
     near = bem.run_task(bem.Task("near", (0, 0, 0)), cfg, n_threads=2)
-    alone = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)
+    alone = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)  # the fine alone mesh (cfg.alone_mesh)
+    ref = bem.run_task(bem.Task("alone_near", (0,)), cfg, n_threads=2)  # alone on this level's multibody mesh
     ships = [bem.run_task(bem.Task("ship", (i,)), cfg, n_threads=2) for i in range(len(omegas))]
     a_ship = np.stack([s["added_mass"] for s in ships])
     b_visc = viscous_damping(ship.mass_matrix, ship.hydrostatic_stiffness, omegas, a_ship,
@@ -64,21 +69,55 @@ def level_raos(cfg: HydroConfig) -> dict[str, np.ndarray]:
     out: dict[str, list[np.ndarray]] = {"alone": [], "ship": []}
     from hydro.farfield import rotate_axisymmetric
 
+    b_auh = viscous_damping(auh.mass_matrix, auh.hydrostatic_stiffness, omegas, alone["added_mass"],
+                            {3: zeta, 4: zeta})
+    wn = math.sqrt(auh.hydrostatic_stiffness[3, 3] / auh.mass_matrix[3, 3])
+    for _ in range(30):
+        wn = math.sqrt(auh.hydrostatic_stiffness[3, 3]
+                       / (auh.mass_matrix[3, 3] + float(np.interp(wn, omegas, alone["added_mass"][:, 3, 3]))))
+
     for n, w in enumerate(omegas):
         k = wavenumber(w, cfg.water.depth_m, cfg.water.g_m_s2)
         phase = complex(incident_phase(k, h, POSITION[0], POSITION[1]))
         xs = ships[n]["froude_krylov"][ih] + ships[n]["diffraction"][ih]
         xi_s = solve_motion(w, ship.mass_matrix, ship.hydrostatic_stiffness, ships[n]["added_mass"],
                             ships[n]["damping"] + b_visc, xs)
-        x_near = near["froude_krylov"][n, ih] + near["diffraction"][n, ih]
+        x0 = rotate_axisymmetric(alone["froude_krylov"][n] + alone["diffraction"][n], h)
+        x0_ref = rotate_axisymmetric(ref["froude_krylov"][n] + ref["diffraction"][n], h)
+        # as the database assembles it: the fine AUH-alone part plus the ship's increment on this level's mesh
+        x_near = near["froude_krylov"][n, ih] + near["diffraction"][n, ih] + (x0 - x0_ref) * phase
+        a_near = near["added_mass"][n] + alone["added_mass"][n] - ref["added_mass"][n]
+        b_near = near["damping"][n] + alone["damping"][n] - ref["damping"][n]
         coupling = w * w * near["coupling_added_mass"][n] - 1j * w * near["coupling_damping"][n]
-        xi = solve_motion(w, auh.mass_matrix, auh.hydrostatic_stiffness, near["added_mass"][n], near["damping"][n],
+        xi = solve_motion(w, auh.mass_matrix, auh.hydrostatic_stiffness, a_near, b_near + b_auh,
                           x_near + coupling @ xi_s)
         out["ship"].append(xi / phase)
-        x0 = rotate_axisymmetric(alone["froude_krylov"][n] + alone["diffraction"][n], h)
         out["alone"].append(solve_motion(w, auh.mass_matrix, auh.hydrostatic_stiffness, alone["added_mass"][n],
-                                         alone["damping"][n], x0))
-    return {k: np.array(v) for k, v in out.items()}
+                                         alone["damping"][n] + b_auh, x0))
+    res = {k: np.array(v) for k, v in out.items()}
+    res["roll_natural_frequency"] = np.array(wn)
+    return res
+
+
+ALONE_LEVELS: tuple[tuple[int, int], ...] = ((10, 20), (16, 20), (24, 32), (32, 32), (48, 64))
+"""(panels along the meridian, around the axis) of the AUH-alone convergence table."""
+
+
+def alone_convergence(base: HydroConfig, omega: float = 1.7) -> list[tuple[int, float, float, float, float]]:
+    """AUH-alone (panels, A33, A44, |X_pitch|, roll ω_n) at z = −2 m and ``omega`` for :data:`ALONE_LEVELS`."""
+    from hydro import bem
+
+    rows = []
+    for npf, nth in ALONE_LEVELS:
+        cfg = dataclasses.replace(base, alone_mesh=dataclasses.replace(base.alone_mesh, n_profile=npf, n_theta=nth),
+                                  frequencies=FrequencyConfig(omega, omega + 0.1, 2), alone_z_m=(POSITION[2],))
+        d = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)
+        auh = AUH(cfg.auh, cfg.water)
+        a44 = float(d["added_mass"][0, 3, 3])
+        wn = math.sqrt(auh.hydrostatic_stiffness[3, 3] / (auh.mass_matrix[3, 3] + a44))
+        rows.append((npf * nth, float(d["added_mass"][0, 2, 2]), a44,
+                     float(abs(d["froude_krylov"][0, 4] + d["diffraction"][0, 4])), wn))
+    return rows
 
 
 def run_convergence(config: str | Path, out: str | Path) -> Path:
@@ -91,10 +130,12 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, panels, secs = {}, {}, {}
+    from hydro.cli import STATION_MAP_DAMPING_RATIO as zeta
+
     for name, npf, nth, ps in tqdm(LEVELS, desc="mesh levels"):
         cfg = _level_config(base, npf, nth, ps)
         t0 = time.perf_counter()
-        results[name] = level_raos(cfg)
+        results[name] = level_raos(cfg, zeta)
         secs[name] = time.perf_counter() - t0
         from hydro import bem
 
@@ -105,7 +146,7 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
     rows, summary = [], {}
     for name, *_ in LEVELS:
         worst = 0.0
-        for case in ("alone", "ship"):
+        for case in ("alone", "ship"):  # per-DOF worst change
             r, r_ref = np.abs(results[name][case]), np.abs(ref[case])
             scale = np.maximum(r_ref.max(axis=0), 1e-9)  # per DOF: change relative to the DOF's peak
             rel = np.abs(r - r_ref) / scale
@@ -124,10 +165,21 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
         wr.writerows(rows)
     md = ["# Mesh convergence of the AUH's RAOs", "",
           f"Position {POSITION} m, heading {HEADING_DEG:g}°, ω = {', '.join(f'{w:g}' for w in omegas)} rad/s.",
+          f"Roll and pitch damped at ζ = {zeta:g} of critical: undamped, the submerged AUH's roll resonance has almost",
+          "no radiation damping and its peak height is set by how close a frequency falls to ω_n, not by the mesh.",
           "Largest change of any DOF's RAO against the finest level, relative to that DOF's peak.", "",
-          "| level | AUH panels | ship + lid panels | solve time (s) | max relative change |", "|---|---|---|---|---|"]
+          "| level | AUH panels | ship + lid panels | solve time (s) | max relative change | roll ω_n (rad/s) |",
+          "|---|---|---|---|---|---|"]
     for name, *_ in LEVELS:
-        md.append(f"| {name} | {panels[name][0]} | {panels[name][1]} | {secs[name]:.0f} | {summary[name]:.3f} |")
+        md.append(f"| {name} | {panels[name][0]} | {panels[name][1]} | {secs[name]:.0f} | {summary[name]:.3f} | "
+                  f"{float(results[name]['roll_natural_frequency']):.4f} |")
+    md += ["", f"The AUH's own coefficients come from the AUH-alone solve (config `alone_mesh`, default "
+           f"{base.alone_mesh.n_profile} × {base.alone_mesh.n_theta}); the multibody gives the ship's increment only.",
+           "AUH alone, z = −2 m, ω = 1.7 rad/s (near the roll resonance):", "",
+           "| panels | A33 (kg) | A44 (kg m²) | abs pitch excitation (N m/m) | roll ω_n (rad/s) |",
+           "|---|---|---|---|---|"]
+    md += [f"| {p} | {a33:.2f} | {a44:.4f} | {x5:.4f} | {wn:.4f} |"
+           for p, a33, a44, x5, wn in alone_convergence(base)]
     (out / "convergence.md").write_text("\n".join(md) + "\n")
     plot_lines(np.arange(len(LEVELS)), {"max relative change": np.array([summary[n] for n, *_ in LEVELS])},
                "level (" + ", ".join(n for n, *_ in LEVELS) + ")", "vs finest", "RAO mesh convergence",

@@ -224,16 +224,20 @@ class HydroDatabase:
         res = np.empty_like(exc)
         dA, dB = np.empty_like(A), np.empty_like(B)
         cpl = np.empty(Ac.shape, dtype=complex)
+        # The ship's increment: multibody minus the AUH alone on the same (multibody) AUH mesh, so that mesh
+        # errors of the AUH's own coefficients cancel; the fine AUH-alone solution is added back on use.
+        a_ref = ds["near_alone_added_mass"].values.astype(float)  # (z, ω, 6, 6)
+        b_ref = ds["near_alone_radiation_damping"].values.astype(float)
+        x_ref = complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction")  # (z, ω, 6)
         for iw, (w, k) in enumerate(zip(self.omegas, self.k, strict=True)):
             back = 1.0 / outgoing_phase(k, d)[:, :, None]
             sback = [1.0 / self.scatter_phase(k, h, X, Y)[..., None] for h in self.headings]
             for iz, z in enumerate(zg):
-                a_al, b_al, x0 = self._alone_at(iw, z)
                 f = float(depth_factor(k, z, self.cfg.water.depth_m))
-                dA[:, :, iz, iw] = A[:, :, iz, iw] - a_al
-                dB[:, :, iz, iw] = B[:, :, iz, iw] - b_al
+                dA[:, :, iz, iw] = A[:, :, iz, iw] - a_ref[iz, iw]
+                dB[:, :, iz, iw] = B[:, :, iz, iw] - b_ref[iz, iw]
                 for ih, h in enumerate(self.headings):
-                    inc = rotate_axisymmetric(x0, h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
+                    inc = rotate_axisymmetric(x_ref[iz, iw], h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
                     res[:, :, iz, iw, ih] = (exc[:, :, iz, iw, ih] - inc) * sback[ih] / f
                 cpl[:, :, iz, iw] = (w * w * Ac[:, :, iz, iw] - 1j * w * Bc[:, :, iz, iw]) * back[..., None] / f
         return {"residual_env": res, "dA": dA, "dB": dB, "coupling_env": cpl}

@@ -2,7 +2,8 @@
 
 The file holds, in our conventions (:mod:`hydro.conventions`) and SI units:
 
-- the AUH alone at several depths (heading 0; other headings by axisymmetry),
+- the AUH alone at several depths on a fine axisymmetric mesh (heading 0; other headings by axisymmetry),
+  and at the multibody grid's depths on the multibody's AUH mesh (the reference of the ship's increment),
 - the ship alone (its 6 × 6 coefficients and excitation for every heading),
 - the AUH + ship multibody at every near-grid position (the AUH's own 6 × 6 added mass and damping, its
   coupling to the ship's motion, its Froude–Krylov and diffraction loads with the ship fixed),
@@ -32,16 +33,18 @@ from hydro.bodies import AUH, Ship
 from hydro.config import HydroConfig
 from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 """Version of the file layout; bumped whenever a variable is added, renamed or changes meaning."""
 
 COMPLEX_VARS = ("alone_froude_krylov", "alone_diffraction", "ship_froude_krylov", "ship_diffraction",
-                "near_froude_krylov", "near_diffraction", "far_scattered_velocity",
+                "near_froude_krylov", "near_diffraction", "near_alone_froude_krylov",
+                "near_alone_diffraction", "far_scattered_velocity",
                 "far_scattered_strain", "far_radiated_velocity", "far_radiated_strain")
 REQUIRED_VARS = ("auh_mass_matrix", "auh_hydrostatic_stiffness", "ship_mass_matrix",
                  "ship_hydrostatic_stiffness", "alone_added_mass", "alone_radiation_damping",
                  "ship_added_mass", "ship_radiation_damping", "near_added_mass", "near_radiation_damping",
-                 "near_coupling_added_mass", "near_coupling_damping") + COMPLEX_VARS
+                 "near_coupling_added_mass", "near_coupling_damping", "near_alone_added_mass",
+                 "near_alone_radiation_damping") + COMPLEX_VARS
 UNITS = {
     "added_mass": "kg, kg m, kg m2 (by DOF pair)", "radiation_damping": "kg/s, kg m/s, kg m2/s (by DOF pair)",
     "froude_krylov": "N/m, N m/m (per metre of wave amplitude)", "diffraction": "N/m, N m/m",
@@ -158,6 +161,16 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         UNITS["froude_krylov"], "ship Froude-Krylov force, phase at the ship frame origin")
     put("ship_diffraction", ("omega", "heading", "dof"), np.stack([t["diffraction"] for t in ships]),
         UNITS["diffraction"], "ship diffraction force")
+    alone_near = [tasks[f"alone_near_{i}"] for i in range(len(ng.z_m))]
+    zn = ("near_z", "omega")
+    put("near_alone_added_mass", (*zn, *dof6), np.stack([t["added_mass"] for t in alone_near]), UNITS["added_mass"],
+        "AUH-alone added mass on the multibody's AUH mesh (reference of the ship's increment)")
+    put("near_alone_radiation_damping", (*zn, *dof6), np.stack([t["damping"] for t in alone_near]),
+        UNITS["radiation_damping"], "AUH-alone radiation damping on the multibody's AUH mesh")
+    put("near_alone_froude_krylov", (*zn, "dof"), np.stack([t["froude_krylov"] for t in alone_near]),
+        UNITS["froude_krylov"], "AUH-alone Froude-Krylov force on the multibody's AUH mesh, heading 0, at its CG")
+    put("near_alone_diffraction", (*zn, "dof"), np.stack([t["diffraction"] for t in alone_near]),
+        UNITS["diffraction"], "AUH-alone diffraction force on the multibody's AUH mesh, heading 0, at its CG")
     nd = ("near_x", "near_y", "near_z", "omega")
     put("near_added_mass", (*nd, *dof6), near["added_mass"], UNITS["added_mass"], "AUH added mass beside the ship")
     put("near_radiation_damping", (*nd, *dof6), near["damping"], UNITS["radiation_damping"],

@@ -38,6 +38,9 @@ blend:                                  # hand-over by horizontal distance from 
   inner_m: 3.0
   outer_m: 6.0
 alone_z_m: [-12, -8, -5, -3, -2, -1.5, -1.0, -0.6]
+alone_mesh:                             # the AUH's own coefficients (axisymmetric, cheap); see `auh hydro convergence`
+  n_profile: 32
+  n_theta: 32
 # The study's Fig. 7: AUH and ship in a current (both advance at this speed along +x through the water)
 inflow_speeds_kn: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
 inflow_positions_m: [[3.0, -2.4, -2.0]]
