@@ -100,6 +100,21 @@ def _bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np
     return np.tensordot(wx, np.tensordot(wy, block, axes=(0, 1)), axes=(0, 0))
 
 
+def nearest_passive(damping: np.ndarray) -> np.ndarray:
+    """The damping matrix with negative eigenvalues of its symmetric part clipped to zero.
+
+    The AUH's block of the AUH + ship damping matrix is a principal block of a positive semi-definite
+    matrix (radiated power ≥ 0), so it is itself positive semi-definite; the fine-alone-plus-increment
+    assembly can leave it slightly indefinite where the ship shelters the AUH (under the bilge the
+    increment cancels most of the AUH's own damping, and the two meshes' errors do not).
+    """
+    sym = 0.5 * (damping + damping.T)
+    vals, vecs = np.linalg.eigh(sym)
+    if vals.min() >= 0.0:
+        return damping
+    return damping - sym + (vecs * np.maximum(vals, 0.0)) @ vecs.T
+
+
 def smoothstep(u: np.ndarray | float) -> np.ndarray:
     """C¹ ramp from 0 (u ≤ 0) to 1 (u ≥ 1): 3u² − 2u³."""
     u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
@@ -355,6 +370,7 @@ class HydroDatabase:
                     r[m], c = r[m] + w_omega * wgt * er, c + w_omega * wgt * ec
             x0 = x0 + w_omega * self._alone_at(iw, p[2])[2]
         d = float(self.ship.horizontal_distance(p[0], p[1]))
+        b = nearest_passive(b)
         out = complex(outgoing_phase(k, d))
         ship_part = r["near"] * complex(self.scatter_phase(k, h, p[0], p[1])) + r["far"] * out
         exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + ship_part

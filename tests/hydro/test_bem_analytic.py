@@ -32,7 +32,7 @@ from scipy import integrate
 
 from hydro.bem import Task, auh_mesh, run_task
 from hydro.bodies import AUH
-from hydro.config import AUHConfig, FrequencyConfig, HydroConfig, WaterConfig
+from hydro.config import AloneMeshConfig, AUHConfig, FrequencyConfig, HydroConfig, WaterConfig
 
 RHO = 1025.0
 G = 9.81
@@ -59,7 +59,7 @@ def ellipsoid_cfg(diameter: float, height: float, z_cg: tuple[float, ...], omega
     auh = AUHConfig(profile="ellipsoid", diameter_m=diameter, height_m=height, mass_kg=RHO * volume,
                     bg_m=bg, n_profile=mesh[0], n_theta=mesh[1])
     return HydroConfig(auh=auh, water=WATER, frequencies=FrequencyConfig(*omegas), alone_z_m=z_cg,
-                       headings_deg=(0.0,))
+                       headings_deg=(0.0,), alone_mesh=AloneMeshConfig(n_profile=mesh[0], n_theta=mesh[1]))
 
 
 def solve(cfg: HydroConfig, i: int = 0) -> dict[str, Any]:
@@ -160,7 +160,8 @@ def thin_discs() -> dict[tuple[int, int], dict[str, Any]]:
 def lens_near_surface() -> dict[str, Any]:
     """The study's lens AUH (default AUHConfig, bg = 0.037 m) at CG depth 0.6 m, strong wave effects."""
     cfg = HydroConfig(auh=AUHConfig(n_profile=16, n_theta=32), water=WATER,
-                      frequencies=FrequencyConfig(1.0, 3.0, 3), alone_z_m=(-0.6,), headings_deg=(0.0,))
+                      frequencies=FrequencyConfig(1.0, 3.0, 3), alone_z_m=(-0.6,), headings_deg=(0.0,),
+                      alone_mesh=AloneMeshConfig(n_profile=16, n_theta=32))
     return solve(cfg)
 
 

@@ -133,7 +133,24 @@ def test_coefficients_are_mirror_symmetric(tiny_db, pos, heading_deg):
 
 
 # ------------------------------------------------------------------------------------ interpolation
+def _alone_correction(db, pos, w_index, h):
+    """(fine alone − alone on the multibody mesh) at ``pos``: what the database adds to a multibody value."""
+    from hydro.conventions import incident_phase
+    from hydro.dbfile import complex_var
+    from hydro.farfield import rotate_axisymmetric
+
+    ds = db.ds
+    iz = int(np.argmin(np.abs(ds.near_z.values - pos[2])))
+    coarse = (complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction"))[iz, w_index]
+    fine = db.alone_coefficients(w_index, pos[2])[2]
+    k = db.k[w_index]
+    x = (rotate_axisymmetric(fine, h) - rotate_axisymmetric(coarse, h)) * incident_phase(k, h, pos[0], pos[1])
+    a = db.alone_coefficients(w_index, pos[2])[0] - ds["near_alone_added_mass"].values[iz, w_index]
+    return x, a
+
+
 def test_grid_nodes_reproduce_stored_values(tiny_db):
+    """At a node: the stored multibody value, with the AUH's own part from the fine alone mesh."""
     ds = tiny_db.ds
     iw, ih = 2, 2
     w, h = float(ds.omega[iw]), float(ds.heading[ih])
@@ -142,8 +159,10 @@ def test_grid_nodes_reproduce_stored_values(tiny_db):
     c = tiny_db.coefficients(pos, w, h, model="near")
     stored = (node["near_froude_krylov_re"] + node["near_diffraction_re"]).values + 1j * (
         node["near_froude_krylov_im"] + node["near_diffraction_im"]).values
-    assert np.allclose(c.excitation, stored, rtol=1e-5, atol=1e-6 * np.abs(stored).max())
-    assert np.allclose(c.added_mass, node["near_added_mass"].values, rtol=1e-5)
+    dx, da = _alone_correction(tiny_db, pos, iw, h)
+    assert np.allclose(c.excitation, stored + dx, rtol=1e-5, atol=1e-6 * np.abs(stored).max())
+    assert np.allclose(c.added_mass, node["near_added_mass"].values + da, rtol=1e-5, atol=1e-5)
+    assert np.abs(dx).max() > 1e-3 * np.abs(stored).max()  # the correction is not empty: the meshes differ
 
 
 def test_incident_phase_handled_between_nodes(tiny_db, tiny_cfg):
@@ -159,13 +178,14 @@ def test_incident_phase_handled_between_nodes(tiny_db, tiny_cfg):
     ds = tiny_db.ds
     iw, ih = 3, 0  # ω = 2 rad/s (λ = 15 m against a node spacing of 2 m), following sea
     w, h = float(ds.omega[iw]), float(ds.heading[ih])
-    truth = direct["froude_krylov"][iw, ih] + direct["diffraction"][iw, ih]
+    dx, _ = _alone_correction(tiny_db, pos, iw, h)
+    truth = direct["froude_krylov"][iw, ih] + direct["diffraction"][iw, ih] + dx
     ours = tiny_db.coefficients(pos, w, h, model="near").excitation
     sel = ds.isel(omega=iw, heading=ih, near_z=0).sel(near_y=-1.0)
     raw = (sel["near_froude_krylov_re"] + sel["near_diffraction_re"]).values + 1j * (
         sel["near_froude_krylov_im"] + sel["near_diffraction_im"]).values
     naive = np.array([np.interp(x_mid, sel.near_x.values, raw[:, i].real) + 1j *
-                      np.interp(x_mid, sel.near_x.values, raw[:, i].imag) for i in range(6)])
+                      np.interp(x_mid, sel.near_x.values, raw[:, i].imag) for i in range(6)]) + dx
     err_ours = np.linalg.norm(ours - truth) / np.linalg.norm(truth)
     err_naive = np.linalg.norm(naive - truth) / np.linalg.norm(truth)
     print(f"midpoint excitation error: ours {err_ours:.4f}, naive {err_naive:.4f}")
@@ -277,3 +297,17 @@ def test_unknown_dof():
 def test_unknown_model(tiny_db):
     with pytest.raises(ValueError, match=r"model = 'mid'; allowed"):
         tiny_db.coefficients((0.0, -5.0, -1.5), 1.0, 0.0, model="mid")
+
+
+def test_nearest_passive():
+    from hydro.database import nearest_passive
+
+    psd = np.array([[2.0, 0.5], [0.5, 1.0]])
+    assert np.array_equal(nearest_passive(psd), psd)
+    bad = np.array([[1.0, 0.0], [0.0, -0.1]])
+    fixed = nearest_passive(bad)
+    assert np.linalg.eigvalsh(fixed).min() >= -1e-15
+    assert fixed[0, 0] == pytest.approx(1.0) and fixed[1, 1] == pytest.approx(0.0, abs=1e-15)
+    skew = np.array([[0.0, 1.0], [-1.0, -0.2]])  # the antisymmetric part (gyroscopic) is kept
+    out = nearest_passive(skew)
+    assert np.allclose(out - out.T, skew - skew.T)

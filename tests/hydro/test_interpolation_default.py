@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from hydro.config import FarGridConfig, FrequencyConfig, NearGridConfig
-from hydro.farfield import small_body_load
+from hydro.conventions import incident_phase
+from hydro.farfield import rotate_axisymmetric, small_body_load
 
 
 @pytest.mark.parametrize("omega, tol", [(2.2, 0.1), (3.0, 0.2)])
@@ -22,11 +23,14 @@ def test_near_grid_midpoint_along_the_side(default_db, omega, tol):
     cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(omega, omega + 0.1, 2),
                               near_grid=NearGridConfig(x_m=(pos[0],), y_m=(pos[1],), z_m=(pos[2],)))
     direct = bem.run_task(bem.Task("near", (0, 0, 0)), cfg)
+    coarse = bem.run_task(bem.Task("alone_near", (0,)), cfg)  # the AUH alone on the multibody's mesh
     errs = []
     for ih in range(5):  # 0° … 180°
         h = float(default_db.headings[ih])
+        inc = incident_phase(omega**2 / 9.81, h, pos[0], pos[1])
+        ref = rotate_axisymmetric(coarse["froude_krylov"][0] + coarse["diffraction"][0], h) * inc
+        truth = direct["froude_krylov"][0, ih] + direct["diffraction"][0, ih] - ref  # the ship's increment
         alone = default_db.coefficients(pos, omega, h, model="alone").excitation
-        truth = direct["froude_krylov"][0, ih] + direct["diffraction"][0, ih] - alone
         ours = default_db.coefficients(pos, omega, h, model="near").excitation - alone
         errs.append(np.linalg.norm(ours - truth) / np.linalg.norm(truth))
     print(f"near midpoint at {omega} rad/s: ship-induced load error by heading {np.round(errs, 3)}")
