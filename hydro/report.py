@@ -66,12 +66,15 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
                               ("fig5_table3_following", TABLE3, ("surge", "heave", "pitch", "yaw"))):
         curves = {}
         for pos in table:
-            r = _raos(db, pos, 0.0)
+            r = _raos(db, pos, 0.0, zeta=ZETA)
             write_rao_csv(out / f"rao_{name}_{'_'.join(f'{v:g}' for v in pos)}.csv", db.omegas, r)
             curves[_fmt(pos)] = r
-        plot_raos(db.omegas, curves, f"{name.split('_')[0].upper()}: AUH beside the ship, heading 0°",
-                  out / f"{name}.png", dofs)
-        lines += [f"## {name}", "", f"![{name}]({name}.png)", "", "| position (m) | " +
+        plot_raos(db.omegas, curves, f"{name.split('_')[0].upper()}: AUH beside the ship, heading 0°, roll/pitch "
+                  f"ζ = {ZETA:g}", out / f"{name}.png", dofs)
+        lines += [f"## {name}", "", f"![{name}]({name}.png)", "",
+                  f"Roll and pitch damped at ζ = {ZETA:g} of critical (inviscid, their resonance near 1.78 rad/s has "
+                  "almost no radiation damping and its sampled peak says more about the frequency grid than the "
+                  "hull; Fig. 6 shows both).", "", "| position (m) | " +
                   " | ".join(f"max {d}" for d in dofs) + " |", "|---|" + "---|" * len(dofs)]
         for label, r in curves.items():
             vals = [np.abs(r[:, i]).max() * (180 / math.pi if i > 2 else 1) for i in
