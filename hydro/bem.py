@@ -4,7 +4,7 @@ Work is split into tasks — the AUH alone at each depth, the ship alone at each
 scattered and radiated field at the far-grid points), and the AUH + ship multibody at each near-grid
 position — each cached on disk as it finishes, so an interrupted build resumes where it stopped.
 Tasks run in parallel processes (one BLAS/OpenMP thread each) with a progress bar; the database file
-is assembled from the cache and written atomically by :func:`hydro.database.write_database`.
+is assembled from the cache and written atomically by :func:`hydro.dbfile.write_database`.
 """
 
 from __future__ import annotations
@@ -195,13 +195,15 @@ def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig) -
 
 
 def _split(results: list[Any], body_name: str | None, radiating_body: str | None, n_heading: int,
-           omega: float, problems: list[Any]) -> dict[str, np.ndarray]:
+           omega: float, problems: list[Any], loads: bool = True) -> dict[str, np.ndarray]:
     """Added mass, damping (6 × 6), FK and diffraction (heading × 6) on ``body_name``'s DOFs, ours."""
     rows = [capytaine_dof_name(d, body_name) for d in DOF_NAMES]
     cols = [capytaine_dof_name(d, radiating_body) for d in DOF_NAMES]
     rad = {r.radiating_dof: r for r in results[: len(results) - n_heading]}
     a = np.array([[rad[c].forces[r].real / omega**2 for c in cols] for r in rows])
     b = np.array([[rad[c].forces[r].imag / omega for c in cols] for r in rows])
+    if not loads:
+        return {"added_mass": a, "damping": b}
     dif_res = results[len(results) - n_heading:]
     dif = np.array([[res.forces[r] for r in rows] for res in dif_res])
     fk_all = [froude_krylov_force(pb) for pb in problems[len(problems) - n_heading:]]
@@ -249,7 +251,7 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
             pbs = _problems(body, w, headings, cfg)
             res = _solve(solver, pbs, n_threads)
             own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
-            cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs)
+            cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
             add({"added_mass": own["added_mass"], "damping": own["damping"],
                  "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
                  "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]})
