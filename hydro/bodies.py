@@ -102,7 +102,8 @@ class AUH:
         """Principal moments (Ixx, Iyy, Izz) about the CG in kg·m², shape (3,).
 
         Default assumption: a homogeneous solid of the hull shape and mass m (slices of radius r(z):
-        dIzz = dm r²/2, dIxx = dm (r²/4 + z²)); the ballast that puts the CG ``bg_m`` low is ignored.
+        dIzz = dm r²/2, dIxx = dm (r²/4 + z²)), taken about its centroid; the ballast that puts the CG
+        ``bg_m`` low, and the parallel-axis term m·BG² (0.17 kg·m², 3 % of Ixx), are ignored.
         A homogeneous spheroid gives Ixx = m (a² + c²)/5 ≈ 7.3 kg·m² (NOTES.md). Override with
         ``auh.inertia_kg_m2``.
         """

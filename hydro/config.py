@@ -289,6 +289,13 @@ class HydroConfig:
         if max(az) >= z_top:
             raise ValueError(f"alone_z_m: max {max(az)} m leaves the AUH above the free surface; "
                              f"allowed < {z_top:.3f} m")
+        if self.far_grid.z_m > -self.ship.draft_m:
+            raise ValueError(f"far_grid.z_m = {self.far_grid.z_m} m would put field points inside the hull; "
+                             f"allowed < {-self.ship.draft_m} m (below the keel)")
+        ratio = self.far_grid.half_width_m / self.far_grid.spacing_m
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(f"far_grid.half_width_m = {self.far_grid.half_width_m} must be a multiple of "
+                             f"far_grid.spacing_m = {self.far_grid.spacing_m}")
         sp = tuple(float(s) for s in self.inflow_speeds_kn)
         object.__setattr__(self, "inflow_speeds_kn", sp)
         for s in sp:
