@@ -51,7 +51,8 @@ def test_hash_changes_with_content():
     ({"alone_z_m": [-3, -0.1]}, r"alone_z_m: max -0.1 m leaves the AUH above the free surface"),
     ({"frequencies": {"min_rad_s": 0}}, r"frequencies.min_rad_s = 0"),
     ({"far_grid": {"z_m": -0.5}}, r"far_grid.z_m = -0.5 m would put field points inside the hull; allowed < -0.85"),
-    ({"far_grid": {"half_width_m": 50, "spacing_m": 3}}, r"far_grid.half_width_m = 50 must be a multiple of far_grid.spacing_m = 3"),
+    ({"far_grid": {"half_width_m": 50, "spacing_m": 3}},
+     r"far_grid.half_width_m = 50 must be a multiple of far_grid.spacing_m = 3"),
 ])
 def test_bad_config_names_field_value_and_range(data, match):
     with pytest.raises(ValueError, match=match):
