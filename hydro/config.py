@@ -263,7 +263,7 @@ class HydroConfig:
     blend: BlendConfig = field(default_factory=BlendConfig)
     alone_z_m: tuple[float, ...] = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.5, -1.0, -0.6)
     """Depths in m at which the AUH alone is solved (ascending, < -height/2)."""
-    inflow_speeds_kn: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+    inflow_speeds_kn: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
     """Inflow (current) speeds in kn of extra multibody solves (the study's Fig. 7): both bodies advance at
     this speed along +x through the water, i.e. a current toward −x (Capytaine's forward-speed,
     encounter-frequency approximation, which holds for every body of the multibody alike)."""

@@ -11,6 +11,9 @@ import numpy as np
 
 from hydro.constants import DOF_NAMES
 
+ZERO_RAO = 1e-9
+"""RAO amplitudes (m/m or rad/m) below this are round-off, shown as zero."""
+
 
 def _plt() -> Any:
     import matplotlib
@@ -42,8 +45,12 @@ def plot_raos(omegas: np.ndarray, curves: dict[str, np.ndarray], title: str, pat
     for ax, dof in zip(axes.flat, dofs, strict=False):
         i = DOF_NAMES.index(dof)
         rot = i > 2
+        peak = max(float(np.abs(r[:, i]).max()) for r in curves.values())
         for label, r in curves.items():
             ax.plot(omegas, np.abs(r[:, i]) * (180 / math.pi if rot else 1.0), marker=".", label=label)
+        if peak < ZERO_RAO:  # numerically zero (yaw of a body of revolution): do not plot round-off magnified
+            ax.set_ylim(-0.05, 1.0)
+            ax.text(0.5, 0.5, "zero (round-off)", transform=ax.transAxes, ha="center", color="grey")
         ax.set_title(dof)
         ax.set_ylabel("deg/m" if rot else "m/m")
         ax.grid(alpha=0.3)

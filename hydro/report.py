@@ -117,15 +117,16 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db, roll_pitch_ratio=ZETA).items()}
         pos7 = tuple(float(db.ds[f"inflow_{c}"].values[0]) for c in "xyz")
         h7 = float(db.ds["inflow_heading"].values[0])
-        curves["0 kn (zero-speed database)"] = np.array([auh_rao(db, pos7, w, h7, damping=ExtraDamping(
-            roll_pitch_ratio=ZETA)) for w in io])
         tag = "fig7_inflow_speeds"
         plot_raos(io, curves, f"FIG7: AUH beside the ship at {_fmt(pos7)} m in a current, heading "
                   f"{math.degrees(h7):g}°, roll/pitch ζ = {ZETA:g}", out / f"{tag}.png",
                   ("surge", "heave", "roll", "pitch", "yaw"))
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
                   f"Roll/pitch damping ζ = {ZETA:g}; {len(io)} wave frequencies, plotted against the absolute wave "
-                  "frequency (the bodies respond at the encounter frequency ω − kU cos β).", "",
+                  "frequency (the bodies respond at the encounter frequency ω − kU cos β). All speeds, 0 kn "
+                  "included, are coupled 12-DOF solves in Capytaine's source formulation on the multibody mesh "
+                  "(forward speed needs it), so they compare with each other more closely than with the "
+                  "zero-speed database.", "",
                   "| inflow | max roll (deg/m) | max yaw (deg/m) |", "|---|---|---|"]
         for label, r in curves.items():
             roll, yaw = np.degrees(np.abs(r[:, 3])).max(), np.degrees(np.abs(r[:, 5])).max()

@@ -42,7 +42,7 @@ alone_mesh:                             # the AUH's own coefficients (axisymmetr
   n_profile: 32
   n_theta: 32
 # The study's Fig. 7: AUH and ship in a current (both advance at this speed along +x through the water)
-inflow_speeds_kn: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+inflow_speeds_kn: [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]   # 0 kn: the same formulation, for reference
 inflow_positions_m: [[3.0, -2.4, -2.0]]
 inflow_headings_deg: [0.0]
 inflow_frequencies: {min_rad_s: 0.3, max_rad_s: 3.3, count: 11}
