@@ -18,7 +18,7 @@ setup: $(VENV)/.installed
 demo: setup
 	$(VENV)/bin/auh report --db data/hydro/default.nc --out results/report
 
-# Rebuild the shipped database from its committed config (about 15 min on 2 cores).
+# Rebuild the shipped database from its committed config (about 17 min on 2 cores).
 database: setup
 	$(VENV)/bin/auh hydro build --config configs/hydro/default.yaml --out data/hydro/default.nc
 

@@ -14,6 +14,7 @@ def build_parser() -> argparse.ArgumentParser:
     root = argparse.ArgumentParser(prog="auh", description="AUH recovery toolkit")
     sub = root.add_subparsers(dest="cmd", required=True)
     hydro_cli.add_parser(sub)
+    hydro_cli.add_waves_parser(sub)
     rep = sub.add_parser("report", help="the main job: RAO report and the reference study's comparisons")
     rep.add_argument("--db", type=Path, default=hydro_cli.DEFAULT_DB)
     rep.add_argument("--out", type=Path, default=Path("results/report"))

@@ -71,6 +71,60 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     c.set_defaults(func=cmd_convergence)
 
 
+def add_waves_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``auh waves`` (a seeded sea-state record)."""
+    w = sub.add_parser("waves", help="synthesise a seeded sea-state record: CSV t_s, eta_m and a plot")
+    w.add_argument("--spectrum", choices=("pm", "jonswap"), default="pm")
+    w.add_argument("--hs-m", type=float, required=True, help="significant wave height, m")
+    w.add_argument("--tp-s", type=float, required=True, help="peak period, s")
+    w.add_argument("--gamma", type=float, default=None, help="JONSWAP peak enhancement (default: DNV rule)")
+    w.add_argument("--duration-s", type=float, default=1800.0)
+    w.add_argument("--dt-s", type=float, default=0.1)
+    w.add_argument("--seed", type=int, default=0)
+    w.add_argument("--heading-deg", type=float, default=0.0, help="mean wave heading, deg")
+    w.add_argument("--n-components", type=int, default=200)
+    w.add_argument("--random-amplitudes", action="store_true", help="Rayleigh amplitudes (Gaussian sea)")
+    w.add_argument("--spreading", choices=("cos2s", "cosn"), default=None, help="short-crested sea")
+    w.add_argument("--spreading-s", type=float, default=10.0)
+    w.add_argument("--depth-m", type=float, default=math.inf)
+    w.add_argument("--point", nargs=2, type=float, action="append", metavar=("X", "Y"), default=[],
+                   help="also the elevation at this ship-frame point (m); repeatable")
+    w.add_argument("--out", type=Path, required=True)
+    w.set_defaults(func=cmd_waves)
+
+
+def cmd_waves(args: argparse.Namespace) -> int:
+    """Run ``auh waves``."""
+    from hydro.config import check_range
+    from hydro.plots import plot_lines
+    from hydro.seastate import synthesise
+
+    check_range("--duration-s", args.duration_s, 0.0, 1e6, lo_open=True)
+    check_range("--dt-s", args.dt_s, 0.0, args.duration_s, lo_open=True)
+    sea = synthesise(args.spectrum, args.hs_m, args.tp_s, seed=args.seed, n_components=args.n_components,
+                     heading=math.radians(args.heading_deg), random_amplitudes=args.random_amplitudes,
+                     spreading_kind=args.spreading, spreading_s=args.spreading_s, depth_m=args.depth_m,
+                     gamma=args.gamma)
+    t = np.arange(0.0, args.duration_s + 0.5 * args.dt_s, args.dt_s)
+    cols = {"eta_m": sea.elevation(t)}
+    for x, y in args.point:
+        cols[f"eta_m_at_{x:g}_{y:g}"] = sea.elevation(t, x, y)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix(args.out.suffix + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["t_s", *cols])
+        for n, tn in enumerate(t):
+            wr.writerow([f"{tn:.4f}", *(f"{c[n]:.6f}" for c in cols.values())])
+    tmp.replace(args.out)
+    shown = t <= min(args.duration_s, 600.0)
+    png = plot_lines(t[shown], {k: v[shown] for k, v in cols.items()}, "t (s)", "η (m)",
+                     f"{args.spectrum} Hs {args.hs_m:g} m, Tp {args.tp_s:g} s, seed {args.seed}; record Hs = "
+                     f"{4 * cols['eta_m'].std():.3f} m", args.out.with_suffix(".png"))
+    print(f"wrote {args.out} and {png}")
+    return 0
+
+
 def cmd_build(args: argparse.Namespace) -> int:
     """Run ``auh hydro build``."""
     from hydro.build import build_database
@@ -128,6 +182,7 @@ def cmd_rao(args: argparse.Namespace) -> int:
 
 def cmd_station_map(args: argparse.Namespace) -> int:
     """Run ``auh hydro station-map``."""
+    from hydro.config import check_range
     from hydro.database import HydroDatabase
     from hydro.plots import plot_station_map
     from hydro.rao import station_map
@@ -135,6 +190,8 @@ def cmd_station_map(args: argparse.Namespace) -> int:
     db = HydroDatabase(args.db)
     if args.spacing_m <= 0:
         raise ValueError(f"--spacing-m = {args.spacing_m}; allowed: > 0")
+    check_range("--z-m", args.z_m, float(db.alone_z[0]), min(float(db.alone_z[-1]),
+                                                           -(db.auh.half_height + db.cfg.auh.bg_m) - 1e-9))
     xs = np.arange(args.x_range_m[0], args.x_range_m[1] + 1e-9, args.spacing_m)
     ys = np.arange(args.y_range_m[0], args.y_range_m[1] + 1e-9, args.spacing_m)
     h = db.check_heading(math.radians(args.heading_deg))
@@ -146,6 +203,9 @@ def cmd_station_map(args: argparse.Namespace) -> int:
     png = plot_station_map(res, db, f"Hs {args.hs_m:g} m, Tp {args.tp_s:g} s ({args.spectrum}), heading "
                            f"{args.heading_deg:g}°, z {args.z_m:g} m, roll/pitch ζ {args.roll_pitch_damping_ratio:g}",
                            args.out.with_suffix(".png"))
+    if not res["valid"].any():
+        raise ValueError(f"no station of --x-range-m {args.x_range_m} × --y-range-m {args.y_range_m} at --z-m "
+                         f"{args.z_m} lies in the database's area outside the hull")
     best = ranked(res)[:5]
     print("best stations (x, y, rim index m):", ", ".join(f"({x:g}, {y:g}): {v:.3f}" for x, y, v in best))
     print(f"wrote {args.out} and {png}")

@@ -92,7 +92,7 @@ def plot_lines(xs: np.ndarray, series: dict[str, np.ndarray], xlabel: str, ylabe
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.5, 4.0))
     for label, s in series.items():
-        ax.plot(xs, s, marker=".", label=label)
+        ax.plot(xs, s, marker="." if len(xs) <= 200 else None, lw=1.0, label=label)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)

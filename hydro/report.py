@@ -172,6 +172,19 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     lines.append("")
     steps.update(1)
 
+    # Fig. 8: the study's irregular sea (P–M, Hs = 1 m) as a seeded record.
+    from hydro.seastate import synthesise
+
+    tp8 = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
+    sea = synthesise("pm", SEA_HS_M, tp8, seed=0, n_components=200)
+    t8 = np.arange(0.0, 600.0, 0.1)
+    eta = sea.elevation(t8)
+    plot_lines(t8, {"η at the ship frame origin": eta}, "t (s)", "η (m)",
+               f"FIG8: P–M Hs {SEA_HS_M:g} m, Tp {tp8:.2f} s, 200 components, seed 0", out / "fig8_pm_sea.png")
+    lines += ["## fig8_pm_sea", "", "![fig8](fig8_pm_sea.png)", "",
+              f"Record of 600 s: 4σ = {4 * eta.std():.3f} m, highest crest {eta.max():.2f} m (target Hs "
+              f"{SEA_HS_M:g} m; `auh waves` writes such records).", ""]
+
     # Station map in the study's irregular sea.
     tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
     for hd in (0.0, 90.0):

@@ -25,7 +25,7 @@ frequencies:
   min_rad_s: 0.2
   max_rad_s: 3.5
   count: 34
-headings_deg: [0, 45, 90, 135, 180]     # mirrored to 225, 270, 315 by symmetry
+headings_deg: [0, 45, 90, 135, 180]     # 225, 270, 315 are added (all 8 are solved; y > 0 positions mirror y < 0)
 near_grid:                              # multibody positions (AUH CG), ship frame; y > 0 by symmetry
   x_m: [-16, -13, -11.5, -10, -8, -6, -4, -2, 0, 2, 3, 5, 7, 8.5, 10, 11.5, 13, 16]
   y_m: [-8, -5, -3.5, -2.4, -1.2, 0]

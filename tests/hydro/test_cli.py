@@ -3,6 +3,7 @@
 import csv
 import math
 
+import numpy as np
 import pytest
 import yaml
 
@@ -78,3 +79,49 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
     lost = [t.name for t in bem.plan_tasks(tiny_cfg) if t.key(tiny_cfg) == victim.stem]
     _, timings = bem.run_tasks(tiny_cfg, cache, n_jobs=1, progress=False)
     assert list(timings) == lost and len(lost) == 1
+
+
+def test_waves_csv_contract(tmp_path):
+    out = tmp_path / "sea.csv"
+    assert main(["waves", "--spectrum", "pm", "--hs-m", "1", "--tp-s", "8", "--duration-s", "1800", "--dt-s", "0.1",
+                 "--seed", "0", "--out", str(out), "--point", "10", "-2.4"]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0].keys()) == ["t_s", "eta_m", "eta_m_at_10_-2.4"]
+    assert len(rows) == 18001 and float(rows[-1]["t_s"]) == pytest.approx(1800.0)
+    eta = [float(r["eta_m"]) for r in rows]
+    assert 4 * float(np.std(eta)) == pytest.approx(1.0, rel=0.1)
+    assert (tmp_path / "sea.png").exists()
+    again = tmp_path / "again.csv"
+    main(["waves", "--hs-m", "1", "--tp-s", "8", "--duration-s", "1800", "--dt-s", "0.1", "--seed", "0",
+          "--out", str(again)])
+    assert [r["eta_m"] for r in csv.DictReader(again.open())] == [r["eta_m"] for r in rows]
+
+
+def test_waves_bad_input(tmp_path, capsys):
+    assert main(["waves", "--hs-m", "1", "--tp-s", "0", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "tp_s = 0 is outside the allowed range [0.5, 40]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("z, match", [("1", r"--z-m = 1 is outside the allowed range \[-4, -1\]"),
+                                      ("-9", r"--z-m = -9 is outside the allowed range")])
+def test_station_map_bad_depth(tmp_path, tiny_db_path, capsys, z, match):
+    code = main(["hydro", "station-map", "--db", str(tiny_db_path), "--z-m", z, "--out", str(tmp_path / "m.csv")])
+    assert code == 2
+    import re
+
+    assert re.search(match, capsys.readouterr().err)
+
+
+@pytest.mark.slow
+def test_convergence_command(tmp_path):
+    """The full mesh-convergence study (about a minute): finer levels approach the finest."""
+    from hydro.config import HydroConfig
+
+    cfg_path = tmp_path / "c.yaml"
+    cfg_path.write_text(yaml.safe_dump(HydroConfig().to_dict()))
+    assert main(["hydro", "convergence", "--config", str(cfg_path), "--out", str(tmp_path / "conv")]) == 0
+    rows = list(csv.DictReader((tmp_path / "conv" / "convergence.csv").open()))
+    worst = {lvl: max(float(r["rel_change_vs_finest"]) for r in rows if r["level"] == lvl)
+             for lvl in ("coarse", "medium", "fine")}
+    assert worst["fine"] < worst["medium"] < worst["coarse"]
+    assert worst["fine"] < 0.15

@@ -42,7 +42,7 @@ def test_near_and_far_agree_in_the_overlap(default_db):
                 f = default_db.coefficients(pos, w, h, model="far").excitation
                 errs.append(np.linalg.norm(n - f) / np.linalg.norm(n))
     print(f"overlap: median {np.median(errs):.4f}, max {np.max(errs):.4f}")
-    # measured: median 0.6 %; the largest, 14 %, at (14, −6) m, 2.6 rad/s, 45°, where the multibody grid's
+    # measured: median 1.5 %; the largest, 11 %, at (14, −6) m, 2.6 rad/s, 45°, where the multibody grid's
     # last x spacing (13 → 16 m) is coarse for 9 m waves
     assert np.median(errs) < 0.03
     assert np.max(errs) < 0.2
