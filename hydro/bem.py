@@ -35,6 +35,8 @@ LOG = logging.getLogger(__name__)
 cpt.set_logging(level="ERROR")
 
 AUH_NAME = "auh"
+LID_DEPTH_FRACTION = 0.01
+"""The ship's lid lies this fraction of the draft below the free surface (just inside the hull)."""
 SHIP_NAME = "ship"
 
 
@@ -65,7 +67,7 @@ def ship_meshes(ship: Ship) -> tuple[Any, Any]:
     hull = cpt.mesh_parallelepiped(size=(length, beam, draft), center=(0.0, 0.0, -0.5 * draft),
                                    resolution=(nx, ny, nz), missing_sides={"top"}, name="ship")
     lp = ship.cfg.lid_panel_size_m
-    lid = cpt.mesh_rectangle(size=(length, beam), center=(0.0, 0.0, -0.01 * draft),
+    lid = cpt.mesh_rectangle(size=(length, beam), center=(0.0, 0.0, -LID_DEPTH_FRACTION * draft),
                              resolution=(max(1, math.ceil(length / lp)), max(1, math.ceil(beam / lp))),
                              normal=(0.0, 0.0, 1.0), name="ship_lid")
     return hull, lid

@@ -30,6 +30,8 @@ from hydro.waves import spectrum
 LOG = logging.getLogger(__name__)
 _EQLIN_ITERATIONS = 50
 _EQLIN_RTOL = 1e-8
+_EQLIN_RELAXATION = 0.5
+"""Under-relaxation of the equivalent-damping fixed point (a full step can oscillate at resonance)."""
 ROTATIONS = (3, 4, 5)
 
 
@@ -133,7 +135,7 @@ def solve_motion(omega: float, mass: np.ndarray, stiffness: np.ndarray, added_ma
             return xi_new
         beq_new = 8.0 / (3.0 * math.pi) * bq * np.abs(u - 1j * omega * xi_new) * wave_amplitude_m
         done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
-        xi, beq = xi_new, 0.5 * (beq + beq_new)
+        xi, beq = xi_new, beq + _EQLIN_RELAXATION * (beq_new - beq)
         if done:
             return xi
     LOG.warning("equivalent linearisation did not converge in %d iterations at ω = %.3f rad/s",
