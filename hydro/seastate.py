@@ -44,6 +44,18 @@ class SeaState:
                + self.phase[:, None])
         return (self.amplitude[:, None] * np.cos(arg)).sum(axis=0).reshape(t.shape)
 
+    def elevation_earth(self, t_s: np.ndarray | float, north_m: float, east_m: float, ship_heading: float,
+                        ship_origin_n: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """Surface elevation (m) at the earth-frame (NED) point (north, east).
+
+        The ship is at ``ship_origin_n`` with compass heading ``ship_heading`` (rad); the components'
+        headings are in the ship frame.
+        """
+        from hydro.frames import earth_to_ship
+
+        p = earth_to_ship(np.array([north_m, east_m, 0.0]), ship_heading, ship_origin_n)
+        return self.elevation(t_s, float(p[0]), float(p[1]))
+
     @property
     def significant_height(self) -> float:
         """4 √m0 of the components, m."""
