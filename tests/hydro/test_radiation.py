@@ -59,3 +59,59 @@ def test_on_the_shipped_database(default_db):
         print(f"A∞[{i},{i}] = {res.value[i, i]:.3f}, spread of the estimates {100 * spread:.2f} %")
         assert spread < 0.02
     assert res.value[2, 2] < a[:, 2, 2].max()  # the heave added mass falls toward its infinite-frequency value
+
+
+def test_lorentz_basis_against_quadrature():
+    from hydro.radiation import lorentz_basis
+
+    sig, wc = np.array([0.4]), np.array([1.3])
+    for w in (0.3, 1.3, 2.5):
+        b, a = lorentz_basis(np.array([w]), sig, wc)
+        cb, _ = integrate.quad(lambda t: np.exp(-0.4 * t) * np.cos(1.3 * t), 0, 200, weight="cos", wvar=w, limit=800)
+        sb, _ = integrate.quad(lambda t: np.exp(-0.4 * t) * np.cos(1.3 * t), 0, 200, weight="sin", wvar=w, limit=800)
+        assert b[0, 0] == pytest.approx(cb, rel=1e-6)
+        assert a[0, 0] == pytest.approx(-sb / w, rel=1e-6)
+
+
+def _synthetic_problem(w):
+    from hydro.radiation import lorentz_basis
+
+    sig, wc = np.full(16, w[-1] - w[0]) / 15, np.linspace(w[0], w[-1], 16)
+    rng = np.random.default_rng(4)
+    coef = np.zeros((16, 6, 6))
+    for j in (3, 7, 11):
+        m = rng.normal(size=(6, 6))
+        coef[j] = m @ m.T  # positive semi-definite
+    bb, ba = lorentz_basis(w, sig, wc)
+    return np.einsum("nj,jab->nab", ba, coef) + 10.0 * np.eye(6), np.einsum("nj,jab->nab", bb, coef), coef
+
+
+def test_fit_recovers_a_model_of_its_own_form():
+    from hydro.radiation import fit_radiation
+
+    w = np.linspace(0.2, 3.5, 34)
+    a, b, coef = _synthetic_problem(w)
+    fit = fit_radiation(w, a, b, 10.0 * np.eye(6), n_poles=16)
+    assert np.all(fit.r2_damping > 0.999) and np.all(fit.r2_added_mass > 0.999)
+    assert np.allclose(fit.coeff, coef, atol=1e-6 * np.abs(coef).max())
+
+
+def test_state_space_is_stable_passive_and_reproduces_the_kernel(default_db):
+    from scipy.linalg import expm
+
+    from hydro.radiation import fit_radiation, fitted_kernel, lorentz_basis, state_space
+
+    iz = int(np.argmin(np.abs(default_db.alone_z + 2.0)))
+    a = default_db.ds["alone_added_mass"].values[iz].astype(float)
+    b = default_db.ds["alone_radiation_damping"].values[iz].astype(float)
+    fit = fit_radiation(default_db.omegas, a, b, added_mass_infinite(default_db.omegas, a, b).value)
+    for i in (0, 1, 2):  # translations of the deep AUH
+        assert fit.r2_damping[i, i] > 0.98 and fit.r2_added_mass[i, i] > 0.98
+    w_dense = np.linspace(0.01, 8.0, 800)
+    bb, _ = lorentz_basis(w_dense, fit.sigma, fit.omega_c)
+    b_fit = np.einsum("nj,jab->nab", bb, fit.coeff)
+    assert np.linalg.eigvalsh(b_fit).min() >= -1e-9 * np.abs(b_fit).max()  # passive at every frequency
+    am, bm, cm = state_space(fit)
+    assert np.linalg.eigvals(am).real.max() < 0.0  # stable
+    for t in (0.0, 0.7, 3.0):
+        assert np.allclose(cm @ expm(am * t) @ bm, fitted_kernel(fit, np.array([t]))[0], atol=1e-9)
