@@ -99,3 +99,21 @@ def plot_lines(xs: np.ndarray, series: dict[str, np.ndarray], xlabel: str, ylabe
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
     return _save(fig, path)
+
+
+def plot_records(t: np.ndarray, records: dict[str, np.ndarray], title: str, path: Path) -> Path:
+    """Six-DOF motion records (len(t), 6) against time; translations in m, rotations in deg."""
+    plt = _plt()
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7.5), sharex=True)
+    for i, (ax, dof) in enumerate(zip(axes.T.flat, DOF_NAMES, strict=True)):
+        for label, r in records.items():
+            ax.plot(t, r[:, i] * (180 / math.pi if i > 2 else 1.0), lw=0.8, label=label)
+        ax.set_title(dof, fontsize=9)
+        ax.set_ylabel("deg" if i > 2 else "m")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -185,6 +185,27 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
               f"Record of 600 s: 4σ = {4 * eta.std():.3f} m, highest crest {eta.max():.2f} m (target Hs "
               f"{SEA_HS_M:g} m; `auh waves` writes such records).", ""]
 
+    # Figs. 9-10: the AUH at the recommended station in that sea, by RAO superposition (the study's method).
+    from hydro.plots import plot_records
+    from hydro.response import auh_motion_record, ship_motion_record
+
+    for fig, hd in (("fig9", 0.0), ("fig10", 90.0)):
+        sea_b = synthesise("pm", SEA_HS_M, tp8, seed=0, n_components=200, heading=math.radians(hd),
+                           omega_min_rad_s=float(db.omegas[0]), omega_max_rad_s=float(db.omegas[-1]))
+        rec = auh_motion_record(db, sea_b, t8, RECOMMENDED, damping=ExtraDamping(roll_pitch_ratio=ZETA))
+        ship_rec = ship_motion_record(db, sea_b, t8)
+        tag = f"{fig}_auh_in_pm_sea_heading{hd:g}"
+        plot_records(t8, {"AUH": rec, "ship": ship_rec}, f"{fig.upper()}: AUH at {_fmt(RECOMMENDED)} m and the ship, "
+                     f"P–M Hs {SEA_HS_M:g} m, heading {hd:g}°, RAO superposition, roll/pitch ζ = {ZETA:g}",
+                     out / f"{tag}.png")
+        sig = 4 * rec.std(axis=0)
+        lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
+                  "AUH significant motion (4σ over 600 s): " + ", ".join(
+                      f"{d} {sig[i] * (180 / math.pi if i > 2 else 1):.3f} {'deg' if i > 2 else 'm'}"
+                      for i, d in enumerate(("surge", "sway", "heave", "roll", "pitch", "yaw"))) +
+                  f". Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s "
+                  "(the P–M energy above 3.5 rad/s, about 2 %, is left out).", ""]
+
     # Station map in the study's irregular sea.
     tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
     for hd in (0.0, 90.0):
