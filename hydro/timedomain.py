@@ -74,11 +74,14 @@ def _rhs_numpy(m: LinearStationModel, minv: np.ndarray, t: float, y: np.ndarray)
     return np.concatenate([nu, acc, m.ss_a @ xr + m.ss_b @ nu])
 
 
-def simulate_numpy(m: LinearStationModel, duration_s: float, sim_dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """RK4 from rest; returns times (n,) and motions ξ (n, 6), m and rad. The twin of :func:`simulate_batch`."""
+def simulate_numpy(m: LinearStationModel, duration_s: float, sim_dt: float, xi0: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """RK4 from rest or ``xi0``; times (n,) and motions ξ (n, 6), m and rad. The twin of :func:`simulate_batch`."""
     minv = np.linalg.inv(m.mass)
     n = int(round(duration_s / sim_dt)) + 1
     y = np.zeros(12 + m.ss_a.shape[0])
+    if xi0 is not None:
+        y[:6] = xi0
     out = np.empty((n, 6))
     t = np.arange(n) * sim_dt
     for i in range(n):
@@ -122,8 +125,8 @@ def _rhs(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, t, y, dy):  # noqa: D1
 
 
 @njit(cache=True)
-def simulate_batch(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, n_steps, sim_dt):
-    """RK4 from rest for a batch of seas (f_re, f_im: (n_batch, n_c, 6); omega: (n_batch, n_c)).
+def simulate_batch(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, n_steps, sim_dt, y0):
+    """RK4 for a batch of seas (f_re, f_im: (n_batch, n_c, 6); omega: (n_batch, n_c)) from states y0 (n_batch, ny).
 
     Returns motions ξ (n_batch, n_steps, 6).
     """
@@ -133,7 +136,7 @@ def simulate_batch(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, n_steps, sim
     k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
     tmp = np.empty(ny)
     for b in range(nb):
-        y = np.zeros(ny)
+        y = y0[b].copy()
         for i in range(n_steps):
             t = i * sim_dt
             for d in range(6):
@@ -153,12 +156,16 @@ def simulate_batch(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, n_steps, sim
     return out
 
 
-def simulate(m: LinearStationModel, duration_s: float, sim_dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The numba kernel for one sea: times (n,) and motions ξ (n, 6)."""
+def simulate(m: LinearStationModel, duration_s: float, sim_dt: float, xi0: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """The numba kernel for one sea, from rest or from displacement ``xi0`` (6,): times (n,), motions ξ (n, 6)."""
     n = int(round(duration_s / sim_dt)) + 1
+    y0 = np.zeros((1, 12 + m.ss_a.shape[0]))
+    if xi0 is not None:
+        y0[0, :6] = xi0
     out = simulate_batch(np.linalg.inv(m.mass), m.stiffness, m.damping, m.ss_a, m.ss_b, m.ss_c,
                          np.ascontiguousarray(m.force.real[None]), np.ascontiguousarray(m.force.imag[None]),
-                         m.omega[None].copy(), n, sim_dt)
+                         m.omega[None].copy(), n, sim_dt, y0)
     return np.arange(n) * sim_dt, out[0]
 
 

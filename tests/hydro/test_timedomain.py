@@ -45,3 +45,38 @@ def test_numba_kernel_and_numpy_twin_agree(default_db):
     _, slow = td.simulate_numpy(model, 10.0, 0.02)
     assert np.allclose(fast, slow, rtol=1e-9, atol=1e-12)
     assert np.abs(fast).max() > 1e-3  # it moved
+
+
+def _calm():
+    return SeaState(omega=np.array([1.0]), k=np.array([0.1]), amplitude=np.array([0.0]), phase=np.array([0.0]),
+                    heading=np.array([0.0]))
+
+
+def _decay(t, r):
+    down = np.nonzero((r[:-1] > 0) & (r[1:] <= 0))[0]
+    crossings = t[down] + r[down] / (r[down] - r[down + 1]) * (t[1] - t[0])
+    peaks = [r[i] for i in range(1, len(r) - 1) if r[i] > r[i - 1] and r[i] >= r[i + 1] and r[i] > 0]
+    delta = math.log(peaks[0] / peaks[1])
+    return float(np.mean(np.diff(crossings))), delta / math.sqrt(4 * math.pi**2 + delta**2)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+def test_roll_free_decay_matches_the_database(default_db, zeta):
+    """Free roll decay: the natural period √(K/(I + A44(ωn))) of the database and the damping ratio asked."""
+    pos = (10.0, -30.0, -2.0)
+    model = td.build_station_model(default_db, pos, _calm(), ExtraDamping(roll_pitch_ratio=zeta), alone=True)
+    xi0 = np.zeros(6)
+    xi0[3] = math.radians(5.0)
+    t, x = td.simulate(model, 60.0, 0.01, xi0)
+    period, ratio = _decay(t, x[:, 3])
+    a44 = np.array([default_db.coefficients(pos, w, 0.0, model="alone").added_mass[3, 3]
+                    for w in default_db.omegas])
+    inertia = default_db.ds["auh_mass_matrix"].values[3, 3]
+    k44 = default_db.ds["auh_hydrostatic_stiffness"].values[3, 3]
+    wn = math.sqrt(k44 / inertia)
+    for _ in range(50):
+        wn = math.sqrt(k44 / (inertia + np.interp(wn, default_db.omegas, a44)))
+    assert period == pytest.approx(2 * math.pi / wn, rel=0.005)
+    assert ratio == pytest.approx(zeta, abs=0.002)  # radiation damping of the deep AUH's roll is ~1e-5
+    # no energy appears from nowhere: the undamped swing never exceeds its start
+    assert np.abs(x[:, 3]).max() <= xi0[3] * (1 + 1e-6)
