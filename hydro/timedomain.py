@@ -5,7 +5,8 @@
 with the radiation memory ∫K(t − τ)ν(τ)dτ = C x_r from :func:`hydro.radiation.state_space` and the wave
 force a sum of the sea's components (excitation with the ship fixed plus the ship's radiated waves from its
 own RAO motion). Integrated by fixed-step RK4; the kernel is numba-compiled and batched over independent
-simulations, and :func:`simulate_numpy` is its plain-numpy twin for the tests. The moving-coefficient,
+simulations (radiation states in their 2 × 2 block form), and :func:`simulate_numpy`, on the dense
+state-space matrices, is its plain-numpy twin for the tests. The moving-coefficient,
 nonlinear-kinematics model with actuators is the rest of issue 3.
 """
 
@@ -15,12 +16,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from hydro.constants import wavenumber
 from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
-from hydro.radiation import added_mass_infinite, fit_radiation, state_space
+from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation, state_space
 from hydro.rao import ExtraDamping, auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 
@@ -45,6 +46,8 @@ class LinearStationModel:
     """Complex force per component (n_c, 6): F(t) = Re Σ force_n e^{iω_n t}."""
     omega: np.ndarray
     """Component frequencies (n_c,), rad/s."""
+    fit: RadiationFit
+    """The radiation fit behind ``ss_*`` (the numba kernel uses its block form directly)."""
 
 
 def build_station_model(db: HydroDatabase, pos_s: Sequence[float], sea: SeaState,
@@ -64,7 +67,7 @@ def build_station_model(db: HydroDatabase, pos_s: Sequence[float], sea: SeaState
         force.append(x * amp * np.exp(1j * ph))
     lin = np.diag(damping.linear) + auh_roll_pitch_damping(db, float(pos_s[2]), damping.roll_pitch_ratio)
     return LinearStationModel(db.ds["auh_mass_matrix"].values + a_inf, db.ds["auh_hydrostatic_stiffness"].values,
-                              lin, ss_a, ss_b, ss_c, np.array(force), np.asarray(sea.omega, dtype=float))
+                              lin, ss_a, ss_b, ss_c, np.array(force), np.asarray(sea.omega, dtype=float), fit)
 
 
 def _rhs_numpy(m: LinearStationModel, minv: np.ndarray, t: float, y: np.ndarray) -> np.ndarray:
@@ -95,19 +98,28 @@ def simulate_numpy(m: LinearStationModel, duration_s: float, sim_dt: float, xi0:
 
 
 @njit(cache=True)
-def _rhs(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, t, y, dy):  # noqa: D103
-    nr = ra.shape[0]
-    f = np.zeros(6)
-    for c in range(omega.shape[0]):
-        co, si = np.cos(omega[c] * t), np.sin(omega[c] * t)
-        for d in range(6):
-            f[d] += f_re[c, d] * co - f_im[c, d] * si
+def _wave_force(f_re, f_im, z_re, z_im, out):
+    """Wave force Re Σ_c force_c e^{iω_c t} into ``out`` (6,), from the phasors z = e^{iω_c t}."""
     for d in range(6):
-        s = f[d]
+        out[d] = 0.0
+    for c in range(z_re.shape[0]):
+        for d in range(6):
+            out[d] += f_re[c, d] * z_re[c] - f_im[c, d] * z_im[c]
+
+
+@njit(cache=True)
+def _rhs(minv, kmat, dmat, sigma, omc, coeff, fw, y, dy):
+    """Right-hand side for wave force ``fw`` (6,); radiation states in 2 × 2 blocks (pole j: x_c, x_s per DOF)."""
+    nj = sigma.shape[0]
+    f = np.empty(6)
+    for d in range(6):
+        s = fw[d]
         for e in range(6):
             s -= kmat[d, e] * y[e] + dmat[d, e] * y[6 + e]
-        for r in range(nr):
-            s -= rc[d, r] * y[12 + r]
+        for j in range(nj):
+            base = 12 + 12 * j
+            for e in range(6):
+                s -= coeff[j, d, e] * y[base + e]
         f[d] = s
     for d in range(6):
         dy[d] = y[6 + d]
@@ -115,42 +127,57 @@ def _rhs(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, t, y, dy):  # noqa: D1
         for e in range(6):
             acc += minv[d, e] * f[e]
         dy[6 + d] = acc
-    for r in range(nr):
-        s = 0.0
-        for q in range(nr):
-            s += ra[r, q] * y[12 + q]
+    for j in range(nj):
+        base = 12 + 12 * j
         for e in range(6):
-            s += rb[r, e] * y[6 + e]
-        dy[12 + r] = s
+            xc, xs = y[base + e], y[base + 6 + e]
+            dy[base + e] = -sigma[j] * xc - omc[j] * xs + y[6 + e]
+            dy[base + 6 + e] = omc[j] * xc - sigma[j] * xs
 
 
-@njit(cache=True)
-def simulate_batch(minv, kmat, dmat, ra, rb, rc, f_re, f_im, omega, n_steps, sim_dt, y0):
+@njit(cache=True, parallel=True)
+def simulate_batch(minv, kmat, dmat, sigma, omc, coeff, f_re, f_im, omega, n_steps, sim_dt, y0):
     """RK4 for a batch of seas (f_re, f_im: (n_batch, n_c, 6); omega: (n_batch, n_c)) from states y0 (n_batch, ny).
 
-    Returns motions ξ (n_batch, n_steps, 6).
+    The wave force is advanced by phasor recurrence (z ← z e^{iω dt/2}, renormalised each step), no trig in
+    the loop; the batch runs in parallel over the cores. Returns motions ξ (n_batch, n_steps, 6).
     """
     nb = f_re.shape[0]
-    ny = 12 + ra.shape[0]
+    ny = 12 + 12 * sigma.shape[0]
+    nc = omega.shape[1]
     out = np.empty((nb, n_steps, 6))
-    k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
-    tmp = np.empty(ny)
-    for b in range(nb):
+    for b in prange(nb):
+        k1, k2, k3, k4 = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
+        tmp = np.empty(ny)
+        f0, fh, f1 = np.empty(6), np.empty(6), np.empty(6)
+        z_re, z_im = np.ones(nc), np.zeros(nc)
+        h_re, h_im = np.cos(0.5 * sim_dt * omega[b]), np.sin(0.5 * sim_dt * omega[b])
+        zh_re, zh_im = np.empty(nc), np.empty(nc)
         y = y0[b].copy()
         for i in range(n_steps):
-            t = i * sim_dt
             for d in range(6):
                 out[b, i, d] = y[d]
-            _rhs(minv, kmat, dmat, ra, rb, rc, f_re[b], f_im[b], omega[b], t, y, k1)
+            for c in range(nc):
+                zh_re[c] = z_re[c] * h_re[c] - z_im[c] * h_im[c]
+                zh_im[c] = z_re[c] * h_im[c] + z_im[c] * h_re[c]
+            _wave_force(f_re[b], f_im[b], z_re, z_im, f0)
+            _wave_force(f_re[b], f_im[b], zh_re, zh_im, fh)
+            for c in range(nc):
+                zr = zh_re[c] * h_re[c] - zh_im[c] * h_im[c]
+                zi = zh_re[c] * h_im[c] + zh_im[c] * h_re[c]
+                norm = 1.0 / np.sqrt(zr * zr + zi * zi)
+                z_re[c], z_im[c] = zr * norm, zi * norm
+            _wave_force(f_re[b], f_im[b], z_re, z_im, f1)
+            _rhs(minv, kmat, dmat, sigma, omc, coeff, f0, y, k1)
             for j in range(ny):
                 tmp[j] = y[j] + 0.5 * sim_dt * k1[j]
-            _rhs(minv, kmat, dmat, ra, rb, rc, f_re[b], f_im[b], omega[b], t + 0.5 * sim_dt, tmp, k2)
+            _rhs(minv, kmat, dmat, sigma, omc, coeff, fh, tmp, k2)
             for j in range(ny):
                 tmp[j] = y[j] + 0.5 * sim_dt * k2[j]
-            _rhs(minv, kmat, dmat, ra, rb, rc, f_re[b], f_im[b], omega[b], t + 0.5 * sim_dt, tmp, k3)
+            _rhs(minv, kmat, dmat, sigma, omc, coeff, fh, tmp, k3)
             for j in range(ny):
                 tmp[j] = y[j] + sim_dt * k3[j]
-            _rhs(minv, kmat, dmat, ra, rb, rc, f_re[b], f_im[b], omega[b], t + sim_dt, tmp, k4)
+            _rhs(minv, kmat, dmat, sigma, omc, coeff, f1, tmp, k4)
             for j in range(ny):
                 y[j] += sim_dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     return out
@@ -163,7 +190,7 @@ def simulate(m: LinearStationModel, duration_s: float, sim_dt: float, xi0: np.nd
     y0 = np.zeros((1, 12 + m.ss_a.shape[0]))
     if xi0 is not None:
         y0[0, :6] = xi0
-    out = simulate_batch(np.linalg.inv(m.mass), m.stiffness, m.damping, m.ss_a, m.ss_b, m.ss_c,
+    out = simulate_batch(np.linalg.inv(m.mass), m.stiffness, m.damping, m.fit.sigma, m.fit.omega_c, m.fit.coeff,
                          np.ascontiguousarray(m.force.real[None]), np.ascontiguousarray(m.force.imag[None]),
                          m.omega[None].copy(), n, sim_dt, y0)
     return np.arange(n) * sim_dt, out[0]
