@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
+from hydro.constants import DOF_NAMES
 
 CAPYTAINE_DOF_NAMES: tuple[str, ...] = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 
@@ -68,8 +68,3 @@ def incident_phase(k: float, heading: float, x_s: np.ndarray | float, y_s: np.nd
         Horizontal position(s) in the ship frame in m.
     """
     return np.exp(-1j * k * (np.asarray(x_s) * np.cos(heading) + np.asarray(y_s) * np.sin(heading)))
-
-
-def mirror_y_signs() -> np.ndarray:
-    """Sign of each DOF under the reflection y → −y, shape (6,)."""
-    return np.asarray(Y_MIRROR_SIGNS)

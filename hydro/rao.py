@@ -17,6 +17,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -91,20 +92,32 @@ def viscous_damping(mass: np.ndarray, stiffness: np.ndarray, omegas: np.ndarray,
     return out
 
 
+@lru_cache(maxsize=256)
 def auh_roll_pitch_damping(db: HydroDatabase, z: float, ratio: float) -> np.ndarray:
-    """AUH roll and pitch damping (6 × 6) at a fraction ``ratio`` of critical, at CG depth z (m)."""
+    """AUH roll and pitch damping (6 × 6) at a fraction ``ratio`` of critical, at CG depth z (m).
+
+    Cached per database, depth and ratio: RAO sweeps and station maps ask for it at every frequency.
+    The returned array is shared; do not modify it.
+    """
     if ratio == 0.0:
-        return np.zeros((6, 6))
+        zero = np.zeros((6, 6))
+        zero.flags.writeable = False
+        return zero
     added = np.stack([db.alone_coefficients(iw, z)[0] for iw in range(len(db.omegas))])
-    return viscous_damping(db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values, db.omegas,
-                           added, {3: ratio, 4: ratio})
+    out = viscous_damping(db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values, db.omegas,
+                          added, {3: ratio, 4: ratio})
+    out.flags.writeable = False
+    return out
 
 
+@lru_cache(maxsize=16)
 def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
-    """Ship roll and pitch viscous damping (6 × 6) from the database's configured ratios."""
-    return viscous_damping(db.ds["ship_mass_matrix"].values, db.ds["ship_hydrostatic_stiffness"].values,
-                           db.omegas, db.ds["ship_added_mass"].values,
-                           {3: db.cfg.ship.roll_damping_ratio, 4: db.cfg.ship.pitch_damping_ratio})
+    """Ship roll and pitch viscous damping (6 × 6) from the database's configured ratios (cached, shared)."""
+    out = viscous_damping(db.ds["ship_mass_matrix"].values, db.ds["ship_hydrostatic_stiffness"].values,
+                          db.omegas, db.ds["ship_added_mass"].values,
+                          {3: db.cfg.ship.roll_damping_ratio, 4: db.cfg.ship.pitch_damping_ratio})
+    out.flags.writeable = False
+    return out
 
 
 def ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:

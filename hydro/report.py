@@ -59,7 +59,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
              f"Database `{db_path}` (config {db.cfg.sha256()[:12]}, Capytaine {db.ds.attrs.get('capytaine_version')}, "
              f"AUH {db.ds.attrs.get('auh_panels')} panels, ship {db.ds.attrs.get('ship_panels')} + lid "
              f"{db.ds.attrs.get('ship_lid_panels')} panels).", ""]
-    steps = tqdm(total=7, desc="report", unit="part")
+    steps = tqdm(total=6, desc="report", unit="part")
 
     # Figs. 4 and 5 of the study: positions of Tables 2 and 3, following sea.
     for name, table, dofs in (("fig4_table2_following", TABLE2, ("surge", "heave", "roll", "pitch")),
@@ -225,7 +225,6 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
             lines.append(f"- near the study's position {_fmt(pos)}: grid point ({xs[i]:g}, {ys2[j]:g}) has "
                          f"{res['rim_index'][i, j]:.3f} m")
         lines.append("")
-    steps.update(1)
     steps.update(1)
     steps.close()
     path = out / "report.md"

@@ -54,15 +54,16 @@ def build_station_model(db: HydroDatabase, pos_s: Sequence[float], sea: SeaState
                         damping: ExtraDamping | None = None, alone: bool = False) -> LinearStationModel:
     """The linear model of the AUH at ``pos_s`` (m, ship frame) in ``sea`` (components within the database)."""
     damping = damping or ExtraDamping()
-    a = np.stack([db.coefficients(pos_s, w, 0.0, model="alone" if alone else "blend").added_mass
-                  for w in db.omegas])
-    b = np.stack([db.coefficients(pos_s, w, 0.0, model="alone" if alone else "blend").damping for w in db.omegas])
+    model = "alone" if alone else "blend"
+    coeffs = [db.coefficients(pos_s, w, 0.0, model=model) for w in db.omegas]
+    a = np.stack([c.added_mass for c in coeffs])
+    b = np.stack([c.damping for c in coeffs])
     a_inf = added_mass_infinite(db.omegas, a, b).value
     fit = fit_radiation(db.omegas, a, b, a_inf)
     ss_a, ss_b, ss_c = state_space(fit)
     force = []
     for w, h, amp, ph in zip(sea.omega, sea.heading, sea.amplitude, sea.phase, strict=True):
-        c = db.coefficients(pos_s, float(w), float(h), model="alone" if alone else "blend")
+        c = db.coefficients(pos_s, float(w), float(h), model=model)
         x = c.excitation if alone else c.excitation + c.coupling @ ship_rao(db, float(w), float(h))
         force.append(x * amp * np.exp(1j * ph))
     lin = np.diag(damping.linear) + auh_roll_pitch_damping(db, float(pos_s[2]), damping.roll_pitch_ratio)

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from hydro.constants import DOF_NAMES
-from hydro.conventions import capytaine_dof_name, from_capytaine, incident_phase, mirror_y_signs, to_capytaine
+from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
+from hydro.conventions import capytaine_dof_name, from_capytaine, incident_phase, to_capytaine
 
 
 def test_conversion_is_conjugation_and_does_not_touch_input():
@@ -37,7 +37,7 @@ def test_dof_names_and_mirror_signs():
     assert capytaine_dof_name("yaw", "auh") == "auh__Yaw"
     with pytest.raises(ValueError, match=r"dof = 'bob' is not a DOF name; allowed: \['surge'"):
         capytaine_dof_name("bob")
-    s = dict(zip(DOF_NAMES, mirror_y_signs(), strict=True))
+    s = dict(zip(DOF_NAMES, Y_MIRROR_SIGNS, strict=True))
     assert s == {"surge": 1, "sway": -1, "heave": 1, "roll": -1, "pitch": 1, "yaw": -1}
 
 
