@@ -1,0 +1,74 @@
+"""Benchmark: the 6-DOF AUH kernel (hydro.vehicle) at sim_dt = 0.02 s with 200 wave components.
+
+    .venv/bin/python bench/bench_vehicle.py [--batches 1 64 1024] [--duration-s 120]
+
+An uncontrolled AUH at the recovery station (3, −2.4, −2) m in a P–M sea (Hs 1 m, Tp 6 s, following),
+every simulation of a batch with its own random phases on one coefficient table (as the environment
+runs them). Prints physics steps per second and the real-time factor (simulated seconds per wall
+second), best of ``--repeat`` runs, against the issue-3 targets: one AUH ≥ 3,000×; a batch ≥ 20,000× in
+aggregate. A simulation that stops early (it left the table) would flatter the figures, so the script
+refuses to report if any did.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+SIM_DT = 0.02
+TARGET_ONE, TARGET_BATCH = 3000.0, 20000.0
+START = (3.0, -2.4, -2.0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 64, 1024])
+    ap.add_argument("--duration-s", type=float, default=120.0)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+
+    from hydro import vehicle as V
+    from hydro.database import HydroDatabase
+    from hydro.seastate import synthesise
+    from hydro.simconfig import SimConfig, TableConfig
+
+    db = HydroDatabase("data/hydro/default.nc")
+    sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=200, omega_min_rad_s=float(db.omegas[0]),
+                     omega_max_rad_s=float(db.omegas[-1]))
+    cfg = SimConfig(sim_dt_s=SIM_DT, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.0))
+    t0 = time.perf_counter()
+    model = V.build_vehicle_model(db, cfg, sea, START)
+    print(f"coefficient table {len(model.xs)}×{len(model.ys)}×{len(model.zs)} nodes built in "
+          f"{time.perf_counter() - t0:.1f} s; {len(model.sigma)} radiation poles "
+          f"({13 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
+          f"{os.cpu_count()} cores")
+    n = int(round(args.duration_s / SIM_DT))
+    rec, eta = np.zeros((1, 1, 13)), np.zeros((1, 1))
+
+    def fresh(nb: int) -> V.VehicleState:
+        rng = np.random.default_rng(nb)
+        return V.initial_state(model, np.repeat(sea.amplitude[None], nb, axis=0),
+                               rng.uniform(0.0, 2 * np.pi, (nb, len(sea.omega))), np.array(START))
+
+    V.advance(model, fresh(2), np.zeros((2, V.N_COMMANDS)), 10, 0, rec, eta, 0)  # compile / load the cache
+    for nb in args.batches:
+        best = np.inf
+        for _ in range(args.repeat):
+            s = fresh(nb)
+            t0 = time.perf_counter()
+            V.advance(model, s, np.zeros((nb, V.N_COMMANDS)), n, 0, rec, eta, 0)
+            best = min(best, time.perf_counter() - t0)
+            if (s.status != V.STATUS_OK).any() or (s.steps != n).any():
+                raise SystemExit(f"batch {nb}: {(s.status != V.STATUS_OK).sum()} simulations stopped early; "
+                                 "enlarge the table")
+        rtf = nb * args.duration_s / best
+        target = TARGET_ONE if nb == 1 else TARGET_BATCH
+        print(f"batch {nb:5d}: {nb * n / best:11.0f} steps/s, {1e6 * best / (nb * n):5.2f} µs/step, "
+              f"real-time factor {rtf:8.0f}× ({rtf / target:.2f} × the {target:.0f}× target)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,32 @@
+# Default time-domain simulation (auh simulate, and auh hydro rao --config for the same damping).
+# Units are in the key names. Body frame: x forward, y to port, z up, origin at the AUH's CG.
+database: data/hydro/default.nc
+sim_dt_s: 0.02          # physics step
+ctrl_dt_s: 0.1          # control / output step (a whole multiple of sim_dt_s)
+wave_ramp_s: 20.0      # the wave load rises smoothly over this time (0: none)
+wave_frame_filter_s: 30.0  # waves and coefficients follow the CG low-passed with this time constant
+damping:
+  # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README)
+  quadratic: [113.0, 113.0, 483.0, 10.3, 10.3, 1.0]
+  linear: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  roll_pitch_damping_ratio: 0.1   # fraction of critical (the study's eq. 16)
+  wave_amplitude_m: 0.5           # where auh hydro rao --config linearises the quadratic drag
+current:
+  speed_m_s: 0.0
+  direction_deg: 0.0    # toward, from the ship's x axis toward y
+thrusters:              # four vectoring thrusters on the rim, pushing tangentially (counter-clockwise)
+  - {position_m: [0.3182, 0.3182, 0.0], direction: [-0.7071, 0.7071, 0.0]}
+  - {position_m: [-0.3182, 0.3182, 0.0], direction: [-0.7071, -0.7071, 0.0]}
+  - {position_m: [-0.3182, -0.3182, 0.0], direction: [0.7071, -0.7071, 0.0]}
+  - {position_m: [0.3182, -0.3182, 0.0], direction: [0.7071, 0.7071, 0.0]}
+  # each also takes max_thrust_n (122.6 = 12.5 kgf: the study's 50 kgf over four), time_constant_s (0.2),
+  # max_vector_deg (90: thrust turned up to vertical), vector_time_constant_s (0.3)
+buoyancy_engines:       # 2 x 500 ml oil bladders, fore and aft
+  - {position_m: [0.25, 0.0, 0.0], max_volume_ml: 500.0, max_rate_ml_s: 10.0}
+  - {position_m: [-0.25, 0.0, 0.0], max_volume_ml: 500.0, max_rate_ml_s: 10.0}
+table:                  # coefficients tabulated on a box around the start, interpolated as the AUH moves
+  half_width_m: 2.0
+  spacing_m: 1.0
+  half_height_m: 0.5
+  spacing_z_m: 0.5
+  refresh_m: 0.05

@@ -1,0 +1,222 @@
+"""Time-domain simulation configuration (``configs/sim/*.yaml``): frozen, validated dataclasses.
+
+What the hydrodynamic database cannot hold: viscous damping, the current, the actuators and the time
+steps. ``auh simulate`` and ``auh hydro rao --config`` read the same file, so the frequency-domain RAO and
+the time-domain model use the same damping and mass properties. Units are in the key names.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hydro.config import _from_mapping, check_range
+
+
+def _six(name: str, values: Any) -> tuple[float, ...]:
+    v = tuple(float(x) for x in values)
+    if len(v) != 6 or any(not math.isfinite(x) or x < 0 for x in v):
+        raise ValueError(f"{name} must be 6 finite non-negative values (surge, sway, heave, roll, pitch, yaw), "
+                         f"got {list(values)}")
+    return v
+
+
+@dataclass(frozen=True)
+class DampingConfig:
+    """Viscous damping the potential-flow database cannot give, per DOF of the AUH (body frame)."""
+
+    quadratic: tuple[float, ...] = (113.0, 113.0, 483.0, 10.3, 10.3, 1.0)
+    """Quadratic drag per DOF on the velocity relative to the water, N·s²/m² (translations) and
+    N·m·s²/rad² (rotations). Default: ½ρC_dA with C_d = 0.5 on the 1.0 × 0.44 m side area (surge, sway),
+    C_d = 1.2 on the 0.785 m² disc (heave), the disc's ½ρC_d∫|x|³dA = 10.3 (roll, pitch), 1.0 assumed (yaw)."""
+    linear: tuple[float, ...] = (0.0,) * 6
+    """Linear damping per DOF, N·s/m or N·m·s/rad."""
+    roll_pitch_damping_ratio: float = 0.1
+    """Linear roll and pitch damping as a fraction of critical, 2ζ√((I + ΔI)K) (the study's eq. 16)."""
+    wave_amplitude_m: float = 0.5
+    """Wave amplitude at which ``auh hydro rao --config`` linearises the quadratic drag, m."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "quadratic", _six("damping.quadratic", self.quadratic))
+        object.__setattr__(self, "linear", _six("damping.linear", self.linear))
+        check_range("damping.roll_pitch_damping_ratio", self.roll_pitch_damping_ratio, 0.0, 2.0)
+        check_range("damping.wave_amplitude_m", self.wave_amplitude_m, 0.0, 30.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class CurrentConfig:
+    """A uniform, steady current (ship frame)."""
+
+    speed_m_s: float = 0.0
+    """Current speed, m/s."""
+    direction_deg: float = 0.0
+    """Direction the current flows toward, deg from the ship's x axis toward y."""
+
+    def __post_init__(self) -> None:
+        check_range("current.speed_m_s", self.speed_m_s, 0.0, 5.0)
+        check_range("current.direction_deg", self.direction_deg, -360.0, 360.0)
+
+
+@dataclass(frozen=True)
+class ThrusterConfig:
+    """One vectoring thruster (body frame: x forward, z up, origin at the CG)."""
+
+    position_m: tuple[float, float, float]
+    """Where the thrust acts, m."""
+    direction: tuple[float, float, float]
+    """Horizontal thrust direction at zero vectoring angle (normalised here)."""
+    max_thrust_n: float = 122.6
+    """Thrust limit (both ways), N. Default: 12.5 kgf, the study's 50 kgf shared by four thrusters."""
+    time_constant_s: float = 0.2
+    """First-order lag of the thrust, s."""
+    max_vector_deg: float = 90.0
+    """Vectoring limit: the thrust turns from ``direction`` toward +z by up to this angle (both ways), deg."""
+    vector_time_constant_s: float = 0.3
+    """First-order lag of the vectoring angle, s."""
+
+    def __post_init__(self) -> None:
+        if len(self.position_m) != 3 or len(self.direction) != 3:
+            raise ValueError("thrusters[].position_m and thrusters[].direction must have 3 values each")
+        d = np.asarray(self.direction, dtype=float)
+        if abs(d[2]) > 1e-9 or np.linalg.norm(d) == 0:
+            raise ValueError(f"thrusters[].direction = {list(self.direction)} must be horizontal and non-zero")
+        object.__setattr__(self, "direction", tuple(float(v) for v in d / np.linalg.norm(d)))
+        object.__setattr__(self, "position_m", tuple(float(v) for v in self.position_m))
+        check_range("thrusters[].max_thrust_n", self.max_thrust_n, 0.0, 1e5)
+        check_range("thrusters[].time_constant_s", self.time_constant_s, 0.0, 60.0, lo_open=True)
+        check_range("thrusters[].max_vector_deg", self.max_vector_deg, 0.0, 180.0)
+        check_range("thrusters[].vector_time_constant_s", self.vector_time_constant_s, 0.0, 60.0, lo_open=True)
+
+
+def _default_thrusters() -> tuple[ThrusterConfig, ...]:
+    """Four thrusters on the rim at 45°, 135°, 225°, 315°, pushing tangentially (counter-clockwise)."""
+    out = []
+    for az in (45.0, 135.0, 225.0, 315.0):
+        a = math.radians(az)
+        out.append(ThrusterConfig((0.45 * math.cos(a), 0.45 * math.sin(a), 0.0), (-math.sin(a), math.cos(a), 0.0)))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class BuoyancyEngineConfig:
+    """One buoyancy engine: an oil bladder that changes the displaced volume (mass unchanged)."""
+
+    position_m: tuple[float, float, float]
+    """Bladder centre in the body frame, m."""
+    max_volume_ml: float = 500.0
+    """Volume change limit (both ways), ml."""
+    max_rate_ml_s: float = 10.0
+    """Rate limit of the pump, ml/s."""
+
+    def __post_init__(self) -> None:
+        if len(self.position_m) != 3:
+            raise ValueError("buoyancy_engines[].position_m must have 3 values")
+        object.__setattr__(self, "position_m", tuple(float(v) for v in self.position_m))
+        check_range("buoyancy_engines[].max_volume_ml", self.max_volume_ml, 0.0, 1e5)
+        check_range("buoyancy_engines[].max_rate_ml_s", self.max_rate_ml_s, 0.0, 1e5)
+
+
+def _default_engines() -> tuple[BuoyancyEngineConfig, ...]:
+    return (BuoyancyEngineConfig((0.25, 0.0, 0.0)), BuoyancyEngineConfig((-0.25, 0.0, 0.0)))
+
+
+@dataclass(frozen=True)
+class TableConfig:
+    """The box of positions around the start over which the coefficients are tabulated."""
+
+    half_width_m: float = 2.0
+    """Half-width of the box in x and y, m."""
+    spacing_m: float = 1.0
+    """Node spacing in x and y, m."""
+    half_height_m: float = 0.5
+    """Half-height of the box in z, m (0: one depth)."""
+    spacing_z_m: float = 0.5
+    """Node spacing in z, m."""
+    refresh_m: float = 0.05
+    """The coefficients are re-interpolated when the AUH has moved this far since the last time, m."""
+
+    def __post_init__(self) -> None:
+        check_range("table.half_width_m", self.half_width_m, 0.0, 50.0)
+        check_range("table.spacing_m", self.spacing_m, 0.05, 10.0)
+        check_range("table.half_height_m", self.half_height_m, 0.0, 10.0)
+        check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
+        check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything ``auh simulate`` needs besides the sea and the start."""
+
+    database: str = "data/hydro/default.nc"
+    """Hydrodynamic database (netCDF)."""
+    sim_dt_s: float = 0.02
+    """Physics time step, s."""
+    ctrl_dt_s: float = 0.1
+    """Control (and output) time step, s; a whole multiple of ``sim_dt_s``."""
+    wave_ramp_s: float = 20.0
+    """The wave load is ramped in over this time (½(1 − cos) rise) so the start does not kick the
+    free-floating AUH into a drift, s (0: none)."""
+    wave_frame_filter_s: float = 30.0
+    """The wave loads, their phases and the coefficients are taken at the CG position low-passed with this
+    time constant, s: manoeuvres move them (and give the encounter frequency), the wave-frequency
+    oscillation does not (that would be a partial, spurious second-order force). 0: the instantaneous CG."""
+    damping: DampingConfig = field(default_factory=DampingConfig)
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    thrusters: tuple[ThrusterConfig, ...] = field(default_factory=_default_thrusters)
+    buoyancy_engines: tuple[BuoyancyEngineConfig, ...] = field(default_factory=_default_engines)
+    table: TableConfig = field(default_factory=TableConfig)
+
+    def __post_init__(self) -> None:
+        check_range("sim_dt_s", self.sim_dt_s, 0.0, 1.0, lo_open=True)
+        check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
+        check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
+        check_range("wave_ramp_s", self.wave_ramp_s, 0.0, 3600.0)
+        ratio = self.ctrl_dt_s / self.sim_dt_s
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")
+        if len(self.thrusters) != 4:
+            raise ValueError(f"thrusters: the AUH has four vectoring thrusters, got {len(self.thrusters)}")
+        if len(self.buoyancy_engines) != 2:
+            raise ValueError(f"buoyancy_engines: the AUH has two, got {len(self.buoyancy_engines)}")
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return int(round(self.ctrl_dt_s / self.sim_dt_s))
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> SimConfig:
+        """Build and validate from plain data (as read from YAML), rejecting unknown keys by name."""
+        data = dict(data or {})
+        kw: dict[str, Any] = {}
+        for k, v in data.items():
+            if k == "damping":
+                kw[k] = _from_mapping(DampingConfig, v, "damping")
+            elif k == "current":
+                kw[k] = _from_mapping(CurrentConfig, v, "current")
+            elif k == "table":
+                kw[k] = _from_mapping(TableConfig, v, "table")
+            elif k == "thrusters":
+                kw[k] = tuple(_from_mapping(ThrusterConfig, t, "thrusters[]") for t in v)
+            elif k == "buoyancy_engines":
+                kw[k] = tuple(_from_mapping(BuoyancyEngineConfig, e, "buoyancy_engines[]") for e in v)
+            else:
+                kw[k] = v
+        return _from_mapping(SimConfig, kw, "sim config")
+
+
+def load_sim_config(path: str | Path) -> SimConfig:
+    """Read a simulation YAML file into a validated :class:`SimConfig`."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"simulation config not found: {p}")
+    with p.open() as fh:
+        data = yaml.safe_load(fh) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
+    return SimConfig.from_dict(data)

@@ -1,0 +1,1002 @@
+"""The AUH in waves beside the ship: 6-DOF nonlinear Cummins model with coefficients that follow it.
+
+Equation of motion, body frame (x forward, z up, origin at the CG), per simulation::
+
+    (M_RB + A∞) ν̇ + C_RB(ν)ν + C_A(ν)ν = Tᵀ[F_wave − Σ_j C_j x_j] − D ν − d_q(ν_r) + g(q, ΔV) + τ_thr
+    ṗ_s = R v,    q̇ = ½ q ⊗ (0, ω),    ẋ_j = A_j x_j + T ν   (radiation states, ship axes)
+
+- Kinematics: unit quaternion q (body → ship axes), any attitude; p_s the CG in the (inertial, mean)
+  ship frame.
+- Hydrodynamic coefficients are tabulated on a box of nodes around the start (:func:`build_vehicle_model`)
+  and re-interpolated (trilinear) whenever the AUH has moved ``table.refresh_m``; they are in ship axes and
+  are turned into the body frame with T = diag(R, R). (M_RB + A∞)⁻¹ is formed in ship axes with M_RB
+  unrotated: exact in yaw for the axisymmetric hull, O(roll², pitch²) otherwise.
+- Radiation memory: the shared-pole fit of :mod:`hydro.radiation` at every node. The states are the same
+  at every position (only the residues C_j move), so the interpolated model stays stable.
+- Wave load per component c: Re(X̃_c(p) P_c(t)) with P_c = a_c e^{i(ω_c t + φ_c − k_c(x cos β_c + y sin β_c))}
+  the incident wave at the AUH's current position (so its own motion gives the encounter frequency) and
+  X̃_c its load relative to that wave: the AUH-alone part, the ship's scattered part (envelope × the phase
+  of the scattered wave, as in the database) and the part radiated by the ship's own RAO motion
+  (envelope × e^{−ikd}), each envelope tabulated and interpolated, the phases evaluated exactly.
+- Viscous: quadratic drag per DOF on the velocity relative to the water (incident orbital velocity plus
+  current), linear damping (roll/pitch as a fraction of critical).
+- Restoring: weight at the CG, buoyancy at the CB (BG above), two buoyancy engines (ΔV at their bladders).
+- Actuators: four vectoring thrusters (first-order lag on thrust and on vectoring angle, saturation) and
+  two buoyancy engines (volume rate-limited and saturated). Commands are held over a control step.
+
+Integration: fixed-step RK4 with the wave load and orbital velocity evaluated once per step at its middle
+(phasors advanced by recurrence, no trigonometry in the step; re-synchronised exactly every
+``RESYNC_STEPS``). :func:`advance` is the numba kernel, batched and parallel over simulations that share
+one table; :func:`advance_numpy` is its plain-numpy twin for the tests.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from hydro.config import check_range
+from hydro.conventions import incident_phase
+from hydro.database import HydroDatabase
+from hydro.farfield import outgoing_phase, plane_wave_kinematics
+from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation
+from hydro.rao import auh_roll_pitch_damping, ship_rao
+from hydro.seastate import SeaState
+from hydro.simconfig import SimConfig
+
+RESYNC_STEPS = 500
+"""Steps between exact re-synchronisations of the wave phasors."""
+N_COMMANDS = 10
+"""Command vector: thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume rate (2, m³/s)."""
+STATUS_OK, STATUS_LEFT_TABLE, STATUS_NONFINITE = 0, 1, 2
+STATUS_TEXT = {STATUS_OK: "ok", STATUS_LEFT_TABLE: "left the coefficient table", STATUS_NONFINITE: "non-finite state"}
+_FAST = {"reassoc", "contract", "arcp", "nsz"}
+"""LLVM fast-math flags of the kernels: reordering for SIMD, but NaN and infinity stay detectable."""
+MAX_PHASE_STEP = 0.5
+"""Largest ω·sim_dt (rad) accepted: the phasor recurrences and RK4 lose accuracy beyond it."""
+MAX_POLE_STEP = 0.5
+"""Largest |σ + iω_c|·sim_dt accepted for the radiation states (RK4 is stable to 2.8, accurate well below)."""
+
+
+class VehicleModel(NamedTuple):
+    """Plain arrays the kernel needs: the coefficient table, the sea's components, the vehicle and actuators."""
+
+    xs: np.ndarray
+    ys: np.ndarray
+    zs: np.ndarray
+    """Table axes (ship frame, m)."""
+    a_inf: np.ndarray
+    """A(∞) at the nodes (nx, ny, nz, 6, 6), ship axes."""
+    rad: np.ndarray
+    """Radiation residues C_j at the nodes (nx, ny, nz, J, 6, 6)."""
+    sigma: np.ndarray
+    omc: np.ndarray
+    """Shared poles: decay rates and centre frequencies (J,)."""
+    env_inc: np.ndarray
+    """AUH-alone wave load relative to the incident wave at the CG (nz, nc, 6) complex."""
+    vel_inc: np.ndarray
+    """Incident orbital velocity relative to the incident wave (nz, nc, 3) complex, ship axes."""
+    env_s: np.ndarray
+    """Ship-scattered load envelope, scattered-wave phase removed (nx, ny, nz, nc, 6) complex."""
+    env_o: np.ndarray
+    """Ship-induced load envelope, outgoing phase e^{−ikd} removed (nx, ny, nz, nc, 6) complex."""
+    omega: np.ndarray
+    k: np.ndarray
+    cos_b: np.ndarray
+    sin_b: np.ndarray
+    """Component frequencies (rad/s), wavenumbers (rad/m) and heading cosines/sines (nc,)."""
+    hull: np.ndarray
+    """Ship half-length and half-beam, m (2,)."""
+    mass_rb: np.ndarray
+    """Rigid-body mass matrix about the CG (6, 6)."""
+    lin_damp: np.ndarray
+    """Linear damping, body frame (6, 6)."""
+    quad: np.ndarray
+    """Quadratic drag per DOF (6,)."""
+    current: np.ndarray
+    """Current velocity, ship axes (3,), m/s."""
+    phys: np.ndarray
+    """ρ g V (N), m g (N), BG (m), ρ g (N/m³)."""
+    thr_pos: np.ndarray
+    thr_dir: np.ndarray
+    """Thruster positions and horizontal directions, body frame (4, 3)."""
+    thr_lim: np.ndarray
+    """Per thruster: max thrust (N), thrust time constant (s), max vectoring angle (rad), its time constant (4, 4)."""
+    eng_pos: np.ndarray
+    """Buoyancy-engine positions, body frame (2, 3)."""
+    eng_lim: np.ndarray
+    """Per engine: max volume change (m³), max rate (m³/s) (2, 2)."""
+    sim_dt: float
+    refresh_m: float
+    ramp_s: float
+    filter_s: float
+    """Time constant of the slowly varying position at which the wave loads and coefficients are taken, s."""
+    """The wave load rises as ½(1 − cos(πt/ramp_s)) over the first ``ramp_s`` (0: none), s."""
+
+
+class VehicleState(NamedTuple):
+    """Per-simulation arrays (leading axis: the batch), advanced in place by :func:`advance`."""
+
+    y: np.ndarray
+    """(nb, 13 + 12J): CG position (3, ship frame), quaternion (4, w x y z), ν (6, body), radiation states
+    (x_c of pole j, DOF e at 13 + 6j + e; x_s at 13 + 6J + 6j + e)."""
+    act: np.ndarray
+    """(nb, 10): thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume (2, m³)."""
+    phasor: np.ndarray
+    """(nb, nc) complex: P_c, the incident wave component at the AUH."""
+    theta: np.ndarray
+    """(nb, nc): the phase of P_c, accumulated exactly (for re-synchronisation)."""
+    amp: np.ndarray
+    """(nb, nc): component amplitudes, m."""
+    t: np.ndarray
+    """(nb,): time, s."""
+    steps: np.ndarray
+    """(nb,) int: steps taken."""
+    status: np.ndarray
+    """(nb,) int: :data:`STATUS_OK` or why the simulation stopped."""
+    pbar: np.ndarray
+    """(nb, 3): the slowly varying (filtered) CG position at which waves and coefficients are evaluated."""
+    ref: np.ndarray
+    """(nb, 3): position of the last coefficient refresh (NaN: refresh now)."""
+    xt: np.ndarray
+    """(nb, nc, 6) complex: interpolated wave load per component at ``ref``."""
+    ut: np.ndarray
+    """(nb, nc, 3) complex: interpolated orbital velocity per component."""
+    minv: np.ndarray
+    """(nb, 6, 6): (M_RB + A∞)⁻¹ at ``ref`` (ship axes)."""
+    ainf: np.ndarray
+    """(nb, 6, 6): A∞ at ``ref`` (ship axes)."""
+    cr: np.ndarray
+    """(nb, 6, 6J): radiation residues at ``ref``, cr[b, d, 6j + e] = C_j[d, e]."""
+
+
+# ----------------------------------------------------------------------------------------- table
+def _box_axis(centre: float, half: float, spacing: float, lo: float, hi: float) -> np.ndarray:
+    n = int(math.floor(half / spacing + 1e-9))
+    ax = centre + spacing * np.arange(-n, n + 1)
+    ax = ax[(ax >= lo - 1e-9) & (ax <= hi + 1e-9)]
+    return ax if len(ax) else np.array([centre])
+
+
+def _interp_omega(omegas: np.ndarray, values: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Linear interpolation along axis 0 of complex ``values`` (n, …) from ``omegas`` to ``w`` (m,)."""
+    flat = values.reshape(len(omegas), -1)
+    out = np.empty((len(w), flat.shape[1]), dtype=complex)
+    for j in range(flat.shape[1]):
+        out[:, j] = np.interp(w, omegas, flat[:, j].real) + 1j * np.interp(w, omegas, flat[:, j].imag)
+    return out.reshape((len(w),) + values.shape[1:])
+
+
+def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: bool
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At one node and heading, per stored ω: A, B, incident-part, scattered and outgoing envelopes, coupling.
+
+    The envelopes are what the database itself interpolates in ω, so linear interpolation of them to the
+    components' frequencies reproduces :meth:`HydroDatabase.coefficients` at those frequencies.
+    """
+    nw = len(db.omegas)
+    a, b = np.empty((nw, 6, 6)), np.empty((nw, 6, 6))
+    inc, es, eo = (np.zeros((nw, 6), dtype=complex) for _ in range(3))
+    cpl = np.zeros((nw, 6, 6), dtype=complex)
+    w_near = 0.0 if alone else db.blend_weight(p[0], p[1])
+    for iw, w in enumerate(db.omegas):
+        w = float(w)
+        k = float(db.k[iw])
+        ip = complex(incident_phase(k, heading, p[0], p[1]))
+        sp = complex(db.scatter_phase(k, heading, p[0], p[1]))
+        op = complex(outgoing_phase(k, float(db.ship.horizontal_distance(p[0], p[1]))))
+        al = db.coefficients(p, w, heading, model="alone")
+        inc[iw] = al.excitation / ip
+        if alone:
+            a[iw], b[iw] = al.added_mass, al.damping
+            continue
+        c = db.coefficients(p, w, heading, model="blend")
+        a[iw], b[iw] = c.added_mass, c.damping
+        cpl[iw] = c.coupling / op
+        if w_near >= 1.0:
+            es[iw] = (c.excitation - al.excitation) / sp
+        elif w_near <= 0.0:
+            eo[iw] = (c.excitation - al.excitation) / op
+        else:
+            near = db.coefficients(p, w, heading, model="near")
+            far = db.coefficients(p, w, heading, model="far")
+            es[iw] = w_near * (near.excitation - al.excitation) / sp
+            eo[iw] = (1.0 - w_near) * (far.excitation - al.excitation) / op
+    return a, b, inc, es, eo, cpl
+
+
+def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float], *,
+                        alone: bool = False, progress: bool = False) -> VehicleModel:
+    """Tabulate the coefficients on ``cfg.table``'s box around ``start_s`` (m, ship frame) for ``sea``.
+
+    ``alone`` leaves the ship out (its scattered and radiated waves). Nodes the AUH cannot occupy (in the
+    hull, above the surface) take the values of the nearest valid node: it cannot reach them without the
+    collision that ends a simulation.
+    """
+    p0 = db.check_position(start_s)
+    _check_sea(db, sea)
+    tc = cfg.table
+    fx, fy = db.far_axes
+    xs = _box_axis(p0[0], tc.half_width_m, tc.spacing_m, float(fx[0]), float(fx[-1]))
+    ys = _box_axis(p0[1], tc.half_width_m, tc.spacing_m, float(fy[0]), float(fy[-1]))
+    z_top = -(db.cfg.auh.bg_m + 0.5 * db.cfg.auh.height_m) - 1e-3
+    zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), z_top)
+    heads = np.unique(np.round(np.mod(sea.heading, 2 * np.pi), 9))
+    for h in heads:
+        db.check_heading(float(h))
+    nx, ny, nz, nc, nw = len(xs), len(ys), len(zs), len(sea.omega), len(db.omegas)
+    comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
+    xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
+               np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))
+    valid = np.zeros((nx, ny, nz), dtype=bool)
+    a_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
+    b_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
+    env_s = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_o = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_inc = np.zeros((nz, nc, 6), dtype=complex)
+    idx = [(i, j, m) for i in range(nx) for j in range(ny) for m in range(nz)]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
+    for i, j, m in idx:
+        p = np.array([xs[i], ys[j], zs[m]])
+        try:
+            db.check_position(p)
+        except ValueError:
+            if bar is not None:
+                bar.update(len(heads))
+            continue
+        valid[i, j, m] = True
+        for h in heads:
+            sel = comp_head == h
+            a, b, inc, es, eo, cpl = _node_coefficients(db, p, float(h), alone)
+            a_nodes[i, j, m], b_nodes[i, j, m] = a, b  # A and B do not depend on the heading
+            w = sea.omega[sel]
+            env_s[i, j, m, sel] = _interp_omega(db.omegas, es, w)
+            rad = np.einsum("nab,nb->na", _interp_omega(db.omegas, cpl, w), xi_ship[sel])
+            env_o[i, j, m, sel] = _interp_omega(db.omegas, eo, w) + rad
+            env_inc[m, sel] = _interp_omega(db.omegas, inc, w)
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    if not valid.any():
+        raise ValueError(f"no valid node in the coefficient table around {p0.tolist()} m")
+    _fill_invalid(valid, (a_nodes, b_nodes, env_s, env_o))
+    a_inf = np.zeros((nx, ny, nz, 6, 6))
+    rad_c = None
+    fits = []
+    for i, j, m in idx:
+        ainf = added_mass_infinite(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], t_max_s=60.0, dt_s=0.05).value
+        fit = fit_radiation(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], ainf)
+        a_inf[i, j, m] = 0.5 * (ainf + ainf.T)
+        fits.append(fit)
+    rad_c = np.stack([f.coeff for f in fits]).reshape(nx, ny, nz, len(fits[0].sigma), 6, 6)
+    vel = np.zeros((nz, nc, 3), dtype=complex)
+    water = db.cfg.water
+    for m, z in enumerate(zs):
+        for c in range(nc):
+            vel[m, c] = plane_wave_kinematics(float(sea.omega[c]), float(sea.k[c]), float(z), water.g_m_s2,
+                                              float(sea.heading[c]), water.depth_m)[0]
+    return _assemble(db, cfg, sea, (xs, ys, zs), a_inf, rad_c, fits[0], env_inc, vel, env_s, env_o)
+
+
+def _check_sea(db: HydroDatabase, sea: SeaState) -> None:
+    lo, hi = float(sea.omega.min()), float(sea.omega.max())
+    if lo < db.omegas[0] or hi > db.omegas[-1]:
+        raise ValueError(f"sea components span {lo:.3f}–{hi:.3f} rad/s; the database holds "
+                         f"[{db.omegas[0]:g}, {db.omegas[-1]:g}] rad/s: synthesise within that band")
+
+
+def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
+    """Copy the nearest valid node's values into invalid nodes (index distance)."""
+    good = np.argwhere(valid)
+    for bad in np.argwhere(~valid):
+        src = good[np.argmin(((good - bad) ** 2).sum(axis=1))]
+        for arr in arrays:
+            arr[tuple(bad)] = arr[tuple(src)]
+
+
+def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.ndarray, ...], a_inf: np.ndarray,
+              rad_c: np.ndarray, fit0: RadiationFit, env_inc: np.ndarray, vel: np.ndarray, env_s: np.ndarray,
+              env_o: np.ndarray) -> VehicleModel:
+    water = db.cfg.water
+    auh = db.auh
+    rg = water.rho_kg_m3 * water.g_m_s2
+    d = cfg.damping
+    lin = np.diag(d.linear) + auh_roll_pitch_damping(db, float(np.mean(axes[2])), d.roll_pitch_damping_ratio)
+    cur = cfg.current
+    cd = math.radians(cur.direction_deg)
+    thr_lim = np.array([[t.max_thrust_n, t.time_constant_s, math.radians(t.max_vector_deg), t.vector_time_constant_s]
+                        for t in cfg.thrusters])
+    eng_lim = np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines])
+    model = VehicleModel(
+        xs=np.ascontiguousarray(axes[0], dtype=float), ys=np.ascontiguousarray(axes[1], dtype=float),
+        zs=np.ascontiguousarray(axes[2], dtype=float), a_inf=a_inf, rad=np.ascontiguousarray(rad_c),
+        sigma=np.asarray(fit0.sigma, dtype=float), omc=np.asarray(fit0.omega_c, dtype=float),
+        env_inc=env_inc, vel_inc=vel, env_s=env_s, env_o=env_o,
+        omega=np.asarray(sea.omega, dtype=float), k=np.asarray(sea.k, dtype=float),
+        cos_b=np.cos(sea.heading), sin_b=np.sin(sea.heading),
+        hull=np.array([0.5 * db.cfg.ship.length_m, 0.5 * db.cfg.ship.beam_m]),
+        mass_rb=np.asarray(db.ds["auh_mass_matrix"].values, dtype=float),
+        lin_damp=np.ascontiguousarray(lin), quad=np.asarray(d.quadratic, dtype=float),
+        current=np.array([cur.speed_m_s * math.cos(cd), cur.speed_m_s * math.sin(cd), 0.0]),
+        phys=np.array([rg * auh.volume, auh.mass * water.g_m_s2, db.cfg.auh.bg_m, rg]),
+        thr_pos=np.array([t.position_m for t in cfg.thrusters]), thr_dir=np.array([t.direction for t in cfg.thrusters]),
+        thr_lim=thr_lim, eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]), eng_lim=eng_lim,
+        sim_dt=float(cfg.sim_dt_s), refresh_m=float(cfg.table.refresh_m), ramp_s=float(cfg.wave_ramp_s),
+        filter_s=float(cfg.wave_frame_filter_s))
+    check_time_step(model)
+    return model
+
+
+def check_time_step(model: VehicleModel) -> None:
+    """Raise ``ValueError`` if ``sim_dt`` is too large for the waves or the radiation states."""
+    dt = model.sim_dt
+    w_max = float(np.max(model.omega)) if len(model.omega) else 0.0
+    pole = float(np.max(np.hypot(model.sigma, model.omc)))
+    lim = min(MAX_PHASE_STEP / max(w_max, 1e-12), MAX_POLE_STEP / pole)
+    if dt > lim:
+        raise ValueError(f"sim_dt_s = {dt:g} s is too large for the highest wave frequency ({w_max:.2f} rad/s) and "
+                         f"the fastest radiation pole (|s| = {pole:.2f} rad/s); allowed sim_dt_s ≤ {lim:.4f} s")
+
+
+# ----------------------------------------------------------------------------------------- state
+def initial_state(model: VehicleModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
+                  euler0: np.ndarray | None = None, nu0: np.ndarray | None = None,
+                  volume0_m3: np.ndarray | None = None) -> VehicleState:
+    """States of a batch: amplitudes and phases (nb, nc), starts (nb, 3) m, attitudes (nb, 3) rad (roll, pitch, yaw)."""
+    amp = np.atleast_2d(np.asarray(sea_amplitude, dtype=float))
+    ph = np.atleast_2d(np.asarray(sea_phase, dtype=float))
+    nb, nc = amp.shape
+    start = np.broadcast_to(np.asarray(start_s, dtype=float), (nb, 3))
+    nj = len(model.sigma)
+    y = np.zeros((nb, 13 + 12 * nj))
+    y[:, :3] = start
+    e = np.zeros((nb, 3)) if euler0 is None else np.broadcast_to(np.asarray(euler0, dtype=float), (nb, 3))
+    y[:, 3:7] = euler_to_quaternion(e)
+    if nu0 is not None:
+        y[:, 7:13] = nu0
+    act = np.zeros((nb, N_COMMANDS))
+    if volume0_m3 is not None:
+        act[:, 8:10] = volume0_m3
+    theta = ph - model.k[None, :] * (start[:, :1] * model.cos_b[None, :] + start[:, 1:2] * model.sin_b[None, :])
+    return VehicleState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
+                        t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
+                        pbar=np.array(start, dtype=float),
+                        ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
+                        ut=np.zeros((nb, nc, 3), dtype=complex), minv=np.zeros((nb, 6, 6)),
+                        ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)))
+
+
+def euler_to_quaternion(e: np.ndarray) -> np.ndarray:
+    """Quaternions (…, 4) (w, x, y, z) of ZYX Euler angles (…, 3) (roll φ, pitch θ, yaw ψ), rad."""
+    e = np.asarray(e, dtype=float)
+    cr, sr = np.cos(0.5 * e[..., 0]), np.sin(0.5 * e[..., 0])
+    cp, sp = np.cos(0.5 * e[..., 1]), np.sin(0.5 * e[..., 1])
+    cy, sy = np.cos(0.5 * e[..., 2]), np.sin(0.5 * e[..., 2])
+    return np.stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy], axis=-1)
+
+
+def quaternion_to_euler(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (…, 3) (roll, pitch, yaw), rad, of unit quaternions (…, 4) (w, x, y, z)."""
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def check_commands(commands: np.ndarray, nb: int) -> np.ndarray:
+    """Commands as a (nb, 10) float array, or ``ValueError`` naming the first non-finite entry."""
+    c = np.asarray(commands, dtype=float)
+    c = np.broadcast_to(c, (nb, N_COMMANDS)) if c.ndim == 1 else c
+    if c.shape != (nb, N_COMMANDS):
+        raise ValueError(f"commands must have shape ({nb}, {N_COMMANDS}), got {c.shape}")
+    bad = np.argwhere(~np.isfinite(c))
+    if len(bad):
+        b, j = (int(v) for v in bad[0])
+        raise ValueError(f"commands[{b}, {j}] = {c[b, j]} is not finite; allowed: finite numbers "
+                         f"(thrust N, vectoring angle rad, buoyancy-engine rate m³/s)")
+    return np.ascontiguousarray(c)
+
+
+# ----------------------------------------------------------------------------------------- kernel
+@njit(cache=True)
+def _bracket(ax, v):
+    n = ax.shape[0]
+    if n == 1:
+        return 0, 0, 0.0
+    i = 0
+    while i < n - 2 and v > ax[i + 1]:
+        i += 1
+    t = (v - ax[i]) / (ax[i + 1] - ax[i])
+    return i, i + 1, min(max(t, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _refresh(m, s, b, p):
+    """Interpolate the table at position p into the per-simulation cache of simulation b."""
+    tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
+    if ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
+            or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
+            or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > m.zs[-1] + tol))):
+        return False
+    i0, i1, tx = _bracket(m.xs, p[0])
+    j0, j1, ty = _bracket(m.ys, p[1])
+    k0, k1, tz = _bracket(m.zs, p[2])
+    nc = m.omega.shape[0]
+    nj = m.sigma.shape[0]
+    xt, ut, ainf, cr = s.xt[b], s.ut[b], s.ainf[b], s.cr[b]
+    xt[:, :] = 0.0
+    ut[:, :] = 0.0
+    ainf[:, :] = 0.0
+    cr[:, :] = 0.0
+    # phases of the scattered and the radiated waves relative to the incident one at p
+    xh = min(max(p[0], -m.hull[0]), m.hull[0])
+    yh = min(max(p[1], -m.hull[1]), m.hull[1])
+    dist = math.hypot(p[0] - xh, p[1] - yh)
+    rs = np.empty(nc, dtype=np.complex128)
+    ro = np.empty(nc, dtype=np.complex128)
+    for c in range(nc):
+        kc = m.k[c]
+        a_s = kc * ((p[0] - xh) * m.cos_b[c] + (p[1] - yh) * m.sin_b[c]) - kc * dist
+        a_o = kc * (p[0] * m.cos_b[c] + p[1] * m.sin_b[c]) - kc * dist
+        rs[c] = complex(math.cos(a_s), math.sin(a_s))
+        ro[c] = complex(math.cos(a_o), math.sin(a_o))
+    for ii, wx in ((i0, 1.0 - tx), (i1, tx)):
+        if wx == 0.0:
+            continue
+        for jj, wy in ((j0, 1.0 - ty), (j1, ty)):
+            if wy == 0.0:
+                continue
+            for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
+                if wz == 0.0:
+                    continue
+                w = wx * wy * wz
+                es, eo = m.env_s[ii, jj, kk], m.env_o[ii, jj, kk]
+                for c in range(nc):
+                    fs, fo = w * rs[c], w * ro[c]
+                    for d in range(6):
+                        xt[c, d] += fs * es[c, d] + fo * eo[c, d]
+                ai, rc = m.a_inf[ii, jj, kk], m.rad[ii, jj, kk]
+                for d in range(6):
+                    for e in range(6):
+                        ainf[d, e] += w * ai[d, e]
+                for j in range(nj):
+                    for d in range(6):
+                        for e in range(6):
+                            cr[d, 6 * j + e] += w * rc[j, d, e]
+    for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
+        if wz == 0.0:
+            continue
+        for c in range(nc):
+            for d in range(6):
+                xt[c, d] += wz * m.env_inc[kk, c, d]
+            for d in range(3):
+                ut[c, d] += wz * m.vel_inc[kk, c, d]
+    s.minv[b][:, :] = np.linalg.inv(m.mass_rb + ainf)
+    for d in range(3):
+        s.ref[b, d] = p[d]
+    return True
+
+
+@njit(cache=True, fastmath=_FAST)
+def _rot(q, r):
+    """Rotation matrix (body → ship axes) of the unit quaternion q into r (3, 3)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    r[0, 0] = 1 - 2 * (y * y + z * z)
+    r[0, 1] = 2 * (x * y - w * z)
+    r[0, 2] = 2 * (x * z + w * y)
+    r[1, 0] = 2 * (x * y + w * z)
+    r[1, 1] = 1 - 2 * (x * x + z * z)
+    r[1, 2] = 2 * (y * z - w * x)
+    r[2, 0] = 2 * (x * z - w * y)
+    r[2, 1] = 2 * (y * z + w * x)
+    r[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@njit(cache=True, fastmath=_FAST)
+def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
+    """dy/dt with the wave load fw (6, ship axes), orbital velocity uw (3) and thruster wrench tau (6, body) held.
+
+    Hydrodynamic matrices (A∞, C_j) are body-fixed apart from yaw: H_b = T_zᵀ H_s T_z with T_z the yaw
+    rotation, which is exact for the AUH alone (its added mass turns with it) and keeps M_b = M_RB + A_b
+    constant in calm water, so the Kirchhoff terms conserve energy. Written with scalars (no array
+    slices) because it runs four times per step.
+    """
+    nj = m.sigma.shape[0]
+    _rot(y[3:7], r)
+    nrm = math.hypot(r[0, 0], r[1, 0])
+    cz, sz = (r[0, 0] / nrm, r[1, 0] / nrm) if nrm > 1e-12 else (1.0, 0.0)
+    v0, v1, v2 = y[7], y[8], y[9]
+    w0, w1, w2 = y[10], y[11], y[12]
+    dy[0] = r[0, 0] * v0 + r[0, 1] * v1 + r[0, 2] * v2
+    dy[1] = r[1, 0] * v0 + r[1, 1] * v1 + r[1, 2] * v2
+    dy[2] = r[2, 0] * v0 + r[2, 1] * v1 + r[2, 2] * v2
+    # quaternion kinematics q̇ = ½ q ⊗ (0, ω)
+    qw, qx, qy, qz = y[3], y[4], y[5], y[6]
+    dy[3] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
+    dy[4] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
+    dy[5] = 0.5 * (qw * w1 - qx * w2 + qz * w0)
+    dy[6] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
+    # radiation memory, driven by ν in yaw-aligned axes
+    nu_y = work
+    nu_y[0], nu_y[1], nu_y[2] = cz * v0 - sz * v1, sz * v0 + cz * v1, v2
+    nu_y[3], nu_y[4], nu_y[5] = cz * w0 - sz * w1, sz * w0 + cz * w1, w2
+    n6 = 6 * nj
+    for j in range(nj):
+        sj, oj = m.sigma[j], m.omc[j]
+        for e in range(6):
+            ic = 13 + 6 * j + e
+            xc, xs = y[ic], y[ic + n6]
+            dy[ic] = -sj * xc - oj * xs + nu_y[e]
+            dy[ic + n6] = oj * xc - sj * xs
+    g0 = g1 = g2 = g3 = g4 = g5 = 0.0
+    for i in range(n6):
+        x = y[13 + i]
+        g0 += cr[0, i] * x
+        g1 += cr[1, i] * x
+        g2 += cr[2, i] * x
+        g3 += cr[3, i] * x
+        g4 += cr[4, i] * x
+        g5 += cr[5, i] * x
+    # radiation (yaw-aligned → body) plus the wave load (ship axes → body, Rᵀ fw)
+    f0 = -(cz * g0 + sz * g1) + r[0, 0] * fw[0] + r[1, 0] * fw[1] + r[2, 0] * fw[2]
+    f1 = -(-sz * g0 + cz * g1) + r[0, 1] * fw[0] + r[1, 1] * fw[1] + r[2, 1] * fw[2]
+    f2 = -g2 + r[0, 2] * fw[0] + r[1, 2] * fw[1] + r[2, 2] * fw[2]
+    f3 = -(cz * g3 + sz * g4) + r[0, 0] * fw[3] + r[1, 0] * fw[4] + r[2, 0] * fw[5]
+    f4 = -(-sz * g3 + cz * g4) + r[0, 1] * fw[3] + r[1, 1] * fw[4] + r[2, 1] * fw[5]
+    f5 = -g5 + r[0, 2] * fw[3] + r[1, 2] * fw[4] + r[2, 2] * fw[5]
+    # velocity relative to the water (orbital + current), body frame
+    c0, c1, c2 = uw[0] + m.current[0], uw[1] + m.current[1], uw[2] + m.current[2]
+    u0 = v0 - (r[0, 0] * c0 + r[1, 0] * c1 + r[2, 0] * c2)
+    u1 = v1 - (r[0, 1] * c0 + r[1, 1] * c1 + r[2, 1] * c2)
+    u2 = v2 - (r[0, 2] * c0 + r[1, 2] * c1 + r[2, 2] * c2)
+    # added-mass momentum p = A_b ν_r (A_b = T_zᵀ A∞ T_z) for the Munk (C_A) terms
+    nu_y[0], nu_y[1], nu_y[2] = cz * u0 - sz * u1, sz * u0 + cz * u1, u2
+    for d in range(6):
+        acc = 0.0
+        for e in range(6):
+            acc += ainf[d, e] * nu_y[e]
+        nu_y[6 + d] = acc
+    p0 = cz * nu_y[6] + sz * nu_y[7]
+    p1 = -sz * nu_y[6] + cz * nu_y[7]
+    p2 = nu_y[8]
+    h0 = cz * nu_y[9] + sz * nu_y[10]
+    h1 = -sz * nu_y[9] + cz * nu_y[10]
+    h2 = nu_y[11]
+    # Coriolis and centripetal: rigid body about the CG (m ω × v, ω × Iω) and added mass (ω × p, u × p + ω × h)
+    mass = m.mass_rb[0, 0]
+    i0, i1, i2 = m.mass_rb[3, 3] * w0, m.mass_rb[4, 4] * w1, m.mass_rb[5, 5] * w2
+    f0 -= mass * (w1 * v2 - w2 * v1) + (w1 * p2 - w2 * p1)
+    f1 -= mass * (w2 * v0 - w0 * v2) + (w2 * p0 - w0 * p2)
+    f2 -= mass * (w0 * v1 - w1 * v0) + (w0 * p1 - w1 * p0)
+    f3 -= (w1 * i2 - w2 * i1) + (u1 * p2 - u2 * p1) + (w1 * h2 - w2 * h1)
+    f4 -= (w2 * i0 - w0 * i2) + (u2 * p0 - u0 * p2) + (w2 * h0 - w0 * h2)
+    f5 -= (w0 * i1 - w1 * i0) + (u0 * p1 - u1 * p0) + (w0 * h1 - w1 * h0)
+    # restoring: weight at the CG, buoyancy BG above it (r_cb × ρgV e), buoyancy engines at their bladders
+    rho_gv, weight, bg, rg = m.phys[0], m.phys[1], m.phys[2], m.phys[3]
+    ez0, ez1, ez2 = r[2, 0], r[2, 1], r[2, 2]  # Rᵀ e_z
+    net = rho_gv - weight
+    for i in range(m.eng_pos.shape[0]):
+        fb = rg * vol[i]
+        net += fb
+        px, py, pz = m.eng_pos[i, 0], m.eng_pos[i, 1], m.eng_pos[i, 2]
+        f3 += fb * (py * ez2 - pz * ez1)
+        f4 += fb * (pz * ez0 - px * ez2)
+        f5 += fb * (px * ez1 - py * ez0)
+    f0 += net * ez0
+    f1 += net * ez1
+    f2 += net * ez2
+    f3 -= bg * rho_gv * ez1
+    f4 += bg * rho_gv * ez0
+    # viscous: quadratic drag on the velocity relative to the water; linear damping; thrusters
+    q = m.quad
+    f0 -= q[0] * abs(u0) * u0
+    f1 -= q[1] * abs(u1) * u1
+    f2 -= q[2] * abs(u2) * u2
+    f3 -= q[3] * abs(w0) * w0
+    f4 -= q[4] * abs(w1) * w1
+    f5 -= q[5] * abs(w2) * w2
+    ld = m.lin_damp
+    fb_ = nu_y[6:12]
+    fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5] = f0, f1, f2, f3, f4, f5
+    for d in range(6):
+        acc = tau[d]
+        for e in range(6):
+            acc -= ld[d, e] * y[7 + e]
+        fb_[d] += acc
+    # ν̇ = T_zᵀ (M_RB + A∞)⁻¹ T_z f_b
+    f0, f1, f2, f3, f4, f5 = fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5]
+    nu_y[0], nu_y[1], nu_y[2] = cz * f0 - sz * f1, sz * f0 + cz * f1, f2
+    nu_y[3], nu_y[4], nu_y[5] = cz * f3 - sz * f4, sz * f3 + cz * f4, f5
+    for d in range(6):
+        acc = 0.0
+        for e in range(6):
+            acc += minv[d, e] * nu_y[e]
+        nu_y[6 + d] = acc
+    dy[7] = cz * nu_y[6] + sz * nu_y[7]
+    dy[8] = -sz * nu_y[6] + cz * nu_y[7]
+    dy[9] = nu_y[8]
+    dy[10] = cz * nu_y[9] + sz * nu_y[10]
+    dy[11] = -sz * nu_y[9] + cz * nu_y[10]
+    dy[12] = nu_y[11]
+
+
+@njit(cache=True, fastmath=_FAST)
+def _actuate(m, act, cmd, dt, lag, trig, tau):
+    """Advance the actuator states one step toward the commands and return their body-frame wrench in tau.
+
+    ``lag`` (8,): the per-step first-order factors 1 − e^{−dt/τ}; ``trig`` (4, 3): the last vectoring angle
+    with its cosine and sine (recomputed only when the angle moves).
+    """
+    for i in range(4):
+        tmax, vmax = m.thr_lim[i, 0], m.thr_lim[i, 2]
+        tc = min(max(cmd[i], -tmax), tmax)
+        act[i] += lag[i] * (tc - act[i])
+        ac = min(max(cmd[4 + i], -vmax), vmax)
+        act[4 + i] += lag[4 + i] * (ac - act[4 + i])
+        if abs(act[4 + i] - trig[i, 0]) > 1e-12:
+            trig[i, 0], trig[i, 1], trig[i, 2] = act[4 + i], math.cos(act[4 + i]), math.sin(act[4 + i])
+    for i in range(2):
+        vmax, rmax = m.eng_lim[i, 0], m.eng_lim[i, 1]
+        rate = min(max(cmd[8 + i], -rmax), rmax)
+        act[8 + i] = min(max(act[8 + i] + rate * dt, -vmax), vmax)
+    for d in range(6):
+        tau[d] = 0.0
+    for i in range(4):
+        ca, sa = trig[i, 1], trig[i, 2]
+        f0 = act[i] * ca * m.thr_dir[i, 0]
+        f1 = act[i] * ca * m.thr_dir[i, 1]
+        f2 = act[i] * sa
+        px, py, pz = m.thr_pos[i, 0], m.thr_pos[i, 1], m.thr_pos[i, 2]
+        tau[0] += f0
+        tau[1] += f1
+        tau[2] += f2
+        tau[3] += py * f2 - pz * f1
+        tau[4] += pz * f0 - px * f2
+        tau[5] += px * f1 - py * f0
+
+
+@njit(cache=True)
+def _unpack(s, b, xr, xi):
+    """Copy the refreshed complex tables of simulation b into real (9, nc) arrays (load, then velocity)."""
+    nc = xr.shape[1]
+    for c in range(nc):
+        for d in range(6):
+            xr[d, c] = s.xt[b, c, d].real
+            xi[d, c] = s.xt[b, c, d].imag
+        for d in range(3):
+            xr[6 + d, c] = s.ut[b, c, d].real
+            xi[6 + d, c] = s.ut[b, c, d].imag
+
+
+@njit(cache=True, fastmath=_FAST)
+def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
+    """One sweep over the components: mid-step load and orbital velocity (9,) into ``out``; phasors advanced.
+
+    The phasors (pr + i pi) are advanced in place to the end of the step.
+
+    The phasor of component c turns by e^{iω dt} in time and by e^{iδ}, δ = −k(cos β Δx + sin β Δy), along
+    the filtered path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at mid-step, 3rd at the end).
+    """
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
+    for c in range(pr.shape[0]):
+        dl = -(kx[c] * dx + ky[c] * dy)
+        h = 0.5 * dl
+        er, ei = 1.0 - 0.5 * h * h, h
+        br = hr[c] * er - hi[c] * ei
+        bi = hr[c] * ei + hi[c] * er
+        p_r, p_i = pr[c], pi[c]
+        qr = p_r * br - p_i * bi
+        qi = p_r * bi + p_i * br
+        a0 += xr[0, c] * qr - xi[0, c] * qi
+        a1 += xr[1, c] * qr - xi[1, c] * qi
+        a2 += xr[2, c] * qr - xi[2, c] * qi
+        a3 += xr[3, c] * qr - xi[3, c] * qi
+        a4 += xr[4, c] * qr - xi[4, c] * qi
+        a5 += xr[5, c] * qr - xi[5, c] * qi
+        a6 += xr[6, c] * qr - xi[6, c] * qi
+        a7 += xr[7, c] * qr - xi[7, c] * qi
+        a8 += xr[8, c] * qr - xi[8, c] * qi
+        er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
+        br = fr[c] * er - fi[c] * ei
+        bi = fr[c] * ei + fi[c] * er
+        pr[c] = p_r * br - p_i * bi
+        pi[c] = p_r * bi + p_i * br
+    out[0], out[1], out[2], out[3], out[4] = a0, a1, a2, a3, a4
+    out[5], out[6], out[7], out[8] = a5, a6, a7, a8
+
+
+@njit(cache=True, fastmath=_FAST)
+def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
+    dt = m.sim_dt
+    nc = m.omega.shape[0]
+    ny = s.y.shape[1]
+    y = s.y[b]
+    k1, k2, k3, k4, tmp = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
+    r = np.empty((3, 3))
+    work = np.empty(33)
+    fwu, tau = np.empty(9), np.empty(6)
+    fw, uw = fwu[0:6], fwu[6:9]
+    # per-simulation scalars and small rows live in locals (no false sharing between threads)
+    act = s.act[b].copy()
+    pbar = s.pbar[b].copy()
+    t = s.t[b]
+    nstep = s.steps[b]
+    theta = s.theta[b].copy()
+    pr, pi = np.empty(nc), np.empty(nc)
+    hr, hi, fr, fi, kx, ky = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc)
+    for c in range(nc):
+        pr[c], pi[c] = s.phasor[b, c].real, s.phasor[b, c].imag
+        hr[c], hi[c] = math.cos(0.5 * dt * m.omega[c]), math.sin(0.5 * dt * m.omega[c])
+        fr[c], fi[c] = math.cos(dt * m.omega[c]), math.sin(dt * m.omega[c])
+        kx[c], ky[c] = m.k[c] * m.cos_b[c], m.k[c] * m.sin_b[c]
+    xr, xi = np.empty((9, nc)), np.empty((9, nc))
+    if not math.isnan(s.ref[b, 0]):
+        _unpack(s, b, xr, xi)
+    dpb = np.empty(3)
+    alpha = 1.0 - math.exp(-dt / m.filter_s) if m.filter_s > 0.0 else 1.0
+    lag = np.empty(8)
+    trig = np.empty((4, 3))
+    for i in range(4):
+        lag[i] = 1.0 - math.exp(-dt / m.thr_lim[i, 1])
+        lag[4 + i] = 1.0 - math.exp(-dt / m.thr_lim[i, 3])
+        trig[i, 0], trig[i, 1], trig[i, 2] = act[4 + i], math.cos(act[4 + i]), math.sin(act[4 + i])
+    status = s.status[b]
+    for step in range(n_steps):
+        if status != STATUS_OK:
+            break
+        moved = 0.0
+        for d in range(3):
+            moved += (pbar[d] - s.ref[b, d]) ** 2
+        if not moved <= m.refresh_m ** 2:  # NaN ref: first step
+            if not _refresh(m, s, b, pbar):
+                status = STATUS_LEFT_TABLE
+                break
+            _unpack(s, b, xr, xi)
+        _actuate(m, act, cmd, dt, lag, trig, tau)
+        # the slowly varying position this step moves to (first-order filter of the CG position)
+        for d in range(3):
+            dpb[d] = alpha * (y[d] - pbar[d])
+        # wave load at mid-step (the phasors advanced half a step in time and along the filtered path) and,
+        # in the same pass, the phasors at the end of the step (one sweep over the components)
+        resync = (nstep + 1) % RESYNC_STEPS == 0
+        _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], fwu)
+        tm = t + 0.5 * dt
+        if tm < m.ramp_s:
+            g = 0.5 * (1.0 - math.cos(math.pi * tm / m.ramp_s))
+            for d in range(9):
+                fwu[d] *= g
+        vol = act[8:10]
+        minv, ainf, cr = s.minv[b], s.ainf[b], s.cr[b]
+        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, k1, r, work)
+        for j in range(ny):
+            tmp[j] = y[j] + 0.5 * dt * k1[j]
+        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k2, r, work)
+        for j in range(ny):
+            tmp[j] = y[j] + 0.5 * dt * k2[j]
+        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k3, r, work)
+        for j in range(ny):
+            tmp[j] = y[j] + dt * k3[j]
+        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k4, r, work)
+        ok = True
+        for j in range(ny):
+            y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            if not math.isfinite(y[j]):
+                ok = False
+        qn = math.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2 + y[6] ** 2)
+        for d in range(3, 7):
+            y[d] /= qn
+        if not ok:
+            status = STATUS_NONFINITE
+            break
+        nstep += 1
+        t += dt
+        for d in range(3):
+            pbar[d] += dpb[d]
+        for c in range(nc):
+            theta[c] += m.omega[c] * dt - (kx[c] * dpb[0] + ky[c] * dpb[1])
+        if resync:  # exact phasors from the accumulated phases
+            for c in range(nc):
+                pr[c] = s.amp[b, c] * math.cos(theta[c])
+                pi[c] = s.amp[b, c] * math.sin(theta[c])
+        if rec_every > 0 and (step + 1) % rec_every == 0:
+            i = rec_start + (step + 1) // rec_every
+            for d in range(13):
+                rec[b, i, d] = y[d]
+            e = 0.0
+            for c in range(nc):
+                e += pr[c]
+            eta[b, i] = e
+    s.status[b] = status
+    s.t[b] = t
+    s.steps[b] = nstep
+    for d in range(10):
+        s.act[b, d] = act[d]
+    for d in range(3):
+        s.pbar[b, d] = pbar[d]
+    for c in range(nc):
+        s.theta[b, c] = theta[c]
+        s.phasor[b, c] = complex(pr[c], pi[c])
+
+
+@njit(cache=True, parallel=True)
+def advance(m, s, commands, n_steps, rec_every, rec, eta, rec_start):
+    """Advance every simulation of the batch ``n_steps`` physics steps with ``commands`` (nb, 10) held.
+
+    Every ``rec_every`` steps (0: never) the position, quaternion and ν (13) go to ``rec[b, i]`` and the
+    incident elevation at the AUH to ``eta[b, i]``, i counted from ``rec_start``.
+    """
+    for b in prange(s.y.shape[0]):
+        _advance_one(m, s, b, commands[b], n_steps, rec_every, rec, eta, rec_start)
+
+
+# ----------------------------------------------------------------------------------------- numpy twin
+def _rot_np(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def _weights_np(ax: np.ndarray, v: float) -> np.ndarray:
+    """Linear-interpolation weights of the nodes of ``ax`` at ``v``."""
+    if len(ax) == 1:
+        return np.ones(1)
+    return np.array([np.interp(v, ax, row) for row in np.eye(len(ax))])
+
+
+def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Table at p by tensor-product linear weights (numpy twin of the kernel's refresh)."""
+    wx, wy, wz = _weights_np(m.xs, p[0]), _weights_np(m.ys, p[1]), _weights_np(m.zs, p[2])
+    w3 = np.einsum("i,j,k->ijk", wx, wy, wz)
+    xh, yh = np.clip(p[0], -m.hull[0], m.hull[0]), np.clip(p[1], -m.hull[1], m.hull[1])
+    dist = math.hypot(p[0] - xh, p[1] - yh)
+    rs = np.exp(1j * (m.k * ((p[0] - xh) * m.cos_b + (p[1] - yh) * m.sin_b) - m.k * dist))
+    ro = np.exp(1j * (m.k * (p[0] * m.cos_b + p[1] * m.sin_b) - m.k * dist))
+    xt = (np.einsum("ijk,ijkcd->cd", w3, m.env_s) * rs[:, None] + np.einsum("ijk,ijkcd->cd", w3, m.env_o) * ro[:, None]
+          + np.einsum("k,kcd->cd", wz, m.env_inc))
+    ut = np.einsum("k,kcd->cd", wz, m.vel_inc)
+    ainf = np.einsum("ijk,ijkde->de", w3, m.a_inf)
+    cr = np.einsum("ijk,ijkpde->pde", w3, m.rad)
+    return xt, ut, np.linalg.inv(m.mass_rb + ainf), ainf, cr
+
+
+def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray, fw: np.ndarray, uw: np.ndarray,
+            tau: np.ndarray, vol: np.ndarray, y: np.ndarray) -> np.ndarray:
+    nj = len(m.sigma)
+    rot = _rot_np(y[3:7])
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    tz = np.kron(np.eye(2), rz)
+    tr = np.kron(np.eye(2), rot)
+    nu = y[7:13]
+    v, om = nu[:3], nu[3:]
+    q = y[3:7]
+    qdot = 0.5 * np.array([-q[1:] @ om, *(q[0] * om + np.cross(q[1:], om))])
+    xr = y[13:].reshape(2, nj, 6)
+    xr = np.stack([xr[0], xr[1]], axis=1)  # (pole, c/s, DOF)
+    nu_y = tz @ nu
+    dxc = -m.sigma[:, None] * xr[:, 0] - m.omc[:, None] * xr[:, 1] + nu_y[None, :]
+    dxs = m.omc[:, None] * xr[:, 0] - m.sigma[:, None] * xr[:, 1]
+    f_b = tz.T @ (-np.einsum("pde,pe->d", cr, xr[:, 0])) + tr.T @ fw
+    vr = v - rot.T @ (uw + m.current)
+    pa = tz.T @ (ainf @ (tz @ np.concatenate([vr, om])))
+    inertia = np.diag(m.mass_rb)[3:]
+    f_b[:3] -= m.mass_rb[0, 0] * np.cross(om, v) + np.cross(om, pa[:3])
+    f_b[3:] -= np.cross(om, inertia * om) + np.cross(vr, pa[:3]) + np.cross(om, pa[3:])
+    rho_gv, weight, bg, rg = m.phys
+    ez = rot.T @ np.array([0.0, 0.0, 1.0])
+    f_b[:3] += (rho_gv - weight) * ez
+    f_b[3:] += np.cross([0.0, 0.0, bg], rho_gv * ez)
+    for i in range(len(vol)):
+        f_b[:3] += rg * vol[i] * ez
+        f_b[3:] += np.cross(m.eng_pos[i], rg * vol[i] * ez)
+    f_b[:3] -= m.quad[:3] * np.abs(vr) * vr
+    f_b[3:] -= m.quad[3:] * np.abs(om) * om
+    f_b += tau - m.lin_damp @ nu
+    acc = tz.T @ (minv @ (tz @ f_b))
+    return np.concatenate([rot @ v, qdot, acc, dxc.ravel(), dxs.ravel()])
+
+
+def _actuate_np(m: VehicleModel, act: np.ndarray, cmd: np.ndarray, dt: float) -> np.ndarray:
+    lim = m.thr_lim
+    act[:4] += (1 - np.exp(-dt / lim[:, 1])) * (np.clip(cmd[:4], -lim[:, 0], lim[:, 0]) - act[:4])
+    act[4:8] += (1 - np.exp(-dt / lim[:, 3])) * (np.clip(cmd[4:8], -lim[:, 2], lim[:, 2]) - act[4:8])
+    rate = np.clip(cmd[8:10], -m.eng_lim[:, 1], m.eng_lim[:, 1])
+    act[8:10] = np.clip(act[8:10] + rate * dt, -m.eng_lim[:, 0], m.eng_lim[:, 0])
+    f = act[:4, None] * (np.cos(act[4:8])[:, None] * m.thr_dir + np.sin(act[4:8])[:, None] * np.array([0, 0, 1.0]))
+    return np.concatenate([f.sum(axis=0), np.cross(m.thr_pos, f).sum(axis=0)])
+
+
+def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_steps: int) -> np.ndarray:
+    """Plain-numpy twin of :func:`advance` (one simulation at a time, no recording); returns the states (nb, n, 13)."""
+    dt = m.sim_dt
+    nb = s.y.shape[0]
+    alpha = 1.0 - math.exp(-dt / m.filter_s) if m.filter_s > 0.0 else 1.0
+    out = np.zeros((nb, n_steps, 13))
+    for b in range(nb):
+        cache = None
+        for i in range(n_steps):
+            y = s.y[b]
+            pbar = s.pbar[b]
+            if cache is None or np.sum((pbar - s.ref[b]) ** 2) > m.refresh_m**2:
+                cache = _interp_np(m, pbar)
+                s.ref[b] = pbar
+            xt, ut, minv, ainf, cr = cache
+            tau = _actuate_np(m, s.act[b], commands[b], dt)
+            dpb = alpha * (y[:3] - pbar)
+            dl = -0.5 * m.k * (m.cos_b * dpb[0] + m.sin_b * dpb[1])
+            pm = s.phasor[b] * np.exp(0.5j * m.omega * dt) * (1 - 0.5 * dl**2 + 1j * dl)
+            tm = s.t[b] + 0.5 * dt
+            g = 0.5 * (1 - math.cos(math.pi * tm / m.ramp_s)) if tm < m.ramp_s else 1.0
+            fw = g * np.real(pm @ xt)
+            uw = g * np.real(pm @ ut)
+            vol = s.act[b, 8:10]
+            k1 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y)
+            k2 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + 0.5 * dt * k1)
+            k3 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + 0.5 * dt * k2)
+            k4 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + dt * k3)
+            y += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            y[3:7] /= np.linalg.norm(y[3:7])
+            s.steps[b] += 1
+            s.t[b] += dt
+            s.pbar[b] = pbar + dpb
+            dl = -m.k * (m.cos_b * dpb[0] + m.sin_b * dpb[1])
+            s.theta[b] += m.omega * dt + dl
+            if s.steps[b] % RESYNC_STEPS == 0:
+                s.phasor[b] = s.amp[b] * np.exp(1j * s.theta[b])
+            else:
+                s.phasor[b] = s.phasor[b] * np.exp(1j * m.omega * dt) * (1 - 0.5 * dl**2 + 1j * (dl - dl**3 / 6))
+            out[b, i] = y[:13]
+    return out
+
+
+# ----------------------------------------------------------------------------------------- driver
+class SimulationResult(NamedTuple):
+    """Records of one simulation."""
+
+    t_s: np.ndarray
+    """Times (n,), s."""
+    pose: np.ndarray
+    """CG position (n, 3) m (ship frame) and ZYX Euler angles (n, 3) rad → (n, 6)."""
+    nu: np.ndarray
+    """Body-frame velocities (n, 6)."""
+    eta_m: np.ndarray
+    """Incident-wave elevation at the AUH's horizontal position (n,), m."""
+    status: int
+    """Why it stopped (:data:`STATUS_TEXT`)."""
+
+
+def run(model: VehicleModel, state: VehicleState, commands: np.ndarray, duration_s: float, record_dt_s: float
+        ) -> list[SimulationResult]:
+    """Advance a batch for ``duration_s`` with ``commands`` (nb, 10) held; records every ``record_dt_s``."""
+    nb = state.y.shape[0]
+    cmd = check_commands(commands, nb)
+    check_range("duration_s", duration_s, 0.0, 1e7, lo_open=True)
+    every = int(round(record_dt_s / model.sim_dt))
+    if every < 1 or abs(every * model.sim_dt - record_dt_s) > 1e-9 * max(1.0, record_dt_s):
+        raise ValueError(f"record_dt_s = {record_dt_s} must be a whole multiple of sim_dt_s = {model.sim_dt}")
+    n_steps = int(round(duration_s / model.sim_dt))
+    n_rec = n_steps // every + 1
+    rec = np.full((nb, n_rec, 13), np.nan)
+    eta = np.full((nb, n_rec), np.nan)
+    rec[:, 0] = state.y[:, :13]
+    eta[:, 0] = state.phasor.real.sum(axis=1)
+    advance(model, state, cmd, n_steps, every, rec, eta, 0)
+    out = []
+    t = np.arange(n_rec) * every * model.sim_dt
+    for b in range(nb):
+        pose = np.concatenate([rec[b, :, :3], quaternion_to_euler(rec[b, :, 3:7])], axis=1)
+        out.append(SimulationResult(t, pose, rec[b, :, 7:13], eta[b], int(state.status[b])))
+    return out

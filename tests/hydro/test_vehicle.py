@@ -1,0 +1,263 @@
+"""The 6-DOF AUH model (hydro.vehicle): linear limit against the RAO, numpy twin, decay, energy, actuators."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hydro import timedomain as td
+from hydro import vehicle as V
+from hydro.constants import wavenumber
+from hydro.rao import ExtraDamping, auh_rao
+from hydro.seastate import SeaState, synthesise
+from hydro.simconfig import CurrentConfig, DampingConfig, SimConfig, TableConfig
+
+SMALL = TableConfig(half_width_m=1.0, spacing_m=1.0, half_height_m=0.5, spacing_z_m=0.5)
+LINEAR = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=0.1), table=SMALL,
+                   wave_ramp_s=30.0)
+
+
+def _regular(w, h, a, phase=0.3):
+    return SeaState(omega=np.array([w]), k=np.array([wavenumber(w)]), amplitude=np.array([a]),
+                    phase=np.array([phase]), heading=np.array([h]))
+
+
+def _calm():
+    return _regular(1.0, 0.0, 0.0)
+
+
+def _run(model, sea, start, duration, *, cmd=None, record_dt=0.02, **kw):
+    s = V.initial_state(model, sea.amplitude[None], sea.phase[None], np.asarray(start, dtype=float)[None], **kw)
+    c = np.zeros(V.N_COMMANDS) if cmd is None else np.asarray(cmd, dtype=float)
+    return V.run(model, s, c, duration, record_dt)[0]
+
+
+@pytest.mark.parametrize("pos, omega, heading_deg", [
+    ((3.0, -2.4, -2.0), 0.8, 0.0), ((3.0, -2.4, -2.0), 1.5, 90.0), ((10.0, -2.4, -2.0), 2.5, 0.0),
+    ((10.0, -5.0, -2.0), 1.2, 45.0), ((-6.0, -8.0, -2.0), 1.8, 135.0)])
+def test_regular_wave_settles_on_the_rao(default_db, pos, omega, heading_deg):
+    """Linear settings (no drag, 1 mm wave, no thrust): every DOF that matters within 2 % and 3° of the RAO.
+
+    (At 1 cm the partial second-order terms of the nonlinear model, e.g. the first-order loads turning with
+    the first-order roll, already push the free-floating AUH ~0.4 m in 200 s in a beam sea, and the wave's
+    phase at its new position shifts by ~4°.)"""
+    h, a = math.radians(heading_deg), 0.001
+    sea = _regular(omega, h, a)
+    model = V.build_vehicle_model(default_db, LINEAR, sea, pos)
+    res = _run(model, sea, pos, 220.0)
+    assert res.status == V.STATUS_OK
+    x = res.pose - np.concatenate([pos, [0.0, 0.0, 0.0]])
+    got = td.steady_amplitude(res.t_s, x, omega, 140.0)  # the drift of the free DOFs is fitted out
+    rao = auh_rao(default_db, pos, omega, h, damping=ExtraDamping(roll_pitch_ratio=0.1))
+    want = td.origin_phase_rao(default_db, rao, pos, omega, h) * a * np.exp(0.3j)
+    for group in (slice(0, 3), slice(3, 6)):
+        ref = np.abs(want[group]).max()
+        for g, w_ in zip(got[group], want[group], strict=True):
+            if abs(w_) >= 0.1 * ref:
+                assert abs(g) == pytest.approx(abs(w_), rel=0.02)
+                assert np.degrees(abs(np.angle(g / w_))) < 3.0
+
+
+def test_numba_kernel_and_numpy_twin_agree(default_db):
+    """Waves, drag, current, thrust and buoyancy engines all on: the two implementations agree to round-off."""
+    cfg = SimConfig(table=SMALL, wave_ramp_s=2.0, current=CurrentConfig(speed_m_s=0.3, direction_deg=30.0))
+    sea = synthesise("pm", 1.0, 6.0, seed=4, n_components=8, omega_min_rad_s=0.5, omega_max_rad_s=3.0)
+    pos = np.array([3.0, -2.4, -2.0])
+    model = V.build_vehicle_model(default_db, cfg, sea, pos)
+    cmd = np.array([[20.0, -10.0, 5.0, 15.0, 0.3, -0.2, 0.1, 0.0, 5e-6, -5e-6]])
+    s1 = V.initial_state(model, sea.amplitude[None], sea.phase[None], pos[None], euler0=np.array([0.05, -0.03, 0.4]))
+    s2 = V.initial_state(model, sea.amplitude[None], sea.phase[None], pos[None], euler0=np.array([0.05, -0.03, 0.4]))
+    n = 600
+    rec, eta = np.zeros((1, n + 1, 13)), np.zeros((1, n + 1))
+    V.advance(model, s1, cmd, n, 1, rec, eta, 0)
+    slow = V.advance_numpy(model, s2, cmd, n)
+    assert s1.status[0] == V.STATUS_OK
+    assert np.allclose(rec[0, 1:], slow[0], rtol=1e-8, atol=1e-10)
+    assert np.allclose(s1.act, s2.act, rtol=1e-12)
+    assert np.abs(rec[0, -1, :3] - pos).max() > 0.05  # it moved
+    assert np.abs(s1.y[0, 13:]).max() > 1e-4  # the radiation memory is excited
+
+
+def _decay(t, r):
+    down = np.nonzero((r[:-1] > 0) & (r[1:] <= 0))[0]
+    crossings = t[down] + r[down] / (r[down] - r[down + 1]) * (t[1] - t[0])
+    peaks = [r[i] for i in range(1, len(r) - 1) if r[i] > r[i - 1] and r[i] >= r[i + 1] and r[i] > 0]
+    delta = math.log(peaks[0] / peaks[1])
+    return float(np.mean(np.diff(crossings))), delta / math.sqrt(4 * math.pi**2 + delta**2)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+def test_roll_free_decay_matches_the_database(default_db, zeta):
+    pos = (10.0, -30.0, -2.0)
+    cfg = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=zeta), table=SMALL,
+                    sim_dt_s=0.01, ctrl_dt_s=0.01)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
+    res = _run(model, _calm(), pos, 60.0, record_dt=0.01, euler0=np.array([math.radians(5.0), 0.0, 0.0]))
+    period, ratio = _decay(res.t_s, res.pose[:, 3])
+    a44 = np.array([default_db.coefficients(pos, w, 0.0, model="alone").added_mass[3, 3] for w in default_db.omegas])
+    inertia = default_db.ds["auh_mass_matrix"].values[3, 3]
+    k44 = default_db.ds["auh_hydrostatic_stiffness"].values[3, 3]
+    wn = math.sqrt(k44 / inertia)
+    for _ in range(50):
+        wn = math.sqrt(k44 / (inertia + np.interp(wn, default_db.omegas, a44)))
+    assert period == pytest.approx(2 * math.pi / wn, rel=0.005)
+    assert ratio == pytest.approx(zeta, abs=0.002)
+    assert np.abs(res.pose[:, 3]).max() <= math.radians(5.0) * (1 + 1e-6)
+
+
+def _widen(model):
+    """A one-node table made a 2 × 2 × 2 box of the same values, so the AUH may roam (calm water, alone)."""
+    def rep(a, n_axes):
+        for ax in range(n_axes):
+            a = np.repeat(a, 2, axis=ax)
+        return np.ascontiguousarray(a)
+
+    return model._replace(xs=np.array([-50.0, 50.0]), ys=np.array([-60.0, 0.0]), zs=np.array([-10.0, -1.0]),
+                          a_inf=rep(model.a_inf, 3), rad=rep(model.rad, 3), env_s=rep(model.env_s, 3),
+                          env_o=rep(model.env_o, 3), env_inc=rep(model.env_inc, 1), vel_inc=rep(model.vel_inc, 1))
+
+
+def _energy(model, pose, nu):
+    """½ νᵀ M_b ν + ρgV·BG (1 − cos tilt), with M_b = M_RB + T_zᵀ A∞ T_z (the model's body-fixed added mass)."""
+    q = V.euler_to_quaternion(pose[3:])
+    rot = V._rot_np(q)
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    tz = np.kron(np.eye(2), rz)
+    ainf = np.einsum("ijkde->de", model.a_inf) / np.prod(model.a_inf.shape[:3])
+    mb = model.mass_rb + tz.T @ ainf @ tz
+    return 0.5 * nu @ mb @ nu + model.phys[0] * model.phys[2] * (1.0 - rot[2, 2])
+
+
+def test_energy_is_conserved_in_calm_water_without_damping(default_db):
+    """Large tilt, spin and drift of the AUH alone with no damping, radiation memory off: the Kirchhoff
+    equations keep kinetic + restoring energy (the nonlinear kinematics and Munk terms are consistent)."""
+    cfg = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=0.0),
+                    table=TableConfig(half_width_m=0.0, half_height_m=0.0, refresh_m=1.0))
+    pos = (10.0, -30.0, -5.0)
+    model = _widen(V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True))
+    model = model._replace(rad=np.zeros_like(model.rad))
+    res = _run(model, _calm(), pos, 60.0, record_dt=0.1, euler0=np.radians([20.0, 5.0, 0.0]),
+               nu0=np.array([0.2, 0.1, 0.05, 0.1, -0.05, 0.5]))
+    assert res.status == V.STATUS_OK
+    e = np.array([_energy(model, p, n) for p, n in zip(res.pose, res.nu, strict=True)])
+    assert abs(np.degrees(res.pose[:, 3]).max()) > 10  # it really tilted
+    assert np.ptp(res.pose[:, 5]) > 1.0  # and turned
+    assert np.abs(e / e[0] - 1).max() < 1e-3
+
+
+def test_energy_does_not_grow_in_calm_water_with_damping(default_db):
+    cfg = SimConfig(table=SMALL)
+    pos = (3.0, -2.4, -2.0)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos)
+    res = _run(model, _calm(), pos, 40.0, record_dt=0.1, euler0=np.radians([8.0, -4.0, 0.0]),
+               nu0=np.array([0.1, -0.1, 0.05, 0.0, 0.0, 0.2]))
+    e = np.array([_energy(model, p, n) for p, n in zip(res.pose, res.nu, strict=True)])
+    assert np.all(np.diff(e) <= 1e-9 * e[0])
+    assert e[-1] < 0.1 * e[0]
+
+
+def test_thrusters_lag_saturate_and_push(default_db):
+    """Thrust follows the command with the configured lag, is clipped at the limit, and a small surge thrust
+    settles at the speed where quadratic drag balances it, (4 T cos 45°) = B_q u², with no sway or yaw."""
+    cfg = SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.0))
+    pos = (0.0, -30.0, -2.0)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
+    tmax = cfg.thrusters[0].max_thrust_n
+    surge = np.array([-1.0, -1.0, 1.0, 1.0])  # tangential thrusters at 45°, 135°, 225°, 315° → all push +x
+    cmd = np.zeros(V.N_COMMANDS)
+    cmd[:4] = 1e4 * surge
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
+    V.run(model, s, cmd, 0.2, 0.02)  # one time constant
+    assert s.act[0, :4] == pytest.approx(tmax * (1 - math.exp(-1.0)) * surge, rel=1e-9)
+    V.run(model, s, cmd, 4.0, 0.02)
+    assert s.act[0, :4] == pytest.approx(tmax * surge, rel=1e-8)
+    # slowly: faster than ~0.4 m/s the disc's Munk moment (A33 − A11) u w overcomes its pitch restoring
+    thrust = 4.0
+    cmd[:4] = thrust * surge
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
+    res = V.run(model, s, cmd, 60.0, 0.1)[0]
+    u = res.nu[-1, 0]
+    assert u == pytest.approx(math.sqrt(4 * thrust * math.cos(math.pi / 4) / cfg.damping.quadratic[0]), rel=0.01)
+    assert abs(res.nu[-1, 1]) < 1e-6 * u and abs(res.pose[-1, 5]) < 1e-6
+
+
+def test_buoyancy_engines_are_rate_limited_and_trim(default_db):
+    """Pumping fore +, aft − beyond the 10 ml/s limit: the volumes ramp at the limit, saturate at ±500 ml, and
+    the AUH trims to the pitch where buoyancy restoring balances the engines' moment."""
+    cfg = SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.0))
+    pos = (0.0, -30.0, -3.0)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
+    cmd = np.zeros(V.N_COMMANDS)
+    cmd[8:10] = 1.0, -1.0
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
+    V.run(model, s, cmd, 10.0, 0.1)
+    assert s.act[0, 8:10] == pytest.approx([100e-6, -100e-6], rel=1e-9)
+    res = V.run(model, s, cmd, 100.0, 0.1)[0]
+    assert s.act[0, 8:10] == pytest.approx([500e-6, -500e-6], rel=1e-12)
+    # ρgV·BG sin θ = Σ ρgΔV x_e cos θ; the fore bladder going up pitches the bow up (θ < 0 about +y)
+    vol, bg, xe = default_db.auh.volume, default_db.cfg.auh.bg_m, cfg.buoyancy_engines[0].position_m[0]
+    theta = math.atan(2 * 500e-6 * xe / (vol * bg))
+    assert res.pose[-1, 4] == pytest.approx(-theta, rel=1e-3)
+    assert abs(res.pose[-1, 2] - pos[2]) < 1e-3  # no net lift
+
+
+def test_buoyancy_and_vectored_thrust_lift(default_db):
+    """+500 ml in both engines, or all four thrusters turned 90° up: the AUH rises at the speed where heave
+    drag balances the lift, without turning."""
+    cfg = SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.0))
+    pos = (0.0, -30.0, -5.0)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
+    rg = default_db.cfg.water.rho_kg_m3 * default_db.cfg.water.g_m_s2
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]), volume0_m3=np.array([5e-4, 5e-4]))
+    res = V.run(model, s, np.zeros(V.N_COMMANDS), 20.0, 0.1)[0]
+    assert res.nu[-1, 2] == pytest.approx(math.sqrt(2 * 5e-4 * rg / cfg.damping.quadratic[2]), rel=0.01)
+    cmd = np.zeros(V.N_COMMANDS)
+    cmd[4:8] = math.pi / 2
+    s2 = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
+    V.run(model, s2, cmd, 5.0, 0.1)  # turn the thrusters up first, then push
+    cmd[:4] = 50.0
+    res2 = V.run(model, s2, cmd, 20.0, 0.1)[0]
+    assert res2.nu[-1, 2] == pytest.approx(math.sqrt(200.0 / cfg.damping.quadratic[2]), rel=0.01)
+    assert abs(res2.nu[-1, 5]) < 1e-5 and abs(res2.nu[-1, 0]) < 1e-5  # the angle lag leaves ~1e-7 rad
+
+
+def test_quaternion_euler_round_trip():
+    rng = np.random.default_rng(0)
+    e = np.stack([rng.uniform(-3, 3, 50), rng.uniform(-1.5, 1.5, 50), rng.uniform(-3, 3, 50)], axis=1)
+    assert np.allclose(V.quaternion_to_euler(V.euler_to_quaternion(e)), e, atol=1e-12)
+    q = V.euler_to_quaternion(np.array([0.0, 0.0, 0.5]))
+    assert V._rot_np(q) @ np.array([1.0, 0, 0]) == pytest.approx([math.cos(0.5), math.sin(0.5), 0.0])
+
+
+def test_leaving_the_table_stops_the_simulation_with_a_status(default_db):
+    cfg = SimConfig(table=TableConfig(half_width_m=1.0, spacing_m=1.0, half_height_m=0.0), wave_frame_filter_s=0.0)
+    # one depth node: the depth is free; x and y are bounded by the ±1 m box
+    pos = (0.0, -30.0, -2.0)
+    model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
+    res = _run(model, _calm(), pos, 30.0, cmd=[-1e3, -1e3, 1e3, 1e3, 0, 0, 0, 0, 0, 0], record_dt=0.1)
+    assert res.status == V.STATUS_LEFT_TABLE
+    ok = np.isfinite(res.pose[:, 0])
+    assert res.pose[ok, 0].max() == pytest.approx(1.0, abs=0.2)
+    assert not ok[-1]
+
+
+def test_bad_input_is_refused(default_db):
+    pos = (3.0, -2.4, -2.0)
+    model = V.build_vehicle_model(default_db, SimConfig(table=SMALL), _calm(), pos)
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
+    bad = np.zeros(V.N_COMMANDS)
+    bad[2] = np.nan
+    with pytest.raises(ValueError, match=r"commands\[0, 2\] = nan"):
+        V.run(model, s, bad, 1.0, 0.1)
+    bad[2] = np.inf
+    with pytest.raises(ValueError, match="not finite"):
+        V.run(model, s, bad, 1.0, 0.1)
+    with pytest.raises(ValueError, match="sim_dt_s"):
+        V.build_vehicle_model(default_db, SimConfig(sim_dt_s=0.5, ctrl_dt_s=0.5, table=SMALL), _calm(), pos)
+    with pytest.raises(ValueError, match="position x"):
+        V.build_vehicle_model(default_db, SimConfig(table=SMALL), _calm(), (80.0, 0.0, -2.0))
+    with pytest.raises(ValueError, match="above the free surface"):
+        V.build_vehicle_model(default_db, SimConfig(table=SMALL), _calm(), (3.0, -2.4, -0.1))
+    with pytest.raises(ValueError, match="rad/s"):
+        V.build_vehicle_model(default_db, SimConfig(table=SMALL), _regular(5.0, 0.0, 0.1), pos)
