@@ -15,6 +15,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = root.add_subparsers(dest="cmd", required=True)
     hydro_cli.add_parser(sub)
     hydro_cli.add_waves_parser(sub)
+    hydro_cli.add_simulate_parser(sub)
     rep = sub.add_parser("report", help="the main job: RAO report and the reference study's comparisons")
     rep.add_argument("--db", type=Path, default=hydro_cli.DEFAULT_DB)
     rep.add_argument("--out", type=Path, default=Path("results/report"))

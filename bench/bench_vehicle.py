@@ -43,7 +43,7 @@ def main() -> None:
     model = V.build_vehicle_model(db, cfg, sea, START)
     print(f"coefficient table {len(model.xs)}×{len(model.ys)}×{len(model.zs)} nodes built in "
           f"{time.perf_counter() - t0:.1f} s; {len(model.sigma)} radiation poles "
-          f"({13 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
+          f"({V.RAD0 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
           f"{os.cpu_count()} cores")
     n = int(round(args.duration_s / SIM_DT))
     rec, eta = np.zeros((1, 1, 13)), np.zeros((1, 1))

@@ -38,14 +38,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="AUH CG in the ship frame, m (z up)")
     r.add_argument("--heading-deg", type=float, required=True, help="wave heading, deg (0 = following sea)")
     r.add_argument("--alone", action="store_true", help="the AUH alone, without the ship")
-    r.add_argument("--db", type=Path, default=DEFAULT_DB)
+    r.add_argument("--db", type=Path, default=None, help=f"database (default: the --config's, else {DEFAULT_DB})")
     r.add_argument("--out", type=Path, required=True, help="CSV file; a PNG plot is written beside it")
+    r.add_argument("--config", type=Path, default=None,
+                   help="simulation config (configs/sim/*.yaml): take its damping, so that the RAO describes the "
+                        "same model as `auh simulate --config` (quadratic drag linearised at its wave_amplitude_m)")
     r.add_argument("--linear-damping", nargs=6, type=float, default=None, metavar="B",
                    help="extra linear damping per DOF (N s/m, N m s/rad)")
     r.add_argument("--quadratic-damping", nargs=6, type=float, default=None, metavar="BQ",
                    help="extra quadratic damping per DOF (N s²/m², N m s²/rad²)")
-    r.add_argument("--wave-amplitude-m", type=float, default=1.0, help="amplitude for linearising quadratic damping")
-    r.add_argument("--roll-pitch-damping-ratio", type=float, default=0.0,
+    r.add_argument("--wave-amplitude-m", type=float, default=None,
+                   help="amplitude for linearising quadratic damping, m (default 1)")
+    r.add_argument("--roll-pitch-damping-ratio", type=float, default=None,
                    help="viscous roll/pitch damping as a fraction of critical (default 0: inviscid BEM)")
     r.set_defaults(func=cmd_rao)
 
@@ -91,6 +95,91 @@ def add_waves_parser(sub: argparse._SubParsersAction) -> None:
                    help="also the elevation at this ship-frame point (m); repeatable")
     w.add_argument("--out", type=Path, required=True)
     w.set_defaults(func=cmd_waves)
+
+
+DEFAULT_SIM_CONFIG = Path("configs/sim/default.yaml")
+
+
+def add_simulate_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``auh simulate``."""
+    s = sub.add_parser("simulate", help="uncontrolled (or fixed-thrust) AUH beside the ship in waves: CSV + plot")
+    s.add_argument("--config", type=Path, default=DEFAULT_SIM_CONFIG, help="simulation config (configs/sim/)")
+    s.add_argument("--db", type=Path, default=None, help="database (default: the config's)")
+    kind = s.add_mutually_exclusive_group()
+    kind.add_argument("--regular", action="store_true", help="a regular wave (--omega-rad-s, --amplitude-m)")
+    kind.add_argument("--spectrum", choices=("pm", "jonswap"), default=None, help="an irregular sea (default pm)")
+    s.add_argument("--omega-rad-s", type=float, default=None, help="regular-wave frequency, rad/s")
+    s.add_argument("--amplitude-m", type=float, default=None, help="regular-wave amplitude, m")
+    s.add_argument("--hs-m", type=float, default=None, help="significant wave height, m")
+    s.add_argument("--tp-s", type=float, default=None, help="peak period, s")
+    s.add_argument("--gamma", type=float, default=None, help="JONSWAP peak enhancement (default: DNV rule)")
+    s.add_argument("--n-components", type=int, default=200)
+    s.add_argument("--random-amplitudes", action="store_true", help="Rayleigh amplitudes (Gaussian sea)")
+    s.add_argument("--heading-deg", type=float, required=True, help="wave heading, deg (0 = following sea)")
+    s.add_argument("--position", nargs=3, type=float, metavar=("X", "Y", "Z"), required=True,
+                   help="AUH start (CG), ship frame, m (z up)")
+    s.add_argument("--duration-s", type=float, required=True)
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--thrust-n", nargs=4, type=float, default=None, metavar="T", help="fixed thrust per thruster, N")
+    s.add_argument("--vector-deg", nargs=4, type=float, default=None, metavar="D",
+                   help="fixed vectoring angle per thruster, deg (toward +z)")
+    s.add_argument("--buoyancy-ml", nargs=2, type=float, default=None, metavar="V",
+                   help="buoyancy-engine volumes (held), ml")
+    s.add_argument("--alone", action="store_true", help="the AUH alone, without the ship")
+    s.add_argument("--out", type=Path, required=True, help="CSV file; a PNG plot is written beside it")
+    s.set_defaults(func=cmd_simulate)
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Run ``auh simulate``."""
+    from hydro.database import HydroDatabase
+    from hydro.plots import plot_records
+    from hydro.simconfig import load_sim_config
+    from hydro.simulate import (
+        commands_from,
+        describe,
+        irregular_sea,
+        regular_sea,
+        significant,
+        simulate,
+        write_simulation_csv,
+    )
+    from hydro.vehicle import STATUS_OK, STATUS_TEXT
+
+    cfg = load_sim_config(args.config)
+    db = HydroDatabase(_database_path(args))
+    h = math.radians(args.heading_deg)
+    if args.regular:
+        for flag, v in (("--omega-rad-s", args.omega_rad_s), ("--amplitude-m", args.amplitude_m)):
+            if v is None:
+                raise ValueError(f"--regular needs {flag}")
+        sea = regular_sea(db, args.omega_rad_s, args.amplitude_m, h)
+        what = f"regular wave ω {args.omega_rad_s:g} rad/s, a {args.amplitude_m:g} m"
+    else:
+        for flag, v in (("--hs-m", args.hs_m), ("--tp-s", args.tp_s)):
+            if v is None:
+                raise ValueError(f"an irregular sea needs {flag} (or give --regular)")
+        spectrum = args.spectrum or "pm"
+        sea = irregular_sea(db, spectrum, args.hs_m, args.tp_s, h, args.seed, args.n_components, args.gamma,
+                            args.random_amplitudes)
+        what = f"{spectrum} Hs {args.hs_m:g} m, Tp {args.tp_s:g} s, seed {args.seed}"
+    cmd = commands_from(args.thrust_n, args.vector_deg)
+    rec = simulate(db, cfg, sea, args.position, args.duration_s, commands=cmd, buoyancy_ml=args.buoyancy_ml,
+                   alone=args.alone, progress=sys.stderr.isatty())
+    csv_path = write_simulation_csv(args.out, rec)
+    series = {"AUH (Cummins, time domain)": rec.auh}
+    if not args.alone:
+        series["ship (RAO superposition)"] = rec.ship
+    png = plot_records(rec.t_s, series, f"AUH from ({', '.join(f'{v:g}' for v in args.position)}) m, {what}, "
+                       f"heading {args.heading_deg:g}°", csv_path.with_suffix(".png"))
+    print(f"wrote {csv_path} and {png}")
+    print(f"AUH significant motion (4σ after the first quarter): {describe(significant(rec.auh))}")
+    if rec.status != STATUS_OK:
+        last = rec.t_s[np.isfinite(rec.auh[:, 0])][-1]
+        print(f"auh: warning: the simulation stopped at t = {last:.1f} s: the AUH {STATUS_TEXT[rec.status]} "
+              f"(enlarge table.half_width_m / half_height_m in {args.config}); the CSV ends there", file=sys.stderr)
+        return 1
+    return 0
 
 
 def cmd_waves(args: argparse.Namespace) -> int:
@@ -140,9 +229,31 @@ def cmd_build(args: argparse.Namespace) -> int:
 def _extra_damping(args: argparse.Namespace) -> ExtraDamping:
     from hydro.rao import ExtraDamping
 
+    flags = {"--linear-damping": args.linear_damping, "--quadratic-damping": args.quadratic_damping,
+             "--wave-amplitude-m": args.wave_amplitude_m, "--roll-pitch-damping-ratio": args.roll_pitch_damping_ratio}
+    if args.config is not None:
+        given = [k for k, v in flags.items() if v is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)} and --config both set the damping; give one of them")
+        from hydro.simconfig import load_sim_config
+        from hydro.simulate import rao_damping
+
+        return rao_damping(load_sim_config(args.config))
     return ExtraDamping(linear=tuple(args.linear_damping or (0.0,) * 6),
                         quadratic=tuple(args.quadratic_damping or (0.0,) * 6),
-                        wave_amplitude_m=args.wave_amplitude_m, roll_pitch_ratio=args.roll_pitch_damping_ratio)
+                        wave_amplitude_m=1.0 if args.wave_amplitude_m is None else args.wave_amplitude_m,
+                        roll_pitch_ratio=args.roll_pitch_damping_ratio or 0.0)
+
+
+def _database_path(args: argparse.Namespace) -> Path:
+    """--db, else the --config's database, else the default."""
+    if args.db is not None:
+        return Path(args.db)
+    if getattr(args, "config", None) is not None:
+        from hydro.simconfig import load_sim_config
+
+        return Path(load_sim_config(args.config).database)
+    return DEFAULT_DB
 
 
 def write_rao_csv(path: Path, omegas: np.ndarray, raos: np.ndarray) -> Path:
@@ -166,11 +277,11 @@ def cmd_rao(args: argparse.Namespace) -> int:
     from hydro.plots import plot_raos
     from hydro.rao import auh_rao
 
-    db = HydroDatabase(args.db)
+    damping = _extra_damping(args)
+    db = HydroDatabase(_database_path(args))
     h = math.radians(args.heading_deg)
     db.check_position(args.position)
     db.check_heading(h)
-    damping = _extra_damping(args)
     raos = np.array([auh_rao(db, args.position, w, h, alone=args.alone, damping=damping) for w in db.omegas])
     csv_path = write_rao_csv(args.out, db.omegas, raos)
     label = "AUH alone" if args.alone else "AUH beside ship"

@@ -7,6 +7,7 @@ ship-influence table in beam seas, the near/far model agreement in the overlap, 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +25,9 @@ TABLE2 = ((10.0, -2.4, -2.0), (7.0, -2.4, -2.0), (3.0, -2.4, -2.0))
 TABLE3 = ((10.0, -2.4, -2.0), (10.0, -5.0, -2.0), (10.0, -10.0, -2.0))
 """Reference study, Table 3: positions away from the ship (y), x = 10 m, z = −2 m."""
 RECOMMENDED = (3.0, -2.4, -2.0)
+SIM_CONFIG = Path("configs/sim/default.yaml")
+TD_DURATION_S = 300.0
+"""Length of the Cummins runs of Figs. 9-10 (the free AUH drifts slowly; the table covers ±6 m, ±1.5 m)."""
 """The study's chosen launch and recovery position."""
 INFLUENCE_Y = (-2.4, -10.0, -20.0, -40.0, 2.4, 10.0)
 INFLUENCE_OMEGA = (1.4, 2.2, 2.6, 3.0)
@@ -185,26 +189,47 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
               f"Record of 600 s: 4σ = {4 * eta.std():.3f} m, highest crest {eta.max():.2f} m (target Hs "
               f"{SEA_HS_M:g} m; `auh waves` writes such records).", ""]
 
-    # Figs. 9-10: the AUH at the recommended station in that sea, by RAO superposition (the study's method).
+    # Figs. 9-10: the AUH at the recommended station in that sea: the study's RAO superposition and our
+    # force-driven Cummins model (hydro.vehicle) with the same damping (configs/sim/default.yaml).
     from hydro.plots import plot_records
     from hydro.response import auh_motion_record, ship_motion_record
+    from hydro.simconfig import TableConfig, load_sim_config
+    from hydro.simulate import describe, rao_damping, significant, simulate, wave_frequency
 
+    sim_cfg = load_sim_config(SIM_CONFIG)
+    sim_cfg = dataclasses.replace(sim_cfg, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.5,
+                                                             spacing_z_m=0.5))
+    lines += ["Figs. 9-10 are drawn twice: by RAO superposition (the study's \"time domain\") and by the "
+              f"force-driven Cummins model of `auh simulate` with the damping of `{SIM_CONFIG}` (quadratic drag; "
+              "the RAO uses its equivalent linearisation), so that the two describe the same vehicle. The Cummins "
+              "AUH floats free: it also drifts slowly (partial second-order loads, see the README), so its "
+              "significant motion is taken on the wave-frequency part (a 30 s moving mean removed).", ""]
     for fig, hd in (("fig9", 0.0), ("fig10", 90.0)):
         sea_b = synthesise("pm", SEA_HS_M, tp8, seed=0, n_components=200, heading=math.radians(hd),
                            omega_min_rad_s=float(db.omegas[0]), omega_max_rad_s=float(db.omegas[-1]))
-        rec = auh_motion_record(db, sea_b, t8, RECOMMENDED, damping=ExtraDamping(roll_pitch_ratio=ZETA))
+        rec = auh_motion_record(db, sea_b, t8, RECOMMENDED, damping=rao_damping(sim_cfg))
         ship_rec = ship_motion_record(db, sea_b, t8)
+        sim = simulate(db, sim_cfg, sea_b, RECOMMENDED, TD_DURATION_S)
+        td_rec = np.full_like(rec, np.nan)
+        n_td = min(len(t8), len(sim.t_s))
+        td_rec[:n_td] = sim.auh[:n_td]
         tag = f"{fig}_auh_in_pm_sea_heading{hd:g}"
-        plot_records(t8, {"AUH": rec, "ship": ship_rec}, f"{fig.upper()}: AUH at {_fmt(RECOMMENDED)} m and the ship, "
-                     f"P–M Hs {SEA_HS_M:g} m, heading {hd:g}°, RAO superposition, roll/pitch ζ = {ZETA:g}",
+        plot_records(t8, {"AUH, RAO superposition": rec, "AUH, Cummins time domain": td_rec, "ship": ship_rec},
+                     f"{fig.upper()}: AUH at {_fmt(RECOMMENDED)} m and the ship, P–M Hs {SEA_HS_M:g} m, heading "
+                     f"{hd:g}°, roll/pitch ζ = {sim_cfg.damping.roll_pitch_damping_ratio:g}, quadratic drag",
                      out / f"{tag}.png")
-        sig = 4 * rec.std(axis=0)
+        dt8 = float(t8[1] - t8[0])
+        sig_rao, sig_td = significant(rec), significant(wave_frequency(td_rec, dt8))
+        done = td_rec[np.isfinite(td_rec[:, 0])]
+        drift = done[-1, :3] - done[0, :3]
+        t_done = float(t8[len(done) - 1])
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
-                  "AUH significant motion (4σ over 600 s): " + ", ".join(
-                      f"{d} {sig[i] * (180 / math.pi if i > 2 else 1):.3f} {'deg' if i > 2 else 'm'}"
-                      for i, d in enumerate(("surge", "sway", "heave", "roll", "pitch", "yaw"))) +
-                  f". Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s "
-                  "(the P–M energy above 3.5 rad/s, about 2 %, is left out).", ""]
+                  f"- RAO superposition, 4σ: {describe(sig_rao)}",
+                  f"- Cummins time domain, 4σ of the wave-frequency part: {describe(sig_td)}; slow drift over "
+                  f"{t_done:.0f} s: ({', '.join(f'{v:.2f}' for v in drift)}) m"
+                  + ("" if sim.status == 0 else " (it left the coefficient table there)"),
+                  f"- Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s (the P–M energy "
+                  "above 3.5 rad/s, about 2 %, is left out).", ""]
 
     # Station map in the study's irregular sea.
     tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))

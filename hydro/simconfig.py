@@ -129,12 +129,12 @@ def _default_engines() -> tuple[BuoyancyEngineConfig, ...]:
 class TableConfig:
     """The box of positions around the start over which the coefficients are tabulated."""
 
-    half_width_m: float = 2.0
-    """Half-width of the box in x and y, m."""
+    half_width_m: float = 4.0
+    """Half-width of the box in x and y, m (an uncontrolled AUH drifts ~2 m in 10 min of Hs 1 m)."""
     spacing_m: float = 1.0
     """Node spacing in x and y, m."""
-    half_height_m: float = 0.5
-    """Half-height of the box in z, m (0: one depth)."""
+    half_height_m: float = 1.0
+    """Half-height of the box in z, m (0: one depth, whose coefficients then hold at any depth)."""
     spacing_z_m: float = 0.5
     """Node spacing in z, m."""
     refresh_m: float = 0.05
@@ -165,6 +165,8 @@ class SimConfig:
     """The wave loads, their phases and the coefficients are taken at the CG position low-passed with this
     time constant, s: manoeuvres move them (and give the encounter frequency), the wave-frequency
     oscillation does not (that would be a partial, spurious second-order force). 0: the instantaneous CG."""
+    munk_filter_s: float = 5.0
+    """Time constant of the low-passed velocity that drives the added-mass (Munk) terms of manoeuvring, s."""
     damping: DampingConfig = field(default_factory=DampingConfig)
     current: CurrentConfig = field(default_factory=CurrentConfig)
     thrusters: tuple[ThrusterConfig, ...] = field(default_factory=_default_thrusters)
@@ -175,6 +177,7 @@ class SimConfig:
         check_range("sim_dt_s", self.sim_dt_s, 0.0, 1.0, lo_open=True)
         check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
         check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
+        check_range("munk_filter_s", self.munk_filter_s, 0.01, 3600.0)
         check_range("wave_ramp_s", self.wave_ramp_s, 0.0, 3600.0)
         ratio = self.ctrl_dt_s / self.sim_dt_s
         if abs(ratio - round(ratio)) > 1e-9:

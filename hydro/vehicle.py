@@ -49,6 +49,8 @@ from hydro.seastate import SeaState
 from hydro.simconfig import SimConfig
 
 RESYNC_STEPS = 500
+RAD0 = 16
+"""Index of the first radiation state: position 3, quaternion 4, ν 6, slow velocity 3."""
 """Steps between exact re-synchronisations of the wave phasors."""
 N_COMMANDS = 10
 """Command vector: thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume rate (2, m³/s)."""
@@ -113,6 +115,8 @@ class VehicleModel(NamedTuple):
     sim_dt: float
     refresh_m: float
     ramp_s: float
+    munk_rate: float
+    """1 / the time constant of the slow velocity that drives the Munk terms, 1/s."""
     filter_s: float
     """Time constant of the slowly varying position at which the wave loads and coefficients are taken, s."""
     """The wave load rises as ½(1 − cos(πt/ramp_s)) over the first ``ramp_s`` (0: none), s."""
@@ -122,8 +126,8 @@ class VehicleState(NamedTuple):
     """Per-simulation arrays (leading axis: the batch), advanced in place by :func:`advance`."""
 
     y: np.ndarray
-    """(nb, 13 + 12J): CG position (3, ship frame), quaternion (4, w x y z), ν (6, body), radiation states
-    (x_c of pole j, DOF e at 13 + 6j + e; x_s at 13 + 6J + 6j + e)."""
+    """(nb, 16 + 12J): CG position (3, ship frame), quaternion (4, w x y z), ν_s (6, ship axes), slow velocity v̄
+    (3, ship axes), radiation states (x_c of pole j, DOF e at 16 + 6j + e; x_s at 16 + 6J + 6j + e)."""
     act: np.ndarray
     """(nb, 10): thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume (2, m³)."""
     phasor: np.ndarray
@@ -139,7 +143,8 @@ class VehicleState(NamedTuple):
     status: np.ndarray
     """(nb,) int: :data:`STATUS_OK` or why the simulation stopped."""
     pbar: np.ndarray
-    """(nb, 3): the slowly varying (filtered) CG position at which waves and coefficients are evaluated."""
+    """(nb, 6): the slowly varying (filtered) CG position at which waves and coefficients are evaluated, and
+    its rate (a critically damped second-order low-pass of the CG position)."""
     ref: np.ndarray
     """(nb, 3): position of the last coefficient refresh (NaN: refresh now)."""
     xt: np.ndarray
@@ -209,7 +214,7 @@ def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: 
     return a, b, inc, es, eo, cpl
 
 
-def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float], *,
+def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
                         alone: bool = False, progress: bool = False) -> VehicleModel:
     """Tabulate the coefficients on ``cfg.table``'s box around ``start_s`` (m, ship frame) for ``sea``.
 
@@ -331,7 +336,7 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
         thr_pos=np.array([t.position_m for t in cfg.thrusters]), thr_dir=np.array([t.direction for t in cfg.thrusters]),
         thr_lim=thr_lim, eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]), eng_lim=eng_lim,
         sim_dt=float(cfg.sim_dt_s), refresh_m=float(cfg.table.refresh_m), ramp_s=float(cfg.wave_ramp_s),
-        filter_s=float(cfg.wave_frame_filter_s))
+        filter_s=float(cfg.wave_frame_filter_s), munk_rate=1.0 / float(cfg.munk_filter_s))
     check_time_step(model)
     return model
 
@@ -357,19 +362,23 @@ def initial_state(model: VehicleModel, sea_amplitude: np.ndarray, sea_phase: np.
     nb, nc = amp.shape
     start = np.broadcast_to(np.asarray(start_s, dtype=float), (nb, 3))
     nj = len(model.sigma)
-    y = np.zeros((nb, 13 + 12 * nj))
+    y = np.zeros((nb, RAD0 + 12 * nj))
     y[:, :3] = start
     e = np.zeros((nb, 3)) if euler0 is None else np.broadcast_to(np.asarray(euler0, dtype=float), (nb, 3))
     y[:, 3:7] = euler_to_quaternion(e)
-    if nu0 is not None:
-        y[:, 7:13] = nu0
+    if nu0 is not None:  # given in the body frame
+        rot = np.stack([_rot_np(q) for q in y[:, 3:7]])
+        nu_b = np.broadcast_to(np.asarray(nu0, dtype=float), (nb, 6))
+        y[:, 7:10] = np.einsum("bij,bj->bi", rot, nu_b[:, :3])
+        y[:, 10:13] = np.einsum("bij,bj->bi", rot, nu_b[:, 3:])
+        y[:, 13:16] = y[:, 7:10]  # the slow velocity starts at the velocity
     act = np.zeros((nb, N_COMMANDS))
     if volume0_m3 is not None:
         act[:, 8:10] = volume0_m3
     theta = ph - model.k[None, :] * (start[:, :1] * model.cos_b[None, :] + start[:, 1:2] * model.sin_b[None, :])
     return VehicleState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
                         t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
-                        pbar=np.array(start, dtype=float),
+                        pbar=np.concatenate([start, np.zeros((nb, 3))], axis=1),
                         ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
                         ut=np.zeros((nb, nc, 3), dtype=complex), minv=np.zeros((nb, 6, 6)),
                         ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)))
@@ -393,6 +402,16 @@ def quaternion_to_euler(q: np.ndarray) -> np.ndarray:
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
     return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def body_velocity(q: np.ndarray, nu_s: np.ndarray) -> np.ndarray:
+    """Body-frame velocities (n, 6) from quaternions (n, 4) and ship-axes velocities ν_s (n, 6); NaN rows stay."""
+    out = np.full_like(nu_s, np.nan)
+    ok = np.all(np.isfinite(q), axis=1)
+    rot = np.stack([_rot_np(qq) for qq in q[ok]]) if ok.any() else np.zeros((0, 3, 3))
+    out[ok, :3] = np.einsum("bji,bj->bi", rot, nu_s[ok, :3])
+    out[ok, 3:] = np.einsum("bji,bj->bi", rot, nu_s[ok, 3:])
+    return out
 
 
 def check_commands(commands: np.ndarray, nb: int) -> np.ndarray:
@@ -506,87 +525,70 @@ def _rot(q, r):
 
 @njit(cache=True, fastmath=_FAST)
 def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
-    """dy/dt with the wave load fw (6, ship axes), orbital velocity uw (3) and thruster wrench tau (6, body) held.
+    """dy/dt with the wave load fw, orbital velocity uw (ship axes) and thruster wrench tau (body) held.
 
-    Hydrodynamic matrices (A∞, C_j) are body-fixed apart from yaw: H_b = T_zᵀ H_s T_z with T_z the yaw
-    rotation, which is exact for the AUH alone (its added mass turns with it) and keeps M_b = M_RB + A_b
-    constant in calm water, so the Kirchhoff terms conserve energy. Written with scalars (no array
-    slices) because it runs four times per step.
+    Newton–Euler in ship axes (inertial): (M_RB,s + A∞) ν̇_s = F_s − ω_s × (I_s ω_s), ν_s = (v, ω) in ship
+    axes. The database's coefficients are those of the upright AUH in ship axes (yaw does not matter for the
+    axisymmetric hull), so added mass, radiation memory and wave loads are used there as they are, mutually
+    consistent at any attitude (a neutrally buoyant AUH follows the water): the linear-seakeeping reading of
+    the data. Body-frame loads (restoring, buoyancy engines, drag, damping, thrusters) are turned with R.
+    (M_RB,s + A∞)⁻¹ uses the unrotated inertia (O(roll², pitch²) in the rotational inertia); the gyroscopic
+    term uses the exact I_s = R I_b Rᵀ. The Munk moment −v̄_r × (A∞ v̄_r) of manoeuvring uses the slowly
+    varying velocity relative to the current v̄_r (a state, low-passed with ``munk_filter_s``) so that
+    wave-frequency motion does not feed it. Written with scalars because it runs four times per step.
     """
     nj = m.sigma.shape[0]
     _rot(y[3:7], r)
-    nrm = math.hypot(r[0, 0], r[1, 0])
-    cz, sz = (r[0, 0] / nrm, r[1, 0] / nrm) if nrm > 1e-12 else (1.0, 0.0)
-    v0, v1, v2 = y[7], y[8], y[9]
-    w0, w1, w2 = y[10], y[11], y[12]
-    dy[0] = r[0, 0] * v0 + r[0, 1] * v1 + r[0, 2] * v2
-    dy[1] = r[1, 0] * v0 + r[1, 1] * v1 + r[1, 2] * v2
-    dy[2] = r[2, 0] * v0 + r[2, 1] * v1 + r[2, 2] * v2
-    # quaternion kinematics q̇ = ½ q ⊗ (0, ω)
+    vh0, vh1, vh2 = y[7], y[8], y[9]
+    wh0, wh1, wh2 = y[10], y[11], y[12]
+    dy[0], dy[1], dy[2] = vh0, vh1, vh2
+    # quaternion kinematics with the angular velocity in ship axes: q̇ = ½ (0, ω_s) ⊗ q
     qw, qx, qy, qz = y[3], y[4], y[5], y[6]
-    dy[3] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
-    dy[4] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
-    dy[5] = 0.5 * (qw * w1 - qx * w2 + qz * w0)
-    dy[6] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
-    # radiation memory, driven by ν in yaw-aligned axes
-    nu_y = work
-    nu_y[0], nu_y[1], nu_y[2] = cz * v0 - sz * v1, sz * v0 + cz * v1, v2
-    nu_y[3], nu_y[4], nu_y[5] = cz * w0 - sz * w1, sz * w0 + cz * w1, w2
+    dy[3] = -0.5 * (wh0 * qx + wh1 * qy + wh2 * qz)
+    dy[4] = 0.5 * (qw * wh0 + wh1 * qz - wh2 * qy)
+    dy[5] = 0.5 * (qw * wh1 + wh2 * qx - wh0 * qz)
+    dy[6] = 0.5 * (qw * wh2 + wh0 * qy - wh1 * qx)
+    # slowly varying velocity, for the manoeuvring (Munk) moment
+    kf = m.munk_rate
+    dy[13] = kf * (vh0 - y[13])
+    dy[14] = kf * (vh1 - y[14])
+    dy[15] = kf * (vh2 - y[15])
+    # radiation memory, driven by ν_s
     n6 = 6 * nj
     for j in range(nj):
         sj, oj = m.sigma[j], m.omc[j]
         for e in range(6):
-            ic = 13 + 6 * j + e
+            ic = RAD0 + 6 * j + e
             xc, xs = y[ic], y[ic + n6]
-            dy[ic] = -sj * xc - oj * xs + nu_y[e]
+            dy[ic] = -sj * xc - oj * xs + y[7 + e]
             dy[ic + n6] = oj * xc - sj * xs
     g0 = g1 = g2 = g3 = g4 = g5 = 0.0
     for i in range(n6):
-        x = y[13 + i]
+        x = y[RAD0 + i]
         g0 += cr[0, i] * x
         g1 += cr[1, i] * x
         g2 += cr[2, i] * x
         g3 += cr[3, i] * x
         g4 += cr[4, i] * x
         g5 += cr[5, i] * x
-    # radiation (yaw-aligned → body) plus the wave load (ship axes → body, Rᵀ fw)
-    f0 = -(cz * g0 + sz * g1) + r[0, 0] * fw[0] + r[1, 0] * fw[1] + r[2, 0] * fw[2]
-    f1 = -(-sz * g0 + cz * g1) + r[0, 1] * fw[0] + r[1, 1] * fw[1] + r[2, 1] * fw[2]
-    f2 = -g2 + r[0, 2] * fw[0] + r[1, 2] * fw[1] + r[2, 2] * fw[2]
-    f3 = -(cz * g3 + sz * g4) + r[0, 0] * fw[3] + r[1, 0] * fw[4] + r[2, 0] * fw[5]
-    f4 = -(-sz * g3 + cz * g4) + r[0, 1] * fw[3] + r[1, 1] * fw[4] + r[2, 1] * fw[5]
-    f5 = -g5 + r[0, 2] * fw[3] + r[1, 2] * fw[4] + r[2, 2] * fw[5]
-    # velocity relative to the water (orbital + current), body frame
+    # body-frame velocities and the velocity relative to the water (orbital + current) for the drag
+    v0 = r[0, 0] * vh0 + r[1, 0] * vh1 + r[2, 0] * vh2
+    v1 = r[0, 1] * vh0 + r[1, 1] * vh1 + r[2, 1] * vh2
+    v2 = r[0, 2] * vh0 + r[1, 2] * vh1 + r[2, 2] * vh2
+    w0 = r[0, 0] * wh0 + r[1, 0] * wh1 + r[2, 0] * wh2
+    w1 = r[0, 1] * wh0 + r[1, 1] * wh1 + r[2, 1] * wh2
+    w2 = r[0, 2] * wh0 + r[1, 2] * wh1 + r[2, 2] * wh2
     c0, c1, c2 = uw[0] + m.current[0], uw[1] + m.current[1], uw[2] + m.current[2]
     u0 = v0 - (r[0, 0] * c0 + r[1, 0] * c1 + r[2, 0] * c2)
     u1 = v1 - (r[0, 1] * c0 + r[1, 1] * c1 + r[2, 1] * c2)
     u2 = v2 - (r[0, 2] * c0 + r[1, 2] * c1 + r[2, 2] * c2)
-    # added-mass momentum p = A_b ν_r (A_b = T_zᵀ A∞ T_z) for the Munk (C_A) terms
-    nu_y[0], nu_y[1], nu_y[2] = cz * u0 - sz * u1, sz * u0 + cz * u1, u2
-    for d in range(6):
-        acc = 0.0
-        for e in range(6):
-            acc += ainf[d, e] * nu_y[e]
-        nu_y[6 + d] = acc
-    p0 = cz * nu_y[6] + sz * nu_y[7]
-    p1 = -sz * nu_y[6] + cz * nu_y[7]
-    p2 = nu_y[8]
-    h0 = cz * nu_y[9] + sz * nu_y[10]
-    h1 = -sz * nu_y[9] + cz * nu_y[10]
-    h2 = nu_y[11]
-    # Coriolis and centripetal: rigid body about the CG (m ω × v, ω × Iω) and added mass (ω × p, u × p + ω × h)
-    mass = m.mass_rb[0, 0]
-    i0, i1, i2 = m.mass_rb[3, 3] * w0, m.mass_rb[4, 4] * w1, m.mass_rb[5, 5] * w2
-    f0 -= mass * (w1 * v2 - w2 * v1) + (w1 * p2 - w2 * p1)
-    f1 -= mass * (w2 * v0 - w0 * v2) + (w2 * p0 - w0 * p2)
-    f2 -= mass * (w0 * v1 - w1 * v0) + (w0 * p1 - w1 * p0)
-    f3 -= (w1 * i2 - w2 * i1) + (u1 * p2 - u2 * p1) + (w1 * h2 - w2 * h1)
-    f4 -= (w2 * i0 - w0 * i2) + (u2 * p0 - u0 * p2) + (w2 * h0 - w0 * h2)
-    f5 -= (w0 * i1 - w1 * i0) + (u0 * p1 - u1 * p0) + (w0 * h1 - w1 * h0)
-    # restoring: weight at the CG, buoyancy BG above it (r_cb × ρgV e), buoyancy engines at their bladders
+    # body-frame loads: restoring (weight at the CG, buoyancy BG above it), buoyancy engines, drag, damping
     rho_gv, weight, bg, rg = m.phys[0], m.phys[1], m.phys[2], m.phys[3]
     ez0, ez1, ez2 = r[2, 0], r[2, 1], r[2, 2]  # Rᵀ e_z
     net = rho_gv - weight
+    f3 = -bg * rho_gv * ez1
+    f4 = bg * rho_gv * ez0
+    f5 = 0.0
     for i in range(m.eng_pos.shape[0]):
         fb = rg * vol[i]
         net += fb
@@ -594,42 +596,45 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
         f3 += fb * (py * ez2 - pz * ez1)
         f4 += fb * (pz * ez0 - px * ez2)
         f5 += fb * (px * ez1 - py * ez0)
-    f0 += net * ez0
-    f1 += net * ez1
-    f2 += net * ez2
-    f3 -= bg * rho_gv * ez1
-    f4 += bg * rho_gv * ez0
-    # viscous: quadratic drag on the velocity relative to the water; linear damping; thrusters
     q = m.quad
-    f0 -= q[0] * abs(u0) * u0
-    f1 -= q[1] * abs(u1) * u1
-    f2 -= q[2] * abs(u2) * u2
+    f0 = net * ez0 - q[0] * abs(u0) * u0
+    f1 = net * ez1 - q[1] * abs(u1) * u1
+    f2 = net * ez2 - q[2] * abs(u2) * u2
     f3 -= q[3] * abs(w0) * w0
     f4 -= q[4] * abs(w1) * w1
     f5 -= q[5] * abs(w2) * w2
     ld = m.lin_damp
-    fb_ = nu_y[6:12]
+    fb_ = work[0:6]
     fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5] = f0, f1, f2, f3, f4, f5
+    vb = work[6:12]
+    vb[0], vb[1], vb[2], vb[3], vb[4], vb[5] = v0, v1, v2, w0, w1, w2
     for d in range(6):
         acc = tau[d]
         for e in range(6):
-            acc -= ld[d, e] * y[7 + e]
+            acc -= ld[d, e] * vb[e]
         fb_[d] += acc
-    # ν̇ = T_zᵀ (M_RB + A∞)⁻¹ T_z f_b
     f0, f1, f2, f3, f4, f5 = fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5]
-    nu_y[0], nu_y[1], nu_y[2] = cz * f0 - sz * f1, sz * f0 + cz * f1, f2
-    nu_y[3], nu_y[4], nu_y[5] = cz * f3 - sz * f4, sz * f3 + cz * f4, f5
+    # total load in ship axes: R f_b + waves − radiation memory − gyroscopic − Munk
+    i0, i1, i2 = m.mass_rb[3, 3] * w0, m.mass_rb[4, 4] * w1, m.mass_rb[5, 5] * w2  # I_b ω_b
+    l0 = r[0, 0] * i0 + r[0, 1] * i1 + r[0, 2] * i2  # R I_b ω_b = I_s ω_s
+    l1 = r[1, 0] * i0 + r[1, 1] * i1 + r[1, 2] * i2
+    l2 = r[2, 0] * i0 + r[2, 1] * i1 + r[2, 2] * i2
+    s0, s1, s2 = y[13] - m.current[0], y[14] - m.current[1], y[15] - m.current[2]
+    p0 = ainf[0, 0] * s0 + ainf[0, 1] * s1 + ainf[0, 2] * s2
+    p1 = ainf[1, 0] * s0 + ainf[1, 1] * s1 + ainf[1, 2] * s2
+    p2 = ainf[2, 0] * s0 + ainf[2, 1] * s1 + ainf[2, 2] * s2
+    fs = work[12:18]
+    fs[0] = r[0, 0] * f0 + r[0, 1] * f1 + r[0, 2] * f2 + fw[0] - g0
+    fs[1] = r[1, 0] * f0 + r[1, 1] * f1 + r[1, 2] * f2 + fw[1] - g1
+    fs[2] = r[2, 0] * f0 + r[2, 1] * f1 + r[2, 2] * f2 + fw[2] - g2
+    fs[3] = r[0, 0] * f3 + r[0, 1] * f4 + r[0, 2] * f5 + fw[3] - g3 - (wh1 * l2 - wh2 * l1) - (s1 * p2 - s2 * p1)
+    fs[4] = r[1, 0] * f3 + r[1, 1] * f4 + r[1, 2] * f5 + fw[4] - g4 - (wh2 * l0 - wh0 * l2) - (s2 * p0 - s0 * p2)
+    fs[5] = r[2, 0] * f3 + r[2, 1] * f4 + r[2, 2] * f5 + fw[5] - g5 - (wh0 * l1 - wh1 * l0) - (s0 * p1 - s1 * p0)
     for d in range(6):
         acc = 0.0
         for e in range(6):
-            acc += minv[d, e] * nu_y[e]
-        nu_y[6 + d] = acc
-    dy[7] = cz * nu_y[6] + sz * nu_y[7]
-    dy[8] = -sz * nu_y[6] + cz * nu_y[7]
-    dy[9] = nu_y[8]
-    dy[10] = cz * nu_y[9] + sz * nu_y[10]
-    dy[11] = -sz * nu_y[9] + cz * nu_y[10]
-    dy[12] = nu_y[11]
+            acc += minv[d, e] * fs[e]
+        dy[7 + d] = acc
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -669,7 +674,7 @@ def _actuate(m, act, cmd, dt, lag, trig, tau):
 
 @njit(cache=True)
 def _unpack(s, b, xr, xi):
-    """Copy the refreshed complex tables of simulation b into real (9, nc) arrays (load, then velocity)."""
+    """Copy the refreshed complex tables of simulation b into real (9, nc) arrays: load 6, velocity 3."""
     nc = xr.shape[1]
     for c in range(nc):
         for d in range(6):
@@ -744,8 +749,8 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
     xr, xi = np.empty((9, nc)), np.empty((9, nc))
     if not math.isnan(s.ref[b, 0]):
         _unpack(s, b, xr, xi)
-    dpb = np.empty(3)
-    alpha = 1.0 - math.exp(-dt / m.filter_s) if m.filter_s > 0.0 else 1.0
+    dpb, prate = np.empty(3), np.empty(3)
+    wf = 1.0 / m.filter_s if m.filter_s > 0.0 else 0.0
     lag = np.empty(8)
     trig = np.empty((4, 3))
     for i in range(4):
@@ -767,7 +772,12 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
         _actuate(m, act, cmd, dt, lag, trig, tau)
         # the slowly varying position this step moves to (first-order filter of the CG position)
         for d in range(3):
-            dpb[d] = alpha * (y[d] - pbar[d])
+            if wf > 0.0:  # critically damped 2nd-order filter: wave-frequency motion leaks ∝ 1/(ωτ)²
+                prate[d] = pbar[3 + d] + dt * (wf * wf * (y[d] - pbar[d]) - 2.0 * wf * pbar[3 + d])
+                dpb[d] = dt * prate[d]
+            else:
+                prate[d] = 0.0
+                dpb[d] = y[d] - pbar[d]
         # wave load at mid-step (the phasors advanced half a step in time and along the filtered path) and,
         # in the same pass, the phasors at the end of the step (one sweep over the components)
         resync = (nstep + 1) % RESYNC_STEPS == 0
@@ -804,6 +814,7 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
         t += dt
         for d in range(3):
             pbar[d] += dpb[d]
+            pbar[3 + d] = prate[d]
         for c in range(nc):
             theta[c] += m.omega[c] * dt - (kx[c] * dpb[0] + ky[c] * dpb[1])
         if resync:  # exact phasors from the accumulated phases
@@ -823,7 +834,7 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
     s.steps[b] = nstep
     for d in range(10):
         s.act[b, d] = act[d]
-    for d in range(3):
+    for d in range(6):
         s.pbar[b, d] = pbar[d]
     for c in range(nc):
         s.theta[b, c] = theta[c]
@@ -834,7 +845,7 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
 def advance(m, s, commands, n_steps, rec_every, rec, eta, rec_start):
     """Advance every simulation of the batch ``n_steps`` physics steps with ``commands`` (nb, 10) held.
 
-    Every ``rec_every`` steps (0: never) the position, quaternion and ν (13) go to ``rec[b, i]`` and the
+    Every ``rec_every`` steps (0: never) the position, quaternion and ν_s (13) go to ``rec[b, i]`` and the
     incident elevation at the AUH to ``eta[b, i]``, i counted from ``rec_start``.
     """
     for b in prange(s.y.shape[0]):
@@ -876,27 +887,22 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray,
             tau: np.ndarray, vol: np.ndarray, y: np.ndarray) -> np.ndarray:
     nj = len(m.sigma)
     rot = _rot_np(y[3:7])
-    yaw = math.atan2(rot[1, 0], rot[0, 0])
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-    tz = np.kron(np.eye(2), rz)
     tr = np.kron(np.eye(2), rot)
-    nu = y[7:13]
-    v, om = nu[:3], nu[3:]
+    nu_s = y[7:13]
+    nu_b = tr.T @ nu_s
     q = y[3:7]
-    qdot = 0.5 * np.array([-q[1:] @ om, *(q[0] * om + np.cross(q[1:], om))])
-    xr = y[13:].reshape(2, nj, 6)
-    xr = np.stack([xr[0], xr[1]], axis=1)  # (pole, c/s, DOF)
-    nu_y = tz @ nu
-    dxc = -m.sigma[:, None] * xr[:, 0] - m.omc[:, None] * xr[:, 1] + nu_y[None, :]
-    dxs = m.omc[:, None] * xr[:, 0] - m.sigma[:, None] * xr[:, 1]
-    f_b = tz.T @ (-np.einsum("pde,pe->d", cr, xr[:, 0])) + tr.T @ fw
+    om_s = nu_s[3:]
+    qdot = 0.5 * np.array([-om_s @ q[1:], *(q[0] * om_s + np.cross(om_s, q[1:]))])
+    vbar = y[13:16]
+    vbar_dot = m.munk_rate * (nu_s[:3] - vbar)
+    xr = y[RAD0:].reshape(2, nj, 6)
+    dxc = -m.sigma[:, None] * xr[0] - m.omc[:, None] * xr[1] + nu_s[None, :]
+    dxs = m.omc[:, None] * xr[0] - m.sigma[:, None] * xr[1]
+    v, om = nu_b[:3], nu_b[3:]
     vr = v - rot.T @ (uw + m.current)
-    pa = tz.T @ (ainf @ (tz @ np.concatenate([vr, om])))
-    inertia = np.diag(m.mass_rb)[3:]
-    f_b[:3] -= m.mass_rb[0, 0] * np.cross(om, v) + np.cross(om, pa[:3])
-    f_b[3:] -= np.cross(om, inertia * om) + np.cross(vr, pa[:3]) + np.cross(om, pa[3:])
     rho_gv, weight, bg, rg = m.phys
     ez = rot.T @ np.array([0.0, 0.0, 1.0])
+    f_b = np.zeros(6)
     f_b[:3] += (rho_gv - weight) * ez
     f_b[3:] += np.cross([0.0, 0.0, bg], rho_gv * ez)
     for i in range(len(vol)):
@@ -904,9 +910,12 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray,
         f_b[3:] += np.cross(m.eng_pos[i], rg * vol[i] * ez)
     f_b[:3] -= m.quad[:3] * np.abs(vr) * vr
     f_b[3:] -= m.quad[3:] * np.abs(om) * om
-    f_b += tau - m.lin_damp @ nu
-    acc = tz.T @ (minv @ (tz @ f_b))
-    return np.concatenate([rot @ v, qdot, acc, dxc.ravel(), dxs.ravel()])
+    f_b += tau - m.lin_damp @ nu_b
+    inertia_s = rot @ np.diag(np.diag(m.mass_rb)[3:]) @ rot.T
+    slow = vbar - m.current
+    f_s = tr @ f_b + fw - np.einsum("pde,pe->d", cr, xr[0])
+    f_s[3:] -= np.cross(om_s, inertia_s @ om_s) + np.cross(slow, ainf[:3, :3] @ slow)
+    return np.concatenate([nu_s[:3], qdot, minv @ f_s, vbar_dot, dxc.ravel(), dxs.ravel()])
 
 
 def _actuate_np(m: VehicleModel, act: np.ndarray, cmd: np.ndarray, dt: float) -> np.ndarray:
@@ -923,19 +932,23 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
     """Plain-numpy twin of :func:`advance` (one simulation at a time, no recording); returns the states (nb, n, 13)."""
     dt = m.sim_dt
     nb = s.y.shape[0]
-    alpha = 1.0 - math.exp(-dt / m.filter_s) if m.filter_s > 0.0 else 1.0
+    wf = 1.0 / m.filter_s if m.filter_s > 0.0 else 0.0
     out = np.zeros((nb, n_steps, 13))
     for b in range(nb):
         cache = None
         for i in range(n_steps):
             y = s.y[b]
-            pbar = s.pbar[b]
+            pbar = s.pbar[b, :3].copy()
             if cache is None or np.sum((pbar - s.ref[b]) ** 2) > m.refresh_m**2:
                 cache = _interp_np(m, pbar)
                 s.ref[b] = pbar
             xt, ut, minv, ainf, cr = cache
             tau = _actuate_np(m, s.act[b], commands[b], dt)
-            dpb = alpha * (y[:3] - pbar)
+            if wf > 0.0:
+                prate = s.pbar[b, 3:] + dt * (wf * wf * (y[:3] - pbar) - 2.0 * wf * s.pbar[b, 3:])
+                dpb = dt * prate
+            else:
+                prate, dpb = np.zeros(3), y[:3] - pbar
             dl = -0.5 * m.k * (m.cos_b * dpb[0] + m.sin_b * dpb[1])
             pm = s.phasor[b] * np.exp(0.5j * m.omega * dt) * (1 - 0.5 * dl**2 + 1j * dl)
             tm = s.t[b] + 0.5 * dt
@@ -951,7 +964,7 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
             y[3:7] /= np.linalg.norm(y[3:7])
             s.steps[b] += 1
             s.t[b] += dt
-            s.pbar[b] = pbar + dpb
+            s.pbar[b] = np.concatenate([pbar + dpb, prate])
             dl = -m.k * (m.cos_b * dpb[0] + m.sin_b * dpb[1])
             s.theta[b] += m.omega * dt + dl
             if s.steps[b] % RESYNC_STEPS == 0:
@@ -971,7 +984,7 @@ class SimulationResult(NamedTuple):
     pose: np.ndarray
     """CG position (n, 3) m (ship frame) and ZYX Euler angles (n, 3) rad → (n, 6)."""
     nu: np.ndarray
-    """Body-frame velocities (n, 6)."""
+    """Body-frame velocities (n, 6), m/s and rad/s."""
     eta_m: np.ndarray
     """Incident-wave elevation at the AUH's horizontal position (n,), m."""
     status: int
@@ -998,5 +1011,6 @@ def run(model: VehicleModel, state: VehicleState, commands: np.ndarray, duration
     t = np.arange(n_rec) * every * model.sim_dt
     for b in range(nb):
         pose = np.concatenate([rec[b, :, :3], quaternion_to_euler(rec[b, :, 3:7])], axis=1)
-        out.append(SimulationResult(t, pose, rec[b, :, 7:13], eta[b], int(state.status[b])))
+        out.append(SimulationResult(t, pose, body_velocity(rec[b, :, 3:7], rec[b, :, 7:13]), eta[b],
+                                    int(state.status[b])))
     return out

@@ -5,6 +5,7 @@ sim_dt_s: 0.02          # physics step
 ctrl_dt_s: 0.1          # control / output step (a whole multiple of sim_dt_s)
 wave_ramp_s: 20.0      # the wave load rises smoothly over this time (0: none)
 wave_frame_filter_s: 30.0  # waves and coefficients follow the CG low-passed with this time constant
+munk_filter_s: 5.0     # the Munk (added-mass Coriolis) terms use the velocity low-passed with this time constant
 damping:
   # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README)
   quadratic: [113.0, 113.0, 483.0, 10.3, 10.3, 1.0]
@@ -25,8 +26,8 @@ buoyancy_engines:       # 2 x 500 ml oil bladders, fore and aft
   - {position_m: [0.25, 0.0, 0.0], max_volume_ml: 500.0, max_rate_ml_s: 10.0}
   - {position_m: [-0.25, 0.0, 0.0], max_volume_ml: 500.0, max_rate_ml_s: 10.0}
 table:                  # coefficients tabulated on a box around the start, interpolated as the AUH moves
-  half_width_m: 2.0
+  half_width_m: 4.0
   spacing_m: 1.0
-  half_height_m: 0.5
+  half_height_m: 1.0
   spacing_z_m: 0.5
   refresh_m: 0.05

@@ -75,7 +75,7 @@ def test_numba_kernel_and_numpy_twin_agree(default_db):
     assert np.allclose(rec[0, 1:], slow[0], rtol=1e-8, atol=1e-10)
     assert np.allclose(s1.act, s2.act, rtol=1e-12)
     assert np.abs(rec[0, -1, :3] - pos).max() > 0.05  # it moved
-    assert np.abs(s1.y[0, 13:]).max() > 1e-4  # the radiation memory is excited
+    assert np.abs(s1.y[0, V.RAD0:]).max() > 1e-4  # the radiation memory is excited
 
 
 def _decay(t, r):
@@ -118,32 +118,33 @@ def _widen(model):
 
 
 def _energy(model, pose, nu):
-    """½ νᵀ M_b ν + ρgV·BG (1 − cos tilt), with M_b = M_RB + T_zᵀ A∞ T_z (the model's body-fixed added mass)."""
-    q = V.euler_to_quaternion(pose[3:])
-    rot = V._rot_np(q)
-    yaw = math.atan2(rot[1, 0], rot[0, 0])
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-    tz = np.kron(np.eye(2), rz)
+    """½ ν_sᵀ (M_RB + A∞) ν_s + ρgV·BG (1 − cos tilt): ν_s the velocities in ship axes, M_RB unrotated as
+    in the model's (M_RB + A∞)⁻¹ (an O(tilt²) approximation of the rotational inertia)."""
+    rot = V._rot_np(V.euler_to_quaternion(pose[3:]))
+    nu_s = np.kron(np.eye(2), rot) @ nu
     ainf = np.einsum("ijkde->de", model.a_inf) / np.prod(model.a_inf.shape[:3])
-    mb = model.mass_rb + tz.T @ ainf @ tz
-    return 0.5 * nu @ mb @ nu + model.phys[0] * model.phys[2] * (1.0 - rot[2, 2])
+    return 0.5 * nu_s @ (model.mass_rb + ainf) @ nu_s + model.phys[0] * model.phys[2] * (1.0 - rot[2, 2])
 
 
 def test_energy_is_conserved_in_calm_water_without_damping(default_db):
-    """Large tilt, spin and drift of the AUH alone with no damping, radiation memory off: the Kirchhoff
-    equations keep kinetic + restoring energy (the nonlinear kinematics and Munk terms are consistent)."""
+    """Tilt, spin and drift of the AUH alone with no damping, no radiation memory and no Munk moment:
+    kinetic + restoring energy is kept, so the nonlinear kinematics (quaternions, gyroscopic term,
+    rotated loads) add and remove nothing."""
     cfg = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=0.0),
                     table=TableConfig(half_width_m=0.0, half_height_m=0.0, refresh_m=1.0))
     pos = (10.0, -30.0, -5.0)
     model = _widen(V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True))
-    model = model._replace(rad=np.zeros_like(model.rad))
-    res = _run(model, _calm(), pos, 60.0, record_dt=0.1, euler0=np.radians([20.0, 5.0, 0.0]),
-               nu0=np.array([0.2, 0.1, 0.05, 0.1, -0.05, 0.5]))
+    model = model._replace(rad=np.zeros_like(model.rad), munk_rate=0.0)
+    s = V.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]),
+                        euler0=np.radians([15.0, 5.0, 0.0]), nu0=np.array([0.2, 0.1, 0.05, 0.1, -0.05, 0.5]))
+    s.y[:, 13:16] = 0.0  # no slow velocity: no Munk moment
+    res = V.run(model, s, np.zeros(V.N_COMMANDS), 60.0, 0.1)[0]
     assert res.status == V.STATUS_OK
     e = np.array([_energy(model, p, n) for p, n in zip(res.pose, res.nu, strict=True)])
     assert abs(np.degrees(res.pose[:, 3]).max()) > 10  # it really tilted
-    assert np.ptp(res.pose[:, 5]) > 1.0  # and turned
-    assert np.abs(e / e[0] - 1).max() < 1e-3
+    assert np.ptp(np.unwrap(res.pose[:, 5])) > 10.0  # spun
+    assert np.linalg.norm(res.pose[-1, :3] - pos) > 5.0  # and drifted
+    assert np.abs(e / e[0] - 1).max() < 1e-4
 
 
 def test_energy_does_not_grow_in_calm_water_with_damping(default_db):
