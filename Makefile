@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-slow lint bench database
+.PHONY: setup demo test test-slow lint bench bench-sim database
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -32,5 +32,9 @@ test: setup lint
 test-slow: setup
 	$(PY) -m pytest -q -m slow
 
-bench: setup
+bench: bench-sim
 	$(PY) bench/bench_database_build.py
+
+bench-sim: setup
+	$(PY) bench/bench_vehicle.py
+	$(PY) bench/bench_timedomain.py

@@ -6,8 +6,8 @@ with the radiation memory ∫K(t − τ)ν(τ)dτ = C x_r from :func:`hydro.radi
 force a sum of the sea's components (excitation with the ship fixed plus the ship's radiated waves from its
 own RAO motion). Integrated by fixed-step RK4; the kernel is numba-compiled and batched over independent
 simulations (radiation states in their 2 × 2 block form), and :func:`simulate_numpy`, on the dense
-state-space matrices, is its plain-numpy twin for the tests. The moving-coefficient,
-nonlinear-kinematics model with actuators is the rest of issue 3.
+state-space matrices, is its plain-numpy twin for the tests. The full model (moving coefficients,
+nonlinear kinematics, drag, actuators) is :mod:`hydro.vehicle`; this linear one is its reference.
 """
 
 from __future__ import annotations

@@ -1,33 +1,40 @@
 """The AUH in waves beside the ship: 6-DOF nonlinear Cummins model with coefficients that follow it.
 
-Equation of motion, body frame (x forward, z up, origin at the CG), per simulation::
+Newton–Euler in ship axes (the mean ship frame is inertial), per simulation::
 
-    (M_RB + A∞) ν̇ + C_RB(ν)ν + C_A(ν)ν = Tᵀ[F_wave − Σ_j C_j x_j] − D ν − d_q(ν_r) + g(q, ΔV) + τ_thr
-    ṗ_s = R v,    q̇ = ½ q ⊗ (0, ω),    ẋ_j = A_j x_j + T ν   (radiation states, ship axes)
+    (M_RB + A∞(p̄)) ν̇_s = F_wave(p̄, t) − Σ_j C_j(p̄) x_j − ω × (I_s ω) − v̄_r × (A∞ v̄_r) + R f_b(q, ν, u, ΔV, τ)
+    ṗ_s = v_s,   q̇ = ½ (0, ω_s) ⊗ q,   ẋ_j = A_j x_j + ν_s   (radiation states, shared poles)
 
-- Kinematics: unit quaternion q (body → ship axes), any attitude; p_s the CG in the (inertial, mean)
-  ship frame.
-- Hydrodynamic coefficients are tabulated on a box of nodes around the start (:func:`build_vehicle_model`)
-  and re-interpolated (trilinear) whenever the AUH has moved ``table.refresh_m``; they are in ship axes and
-  are turned into the body frame with T = diag(R, R). (M_RB + A∞)⁻¹ is formed in ship axes with M_RB
-  unrotated: exact in yaw for the axisymmetric hull, O(roll², pitch²) otherwise.
-- Radiation memory: the shared-pole fit of :mod:`hydro.radiation` at every node. The states are the same
+- Kinematics: unit quaternion q (body → ship axes), any attitude and heading; ZYX Euler angles on output.
+- Frame of the hydrodynamics: the database holds the upright AUH's coefficients in ship axes (its yaw does
+  not matter: the hull is axisymmetric), and they are used there as they are, so added mass, radiation
+  memory and wave loads stay consistent with one another at any attitude (a neutrally buoyant AUH follows
+  the water): the linear-seakeeping reading of the data. Body-frame loads f_b — restoring (weight at the
+  CG, buoyancy BG above it), the two buoyancy engines, quadratic drag on the velocity relative to the water
+  (incident orbital velocity + current), linear damping (roll/pitch as a fraction of critical) and the
+  thrusters — are turned into ship axes with R.
+- Coefficients follow the AUH: they are tabulated on a box of nodes around the start
+  (:func:`build_vehicle_model`) and re-interpolated (trilinear) whenever the slowly varying position p̄
+  has moved ``table.refresh_m``. p̄ is a critically damped second-order low-pass of the CG position
+  (``wave_frame_filter_s``): manoeuvres move it, the wave-frequency oscillation does not (feeding that back
+  would add a partial, spurious second-order wave force).
+- Radiation memory: the shared-pole fit of :mod:`hydro.radiation` at every node; the states are the same
   at every position (only the residues C_j move), so the interpolated model stays stable.
-- Wave load per component c: Re(X̃_c(p) P_c(t)) with P_c = a_c e^{i(ω_c t + φ_c − k_c(x cos β_c + y sin β_c))}
-  the incident wave at the AUH's current position (so its own motion gives the encounter frequency) and
-  X̃_c its load relative to that wave: the AUH-alone part, the ship's scattered part (envelope × the phase
-  of the scattered wave, as in the database) and the part radiated by the ship's own RAO motion
-  (envelope × e^{−ikd}), each envelope tabulated and interpolated, the phases evaluated exactly.
-- Viscous: quadratic drag per DOF on the velocity relative to the water (incident orbital velocity plus
-  current), linear damping (roll/pitch as a fraction of critical).
-- Restoring: weight at the CG, buoyancy at the CB (BG above), two buoyancy engines (ΔV at their bladders).
+- Wave load per component c: Re(X̃_c(p̄) P_c(t)) with P_c = a_c e^{i(ω_c t + φ_c − k_c(x̄ cos β_c + ȳ sin β_c))}
+  the incident wave at p̄ (so that the AUH's own manoeuvring gives the encounter frequency) and X̃_c its
+  load relative to that wave: the AUH-alone part, the ship's scattered part (envelope × the phase of the
+  scattered wave, as the database interpolates it) and the part radiated by the ship's own RAO motion
+  (envelope × e^{−ikd}); each envelope is tabulated and interpolated, the phases are evaluated exactly.
+- Munk moment of manoeuvring on the slowly varying velocity v̄ relative to the current (a state,
+  low-passed with ``munk_filter_s``); it makes the disc pitch-unstable above ≈ 0.4 m/s of through-water
+  speed, as potential flow says (A33 − A11 ≈ 254 kg against K55 = 44.5 N·m/rad).
 - Actuators: four vectoring thrusters (first-order lag on thrust and on vectoring angle, saturation) and
   two buoyancy engines (volume rate-limited and saturated). Commands are held over a control step.
 
 Integration: fixed-step RK4 with the wave load and orbital velocity evaluated once per step at its middle
 (phasors advanced by recurrence, no trigonometry in the step; re-synchronised exactly every
 ``RESYNC_STEPS``). :func:`advance` is the numba kernel, batched and parallel over simulations that share
-one table; :func:`advance_numpy` is its plain-numpy twin for the tests.
+one table (each with its own phases); :func:`advance_numpy` is its plain-numpy twin for the tests.
 """
 
 from __future__ import annotations
