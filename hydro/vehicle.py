@@ -516,18 +516,18 @@ def _refresh(m, s, b, p):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _rot(q, r):
-    """Rotation matrix (body → ship axes) of the unit quaternion q into r (3, 3)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    r[0, 0] = 1 - 2 * (y * y + z * z)
-    r[0, 1] = 2 * (x * y - w * z)
-    r[0, 2] = 2 * (x * z + w * y)
-    r[1, 0] = 2 * (x * y + w * z)
+def _rot_at(y, i, r):
+    """Rotation matrix (body → ship axes) of the unit quaternion y[i:i+4] into r (3, 3), without a slice."""
+    w, x, yy, z = y[i], y[i + 1], y[i + 2], y[i + 3]
+    r[0, 0] = 1 - 2 * (yy * yy + z * z)
+    r[0, 1] = 2 * (x * yy - w * z)
+    r[0, 2] = 2 * (x * z + w * yy)
+    r[1, 0] = 2 * (x * yy + w * z)
     r[1, 1] = 1 - 2 * (x * x + z * z)
-    r[1, 2] = 2 * (y * z - w * x)
-    r[2, 0] = 2 * (x * z - w * y)
-    r[2, 1] = 2 * (y * z + w * x)
-    r[2, 2] = 1 - 2 * (x * x + y * y)
+    r[1, 2] = 2 * (yy * z - w * x)
+    r[2, 0] = 2 * (x * z - w * yy)
+    r[2, 1] = 2 * (yy * z + w * x)
+    r[2, 2] = 1 - 2 * (x * x + yy * yy)
 
 
 @njit(cache=True, fastmath=_FAST)
@@ -545,7 +545,7 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
     wave-frequency motion does not feed it. Written with scalars because it runs four times per step.
     """
     nj = m.sigma.shape[0]
-    _rot(y[3:7], r)
+    _rot_at(y, 3, r)
     vh0, vh1, vh2 = y[7], y[8], y[9]
     wh0, wh1, wh2 = y[10], y[11], y[12]
     dy[0], dy[1], dy[2] = vh0, vh1, vh2
@@ -611,16 +611,12 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
     f4 -= q[4] * abs(w1) * w1
     f5 -= q[5] * abs(w2) * w2
     ld = m.lin_damp
-    fb_ = work[0:6]
-    fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5] = f0, f1, f2, f3, f4, f5
-    vb = work[6:12]
-    vb[0], vb[1], vb[2], vb[3], vb[4], vb[5] = v0, v1, v2, w0, w1, w2
-    for d in range(6):
-        acc = tau[d]
-        for e in range(6):
-            acc -= ld[d, e] * vb[e]
-        fb_[d] += acc
-    f0, f1, f2, f3, f4, f5 = fb_[0], fb_[1], fb_[2], fb_[3], fb_[4], fb_[5]
+    f0 += tau[0] - (ld[0, 0] * v0 + ld[0, 1] * v1 + ld[0, 2] * v2 + ld[0, 3] * w0 + ld[0, 4] * w1 + ld[0, 5] * w2)
+    f1 += tau[1] - (ld[1, 0] * v0 + ld[1, 1] * v1 + ld[1, 2] * v2 + ld[1, 3] * w0 + ld[1, 4] * w1 + ld[1, 5] * w2)
+    f2 += tau[2] - (ld[2, 0] * v0 + ld[2, 1] * v1 + ld[2, 2] * v2 + ld[2, 3] * w0 + ld[2, 4] * w1 + ld[2, 5] * w2)
+    f3 += tau[3] - (ld[3, 0] * v0 + ld[3, 1] * v1 + ld[3, 2] * v2 + ld[3, 3] * w0 + ld[3, 4] * w1 + ld[3, 5] * w2)
+    f4 += tau[4] - (ld[4, 0] * v0 + ld[4, 1] * v1 + ld[4, 2] * v2 + ld[4, 3] * w0 + ld[4, 4] * w1 + ld[4, 5] * w2)
+    f5 += tau[5] - (ld[5, 0] * v0 + ld[5, 1] * v1 + ld[5, 2] * v2 + ld[5, 3] * w0 + ld[5, 4] * w1 + ld[5, 5] * w2)
     # total load in ship axes: R f_b + waves − radiation memory − gyroscopic − Munk
     i0, i1, i2 = m.mass_rb[3, 3] * w0, m.mass_rb[4, 4] * w1, m.mass_rb[5, 5] * w2  # I_b ω_b
     l0 = r[0, 0] * i0 + r[0, 1] * i1 + r[0, 2] * i2  # R I_b ω_b = I_s ω_s
@@ -630,7 +626,7 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
     p0 = ainf[0, 0] * s0 + ainf[0, 1] * s1 + ainf[0, 2] * s2
     p1 = ainf[1, 0] * s0 + ainf[1, 1] * s1 + ainf[1, 2] * s2
     p2 = ainf[2, 0] * s0 + ainf[2, 1] * s1 + ainf[2, 2] * s2
-    fs = work[12:18]
+    fs = work
     fs[0] = r[0, 0] * f0 + r[0, 1] * f1 + r[0, 2] * f2 + fw[0] - g0
     fs[1] = r[1, 0] * f0 + r[1, 1] * f1 + r[1, 2] * f2 + fw[1] - g1
     fs[2] = r[2, 0] * f0 + r[2, 1] * f1 + r[2, 2] * f2 + fw[2] - g2
