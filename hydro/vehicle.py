@@ -31,9 +31,11 @@ Newton–Euler in ship axes (the mean ship frame is inertial), per simulation::
 - Actuators: four vectoring thrusters (first-order lag on thrust and on vectoring angle, saturation) and
   two buoyancy engines (volume rate-limited and saturated). Commands are held over a control step.
 
-Integration: fixed-step RK4 with the wave load and orbital velocity evaluated once per step at its middle
-(phasors advanced by recurrence, no trigonometry in the step; re-synchronised exactly every
-``RESYNC_STEPS``). :func:`advance` is the numba kernel, batched and parallel over simulations that share
+Integration: fixed-step RK4 of the rigid body (16 states) with the wave load, orbital velocity and
+radiation force evaluated once per step at its middle (phasors advanced by recurrence, no trigonometry in
+the step, re-synchronised exactly every ``RESYNC_STEPS``; the radiation states propagated exactly over
+half a step with ν held); the radiation states then advance exactly over the step for ν linear between
+its ends. :func:`advance` is the numba kernel, batched and parallel over simulations that share
 one table (each with its own phases); :func:`advance_numpy` is its plain-numpy twin for the tests.
 """
 
@@ -531,7 +533,7 @@ def _rot_at(y, i, r):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
+def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     """dy/dt with the wave load fw, orbital velocity uw (ship axes) and thruster wrench tau (body) held.
 
     Newton–Euler in ship axes (inertial): (M_RB,s + A∞) ν̇_s = F_s − ω_s × (I_s ω_s), ν_s = (v, ω) in ship
@@ -544,7 +546,6 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
     varying velocity relative to the current v̄_r (a state, low-passed with ``munk_filter_s``) so that
     wave-frequency motion does not feed it. Written with scalars because it runs four times per step.
     """
-    nj = m.sigma.shape[0]
     _rot_at(y, 3, r)
     vh0, vh1, vh2 = y[7], y[8], y[9]
     wh0, wh1, wh2 = y[10], y[11], y[12]
@@ -560,24 +561,7 @@ def _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, dy, r, work):
     dy[13] = kf * (vh0 - y[13])
     dy[14] = kf * (vh1 - y[14])
     dy[15] = kf * (vh2 - y[15])
-    # radiation memory, driven by ν_s
-    n6 = 6 * nj
-    for j in range(nj):
-        sj, oj = m.sigma[j], m.omc[j]
-        for e in range(6):
-            ic = RAD0 + 6 * j + e
-            xc, xs = y[ic], y[ic + n6]
-            dy[ic] = -sj * xc - oj * xs + y[7 + e]
-            dy[ic + n6] = oj * xc - sj * xs
-    g0 = g1 = g2 = g3 = g4 = g5 = 0.0
-    for i in range(n6):
-        x = y[RAD0 + i]
-        g0 += cr[0, i] * x
-        g1 += cr[1, i] * x
-        g2 += cr[2, i] * x
-        g3 += cr[3, i] * x
-        g4 += cr[4, i] * x
-        g5 += cr[5, i] * x
+    g0, g1, g2, g3, g4, g5 = frad[0], frad[1], frad[2], frad[3], frad[4], frad[5]  # radiation memory
     # body-frame velocities and the velocity relative to the water (orbital + current) for the drag
     v0 = r[0, 0] * vh0 + r[1, 0] * vh1 + r[2, 0] * vh2
     v1 = r[0, 1] * vh0 + r[1, 1] * vh1 + r[2, 1] * vh2
@@ -689,6 +673,21 @@ def _unpack(s, b, xr, xi):
 
 
 @njit(cache=True, fastmath=_FAST)
+def _matvec6(a, x, out):
+    """Out (6,) = a (6, n) @ x (n,), six contiguous dot products in one sweep."""
+    g0 = g1 = g2 = g3 = g4 = g5 = 0.0
+    for i in range(x.shape[0]):
+        xi = x[i]
+        g0 += a[0, i] * xi
+        g1 += a[1, i] * xi
+        g2 += a[2, i] * xi
+        g3 += a[3, i] * xi
+        g4 += a[4, i] * xi
+        g5 += a[5, i] * xi
+    out[0], out[1], out[2], out[3], out[4], out[5] = g0, g1, g2, g3, g4, g5
+
+
+@njit(cache=True, fastmath=_FAST)
 def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
     """One sweep over the components: mid-step load and orbital velocity (9,) into ``out``; phasors advanced.
 
@@ -750,6 +749,21 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
         fr[c], fi[c] = math.cos(dt * m.omega[c]), math.sin(dt * m.omega[c])
         kx[c], ky[c] = m.k[c] * m.cos_b[c], m.k[c] * m.sin_b[c]
     xr, xi = np.empty((9, nc)), np.empty((9, nc))
+    # exact propagators of the radiation states (per pole) over dt/2 (mid-step) and dt
+    nj = m.sigma.shape[0]
+    n6 = 6 * nj
+    eh_r, eh_i, gh_r = np.empty(nj), np.empty(nj), np.empty(nj)
+    e_r, e_i, g_r, g_i, h_r, h_i = (np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj),
+                                    np.empty(nj))
+    for j in range(nj):
+        lam = complex(-m.sigma[j], m.omc[j])
+        eh = np.exp(lam * 0.5 * dt)
+        eh_r[j], eh_i[j], gh_r[j] = eh.real, eh.imag, ((eh - 1.0) / lam).real
+        ef = np.exp(lam * dt)
+        gf = (ef - 1.0) / lam
+        hf = (ef - 1.0 - lam * dt) / (lam * lam)
+        e_r[j], e_i[j], g_r[j], g_i[j], h_r[j], h_i[j] = ef.real, ef.imag, gf.real, gf.imag, hf.real, hf.imag
+    nun, frad, xmid = np.empty(6), np.empty(6), np.empty(n6)
     if not math.isnan(s.ref[b, 0]):
         _unpack(s, b, xr, xi)
     dpb, prate = np.empty(3), np.empty(3)
@@ -792,21 +806,39 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
                 fwu[d] *= g
         vol = act[8:10]
         minv, ainf, cr = s.minv[b], s.ainf[b], s.cr[b]
-        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, y, k1, r, work)
-        for j in range(ny):
+        # radiation memory at mid-step: the states propagated exactly over dt/2 with ν held
+        for d in range(6):
+            nun[d] = y[7 + d]
+        for j in range(nj):
+            for e in range(6):
+                ic = RAD0 + 6 * j + e
+                xmid[6 * j + e] = eh_r[j] * y[ic] - eh_i[j] * y[ic + n6] + gh_r[j] * nun[e]
+        _matvec6(cr, xmid, frad)
+        # RK4 of the rigid body (16 states) with the wave, radiation and actuator loads held
+        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, k1, r, work)
+        for j in range(RAD0):
             tmp[j] = y[j] + 0.5 * dt * k1[j]
-        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k2, r, work)
-        for j in range(ny):
+        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k2, r, work)
+        for j in range(RAD0):
             tmp[j] = y[j] + 0.5 * dt * k2[j]
-        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k3, r, work)
-        for j in range(ny):
+        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k3, r, work)
+        for j in range(RAD0):
             tmp[j] = y[j] + dt * k3[j]
-        _rhs(m, minv, ainf, cr, fw, uw, tau, vol, tmp, k4, r, work)
+        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k4, r, work)
         ok = True
-        for j in range(ny):
+        for j in range(RAD0):
             y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
             if not math.isfinite(y[j]):
                 ok = False
+        # radiation states over the step, exactly for ν linear between the step's ends:
+        # z ← E z + G ν_n + H (ν_{n+1} − ν_n)/dt, z = x_c + i x_s, E = e^{λ dt}, λ = −σ + iω_c
+        for j in range(nj):
+            for e in range(6):
+                ic = RAD0 + 6 * j + e
+                zr, zi = y[ic], y[ic + n6]
+                sl = (y[7 + e] - nun[e]) / dt
+                y[ic] = e_r[j] * zr - e_i[j] * zi + g_r[j] * nun[e] + h_r[j] * sl
+                y[ic + n6] = e_r[j] * zi + e_i[j] * zr + g_i[j] * nun[e] + h_i[j] * sl
         qn = math.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2 + y[6] ** 2)
         for d in range(3, 7):
             y[d] /= qn
@@ -886,9 +918,8 @@ def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
     return xt, ut, np.linalg.inv(m.mass_rb + ainf), ainf, cr
 
 
-def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray, fw: np.ndarray, uw: np.ndarray,
+def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarray, fw: np.ndarray, uw: np.ndarray,
             tau: np.ndarray, vol: np.ndarray, y: np.ndarray) -> np.ndarray:
-    nj = len(m.sigma)
     rot = _rot_np(y[3:7])
     tr = np.kron(np.eye(2), rot)
     nu_s = y[7:13]
@@ -898,9 +929,6 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray,
     qdot = 0.5 * np.array([-om_s @ q[1:], *(q[0] * om_s + np.cross(om_s, q[1:]))])
     vbar = y[13:16]
     vbar_dot = m.munk_rate * (nu_s[:3] - vbar)
-    xr = y[RAD0:].reshape(2, nj, 6)
-    dxc = -m.sigma[:, None] * xr[0] - m.omc[:, None] * xr[1] + nu_s[None, :]
-    dxs = m.omc[:, None] * xr[0] - m.sigma[:, None] * xr[1]
     v, om = nu_b[:3], nu_b[3:]
     vr = v - rot.T @ (uw + m.current)
     rho_gv, weight, bg, rg = m.phys
@@ -916,9 +944,9 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, cr: np.ndarray,
     f_b += tau - m.lin_damp @ nu_b
     inertia_s = rot @ np.diag(np.diag(m.mass_rb)[3:]) @ rot.T
     slow = vbar - m.current
-    f_s = tr @ f_b + fw - np.einsum("pde,pe->d", cr, xr[0])
+    f_s = tr @ f_b + fw - frad
     f_s[3:] -= np.cross(om_s, inertia_s @ om_s) + np.cross(slow, ainf[:3, :3] @ slow)
-    return np.concatenate([nu_s[:3], qdot, minv @ f_s, vbar_dot, dxc.ravel(), dxs.ravel()])
+    return np.concatenate([nu_s[:3], qdot, minv @ f_s, vbar_dot])
 
 
 def _actuate_np(m: VehicleModel, act: np.ndarray, cmd: np.ndarray, dt: float) -> np.ndarray:
@@ -936,6 +964,7 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
     dt = m.sim_dt
     nb = s.y.shape[0]
     wf = 1.0 / m.filter_s if m.filter_s > 0.0 else 0.0
+    nj = len(m.sigma)
     out = np.zeros((nb, n_steps, 13))
     for b in range(nb):
         cache = None
@@ -959,11 +988,24 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
             fw = g * np.real(pm @ xt)
             uw = g * np.real(pm @ ut)
             vol = s.act[b, 8:10]
-            k1 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y)
-            k2 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + 0.5 * dt * k1)
-            k3 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + 0.5 * dt * k2)
-            k4 = _rhs_np(m, minv, ainf, cr, fw, uw, tau, vol, y + dt * k3)
-            y += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            lam = -m.sigma + 1j * m.omc
+            z = y[RAD0:RAD0 + 6 * nj].reshape(nj, 6) + 1j * y[RAD0 + 6 * nj:].reshape(nj, 6)
+            nu_n = y[7:13].copy()
+            eh = np.exp(lam * 0.5 * dt)[:, None]
+            z_mid = eh * z + ((eh - 1) / lam[:, None]) * nu_n[None, :]
+            frad = np.einsum("pde,pe->d", cr, z_mid.real)
+            rb = y[:RAD0]
+            k1 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb)
+            k2 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k1)
+            k3 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k2)
+            k4 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + dt * k3)
+            y[:RAD0] += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            ef = np.exp(lam * dt)[:, None]
+            lam2 = lam[:, None]
+            slope = ((y[7:13] - nu_n) / dt)[None, :]
+            z = ef * z + (ef - 1) / lam2 * nu_n[None, :] + (ef - 1 - lam2 * dt) / lam2**2 * slope
+            y[RAD0:RAD0 + 6 * nj] = z.real.ravel()
+            y[RAD0 + 6 * nj:] = z.imag.ravel()
             y[3:7] /= np.linalg.norm(y[3:7])
             s.steps[b] += 1
             s.t[b] += dt
