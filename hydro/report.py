@@ -16,6 +16,7 @@ import numpy as np
 
 from hydro.cli import STATION_MAP_DAMPING_RATIO as ZETA
 from hydro.cli import ranked, write_rao_csv, write_station_csv
+from hydro.constants import DOF_NAMES
 from hydro.database import HydroDatabase
 from hydro.plots import plot_lines, plot_raos, plot_station_map
 from hydro.rao import ExtraDamping, auh_rao, ship_rao, station_map
@@ -188,6 +189,26 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     lines += ["## fig8_pm_sea", "", "![fig8](fig8_pm_sea.png)", "",
               f"Record of 600 s: 4σ = {4 * eta.std():.3f} m, highest crest {eta.max():.2f} m (target Hs "
               f"{SEA_HS_M:g} m; `auh waves` writes such records).", ""]
+
+    # The radiation memory's state-space fit at the recommended station: quality per DOF pair.
+    from hydro.radiation import added_mass_infinite, fit_radiation, fitted_kernel, retardation
+
+    cs = [db.coefficients(RECOMMENDED, float(w), 0.0) for w in db.omegas]
+    a_w, b_w = np.stack([c.added_mass for c in cs]), np.stack([c.damping for c in cs])
+    fit = fit_radiation(db.omegas, a_w, b_w, added_mass_infinite(db.omegas, a_w, b_w).value)
+    pairs = [(0, 0), (1, 1), (2, 2), (3, 3), (4, 4), (0, 4), (1, 3), (0, 2)]
+    lines += ["## Radiation memory fit", "",
+              f"State-space fit of K(t) at {_fmt(RECOMMENDED)} m ({len(fit.sigma)} shared poles, PSD residues): "
+              "coefficient of determination on B(ω) and on A(ω) − A∞, per DOF pair.", "",
+              "| pair | R² on B | R² on A − A∞ |", "|---|---|---|"]
+    for i, j in pairs:
+        lines.append(f"| {DOF_NAMES[i]}–{DOF_NAMES[j]} | {fit.r2_damping[i, j]:.3f} | {fit.r2_added_mass[i, j]:.3f} |")
+    tk = np.linspace(0.0, 30.0, 601)
+    k_num, k_fit = retardation(db.omegas, b_w, tk), fitted_kernel(fit, tk)
+    plot_lines(tk, {"K33 from B(ω)": k_num[:, 2, 2], "K33 fitted": k_fit[:, 2, 2],
+                    "K11 from B(ω)": k_num[:, 0, 0], "K11 fitted": k_fit[:, 0, 0]}, "t (s)", "K(t) (N s/m per s)",
+               f"Retardation functions at {_fmt(RECOMMENDED)} m and their state-space fit", out / "radiation_fit.png")
+    lines += ["", "![radiation fit](radiation_fit.png)", ""]
 
     # Figs. 9-10: the AUH at the recommended station in that sea: the study's RAO superposition and our
     # force-driven Cummins model (hydro.vehicle) with the same damping (configs/sim/default.yaml).
