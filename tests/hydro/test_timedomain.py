@@ -9,6 +9,7 @@ from hydro import timedomain as td
 from hydro.constants import wavenumber
 from hydro.rao import ExtraDamping, auh_rao
 from hydro.seastate import SeaState, synthesise
+from tests.hydro.decay import decay_period_and_ratio, roll_natural_frequency
 
 POS = (3.0, -2.4, -2.0)
 DAMP = ExtraDamping(roll_pitch_ratio=0.1)
@@ -52,14 +53,6 @@ def _calm():
                     heading=np.array([0.0]))
 
 
-def _decay(t, r):
-    down = np.nonzero((r[:-1] > 0) & (r[1:] <= 0))[0]
-    crossings = t[down] + r[down] / (r[down] - r[down + 1]) * (t[1] - t[0])
-    peaks = [r[i] for i in range(1, len(r) - 1) if r[i] > r[i - 1] and r[i] >= r[i + 1] and r[i] > 0]
-    delta = math.log(peaks[0] / peaks[1])
-    return float(np.mean(np.diff(crossings))), delta / math.sqrt(4 * math.pi**2 + delta**2)
-
-
 @pytest.mark.parametrize("zeta", [0.0, 0.05])
 def test_roll_free_decay_matches_the_database(default_db, zeta):
     """Free roll decay: the natural period √(K/(I + A44(ωn))) of the database and the damping ratio asked."""
@@ -68,14 +61,8 @@ def test_roll_free_decay_matches_the_database(default_db, zeta):
     xi0 = np.zeros(6)
     xi0[3] = math.radians(5.0)
     t, x = td.simulate(model, 60.0, 0.01, xi0)
-    period, ratio = _decay(t, x[:, 3])
-    a44 = np.array([default_db.coefficients(pos, w, 0.0, model="alone").added_mass[3, 3]
-                    for w in default_db.omegas])
-    inertia = default_db.ds["auh_mass_matrix"].values[3, 3]
-    k44 = default_db.ds["auh_hydrostatic_stiffness"].values[3, 3]
-    wn = math.sqrt(k44 / inertia)
-    for _ in range(50):
-        wn = math.sqrt(k44 / (inertia + np.interp(wn, default_db.omegas, a44)))
+    period, ratio = decay_period_and_ratio(t, x[:, 3])
+    wn = roll_natural_frequency(default_db, pos)
     assert period == pytest.approx(2 * math.pi / wn, rel=0.005)
     assert ratio == pytest.approx(zeta, abs=0.002)  # radiation damping of the deep AUH's roll is ~1e-5
     # no energy appears from nowhere: the undamped swing never exceeds its start

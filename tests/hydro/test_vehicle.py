@@ -11,6 +11,7 @@ from hydro.constants import wavenumber
 from hydro.rao import ExtraDamping, auh_rao
 from hydro.seastate import SeaState, synthesise
 from hydro.simconfig import CurrentConfig, DampingConfig, SimConfig, TableConfig
+from tests.hydro.decay import decay_period_and_ratio, roll_natural_frequency
 
 SMALL = TableConfig(half_width_m=1.0, spacing_m=1.0, half_height_m=0.5, spacing_z_m=0.5)
 LINEAR = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=0.1), table=SMALL,
@@ -78,14 +79,6 @@ def test_numba_kernel_and_numpy_twin_agree(default_db):
     assert np.abs(s1.y[0, V.RAD0:]).max() > 1e-4  # the radiation memory is excited
 
 
-def _decay(t, r):
-    down = np.nonzero((r[:-1] > 0) & (r[1:] <= 0))[0]
-    crossings = t[down] + r[down] / (r[down] - r[down + 1]) * (t[1] - t[0])
-    peaks = [r[i] for i in range(1, len(r) - 1) if r[i] > r[i - 1] and r[i] >= r[i + 1] and r[i] > 0]
-    delta = math.log(peaks[0] / peaks[1])
-    return float(np.mean(np.diff(crossings))), delta / math.sqrt(4 * math.pi**2 + delta**2)
-
-
 @pytest.mark.parametrize("zeta", [0.0, 0.05])
 def test_roll_free_decay_matches_the_database(default_db, zeta):
     pos = (10.0, -30.0, -2.0)
@@ -93,13 +86,8 @@ def test_roll_free_decay_matches_the_database(default_db, zeta):
                     sim_dt_s=0.01, ctrl_dt_s=0.01)
     model = V.build_vehicle_model(default_db, cfg, _calm(), pos, alone=True)
     res = _run(model, _calm(), pos, 60.0, record_dt=0.01, euler0=np.array([math.radians(5.0), 0.0, 0.0]))
-    period, ratio = _decay(res.t_s, res.pose[:, 3])
-    a44 = np.array([default_db.coefficients(pos, w, 0.0, model="alone").added_mass[3, 3] for w in default_db.omegas])
-    inertia = default_db.ds["auh_mass_matrix"].values[3, 3]
-    k44 = default_db.ds["auh_hydrostatic_stiffness"].values[3, 3]
-    wn = math.sqrt(k44 / inertia)
-    for _ in range(50):
-        wn = math.sqrt(k44 / (inertia + np.interp(wn, default_db.omegas, a44)))
+    period, ratio = decay_period_and_ratio(res.t_s, res.pose[:, 3])
+    wn = roll_natural_frequency(default_db, pos)
     assert period == pytest.approx(2 * math.pi / wn, rel=0.005)
     assert ratio == pytest.approx(zeta, abs=0.002)
     assert np.abs(res.pose[:, 3]).max() <= math.radians(5.0) * (1 + 1e-6)
