@@ -52,7 +52,7 @@ from hydro.config import check_range
 from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
 from hydro.farfield import outgoing_phase, plane_wave_kinematics
-from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation
+from hydro.radiation import added_mass_infinite, fit_radiation
 from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.simconfig import SimConfig
@@ -176,13 +176,19 @@ def _box_axis(centre: float, half: float, spacing: float, lo: float, hi: float) 
     return ax if len(ax) else np.array([centre])
 
 
-def _interp_omega(omegas: np.ndarray, values: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Linear interpolation along axis 0 of complex ``values`` (n, …) from ``omegas`` to ``w`` (m,)."""
-    flat = values.reshape(len(omegas), -1)
-    out = np.empty((len(w), flat.shape[1]), dtype=complex)
-    for j in range(flat.shape[1]):
-        out[:, j] = np.interp(w, omegas, flat[:, j].real) + 1j * np.interp(w, omegas, flat[:, j].imag)
-    return out.reshape((len(w),) + values.shape[1:])
+def _interp_omega(omegas: np.ndarray, values: np.ndarray, w: np.ndarray, axis: int = 0) -> np.ndarray:
+    """Linear interpolation of ``values`` along ``axis`` (the stored frequencies ``omegas``) to ``w`` (m,).
+
+    The result has ``w``'s length in place of that axis (``w`` inside the stored band).
+    """
+    i1 = np.clip(np.searchsorted(omegas, w), 1, len(omegas) - 1)
+    i0 = i1 - 1
+    t = (w - omegas[i0]) / (omegas[i1] - omegas[i0])
+    v0, v1 = np.take(values, i0, axis=axis), np.take(values, i1, axis=axis)
+    shape = [1] * values.ndim
+    shape[axis] = len(w)
+    t = t.reshape(shape)
+    return (1.0 - t) * v0 + t * v1
 
 
 def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: bool
@@ -223,35 +229,65 @@ def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: 
     return a, b, inc, es, eo, cpl
 
 
-def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
-                        alone: bool = False, progress: bool = False) -> VehicleModel:
-    """Tabulate the coefficients on ``cfg.table``'s box around ``start_s`` (m, ship frame) for ``sea``.
+class NodeTable(NamedTuple):
+    """The sea-independent part of a coefficient table (built once per box and heading set, cached).
 
-    ``alone`` leaves the ship out (its scattered and radiated waves). Nodes the AUH cannot occupy (in the
-    hull, above the surface) take the values of the nearest valid node: it cannot reach them without the
-    collision that ends a simulation.
+    Per node: the radiation fit and A∞; per heading: the load envelopes at the database's frequencies.
+    :func:`build_vehicle_model` turns it into a :class:`VehicleModel` for any sea in a fraction of a second.
+    """
+
+    xs: np.ndarray
+    ys: np.ndarray
+    zs: np.ndarray
+    a_inf: np.ndarray
+    """(nx, ny, nz, 6, 6)."""
+    rad: np.ndarray
+    """(nx, ny, nz, J, 6, 6)."""
+    sigma: np.ndarray
+    omc: np.ndarray
+    inc: dict[float, np.ndarray]
+    """heading → AUH-alone load relative to the incident wave (nz, nω, 6)."""
+    env_s: dict[float, np.ndarray]
+    """heading → scattered-load envelope (nx, ny, nz, nω, 6)."""
+    env_o: dict[float, np.ndarray]
+    """heading → outgoing-phase envelope of the far model's scattered load (nx, ny, nz, nω, 6)."""
+    cpl: dict[float, np.ndarray]
+    """heading → coupling envelope, force per unit ship motion (nx, ny, nz, nω, 6, 6)."""
+
+
+_NODE_TABLES: dict[tuple, NodeTable] = {}
+_NODE_TABLES_MAX = 8
+
+
+def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.ndarray, headings: Sequence[float],
+               *, alone: bool = False, progress: bool = False) -> NodeTable:
+    """The coefficient nodes of ``cfg.table``'s box around ``start_s`` for the wave ``headings`` (rad), cached.
+
+    Nodes the AUH cannot occupy (in the hull, above the surface) take the values of the nearest valid node:
+    it cannot reach them without the collision that ends a simulation.
     """
     p0 = db.check_position(start_s)
-    _check_sea(db, sea)
+    heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
+    for h in heads:
+        db.check_heading(h)
+    key = (id(db), cfg.table, tuple(np.round(p0, 9)), heads, alone)
+    hit = _NODE_TABLES.get(key)
+    if hit is not None:
+        return hit
     tc = cfg.table
     fx, fy = db.far_axes
     xs = _box_axis(p0[0], tc.half_width_m, tc.spacing_m, float(fx[0]), float(fx[-1]))
     ys = _box_axis(p0[1], tc.half_width_m, tc.spacing_m, float(fy[0]), float(fy[-1]))
     z_top = -(db.cfg.auh.bg_m + 0.5 * db.cfg.auh.height_m) - 1e-3
     zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), z_top)
-    heads = np.unique(np.round(np.mod(sea.heading, 2 * np.pi), 9))
-    for h in heads:
-        db.check_heading(float(h))
-    nx, ny, nz, nc, nw = len(xs), len(ys), len(zs), len(sea.omega), len(db.omegas)
-    comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
-    xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
-               np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))
+    nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
     valid = np.zeros((nx, ny, nz), dtype=bool)
     a_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
     b_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
-    env_s = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
-    env_o = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
-    env_inc = np.zeros((nz, nc, 6), dtype=complex)
+    inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
+    env_s = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
+    env_o = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
+    cpl = {h: np.zeros((nx, ny, nz, nw, 6, 6), dtype=complex) for h in heads}
     idx = [(i, j, m) for i in range(nx) for j in range(ny) for m in range(nz)]
     bar = None
     if progress:
@@ -268,37 +304,65 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
             continue
         valid[i, j, m] = True
         for h in heads:
-            sel = comp_head == h
-            a, b, inc, es, eo, cpl = _node_coefficients(db, p, float(h), alone)
+            a, b, inc_h, es, eo, cp = _node_coefficients(db, p, h, alone)
             a_nodes[i, j, m], b_nodes[i, j, m] = a, b  # A and B do not depend on the heading
-            w = sea.omega[sel]
-            env_s[i, j, m, sel] = _interp_omega(db.omegas, es, w)
-            rad = np.einsum("nab,nb->na", _interp_omega(db.omegas, cpl, w), xi_ship[sel])
-            env_o[i, j, m, sel] = _interp_omega(db.omegas, eo, w) + rad
-            env_inc[m, sel] = _interp_omega(db.omegas, inc, w)
+            inc[h][m], env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = inc_h, es, eo, cp
             if bar is not None:
                 bar.update(1)
     if bar is not None:
         bar.close()
     if not valid.any():
         raise ValueError(f"no valid node in the coefficient table around {p0.tolist()} m")
-    _fill_invalid(valid, (a_nodes, b_nodes, env_s, env_o))
+    _fill_invalid(valid, (a_nodes, b_nodes, *env_s.values(), *env_o.values(), *cpl.values()))
     a_inf = np.zeros((nx, ny, nz, 6, 6))
-    rad_c = None
     fits = []
     for i, j, m in idx:
         ainf = added_mass_infinite(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], t_max_s=60.0, dt_s=0.05).value
-        fit = fit_radiation(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], ainf)
+        fits.append(fit_radiation(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], ainf))
         a_inf[i, j, m] = 0.5 * (ainf + ainf.T)
-        fits.append(fit)
     rad_c = np.stack([f.coeff for f in fits]).reshape(nx, ny, nz, len(fits[0].sigma), 6, 6)
+    out = NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), np.asarray(fits[0].sigma, dtype=float),
+                    np.asarray(fits[0].omega_c, dtype=float), inc, env_s, env_o, cpl)
+    if len(_NODE_TABLES) >= _NODE_TABLES_MAX:
+        _NODE_TABLES.pop(next(iter(_NODE_TABLES)))
+    _NODE_TABLES[key] = out
+    return out
+
+
+def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
+                        alone: bool = False, progress: bool = False) -> VehicleModel:
+    """The kernel's arrays for ``sea`` on ``cfg.table``'s box around ``start_s`` (m, ship frame).
+
+    The node table (the slow part, ~16 s for the default box) is cached per box, start and heading set;
+    a new sea with the same headings then costs a fraction of a second. ``alone`` leaves the ship out (its
+    scattered and radiated waves).
+    """
+    _check_sea(db, sea)
+    comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
+    nt = node_table(db, cfg, start_s, list(comp_head), alone=alone, progress=progress)
+    nx, ny, nz, nc = len(nt.xs), len(nt.ys), len(nt.zs), len(sea.omega)
+    xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
+               np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))
+    env_s = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_o = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_inc = np.zeros((nz, nc, 6), dtype=complex)
+    for h in nt.inc:
+        sel = np.nonzero(comp_head == round(h, 9))[0]
+        if not len(sel):
+            continue
+        w = sea.omega[sel]
+        env_s[:, :, :, sel] = _interp_omega(db.omegas, nt.env_s[h], w, axis=3)
+        rad = np.einsum("ijkcab,cb->ijkca", _interp_omega(db.omegas, nt.cpl[h], w, axis=3), xi_ship[sel])
+        env_o[:, :, :, sel] = _interp_omega(db.omegas, nt.env_o[h], w, axis=3) + rad
+        env_inc[:, sel] = _interp_omega(db.omegas, nt.inc[h], w, axis=1)
     vel = np.zeros((nz, nc, 3), dtype=complex)
     water = db.cfg.water
-    for m, z in enumerate(zs):
+    for m, z in enumerate(nt.zs):
         for c in range(nc):
             vel[m, c] = plane_wave_kinematics(float(sea.omega[c]), float(sea.k[c]), float(z), water.g_m_s2,
                                               float(sea.heading[c]), water.depth_m)[0]
-    return _assemble(db, cfg, sea, (xs, ys, zs), a_inf, rad_c, fits[0], env_inc, vel, env_s, env_o)
+    return _assemble(db, cfg, sea, (nt.xs, nt.ys, nt.zs), nt.a_inf, nt.rad, nt.sigma, nt.omc, env_inc, vel,
+                     env_s, env_o)
 
 
 def _check_sea(db: HydroDatabase, sea: SeaState) -> None:
@@ -318,8 +382,8 @@ def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
 
 
 def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.ndarray, ...], a_inf: np.ndarray,
-              rad_c: np.ndarray, fit0: RadiationFit, env_inc: np.ndarray, vel: np.ndarray, env_s: np.ndarray,
-              env_o: np.ndarray) -> VehicleModel:
+              rad_c: np.ndarray, sigma: np.ndarray, omc: np.ndarray, env_inc: np.ndarray, vel: np.ndarray,
+              env_s: np.ndarray, env_o: np.ndarray) -> VehicleModel:
     water = db.cfg.water
     auh = db.auh
     rg = water.rho_kg_m3 * water.g_m_s2
@@ -333,7 +397,7 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
     model = VehicleModel(
         xs=np.ascontiguousarray(axes[0], dtype=float), ys=np.ascontiguousarray(axes[1], dtype=float),
         zs=np.ascontiguousarray(axes[2], dtype=float), a_inf=a_inf, rad=np.ascontiguousarray(rad_c),
-        sigma=np.asarray(fit0.sigma, dtype=float), omc=np.asarray(fit0.omega_c, dtype=float),
+        sigma=sigma, omc=omc,
         env_inc=env_inc, vel_inc=vel, env_s=env_s, env_o=env_o,
         omega=np.asarray(sea.omega, dtype=float), k=np.asarray(sea.k, dtype=float),
         cos_b=np.cos(sea.heading), sin_b=np.sin(sea.heading),

@@ -250,3 +250,35 @@ def test_bad_input_is_refused(default_db):
         V.build_vehicle_model(default_db, SimConfig(table=SMALL), _calm(), (3.0, -2.4, -0.1))
     with pytest.raises(ValueError, match="rad/s"):
         V.build_vehicle_model(default_db, SimConfig(table=SMALL), _regular(5.0, 0.0, 0.1), pos)
+
+
+@pytest.mark.parametrize("pos", [(3.0, -2.4, -2.0), (10.0, -6.5, -2.0), (0.0, -9.0, -2.5)])
+def test_tabulated_load_equals_the_database_at_the_nodes(default_db, pos):
+    """Near, blend and far zones: the table's wave load per component (incident-relative) equals
+    HydroDatabase.coefficients' excitation + coupling · ship RAO at a node, and A∞ its own estimate."""
+    from hydro.conventions import incident_phase
+    from hydro.rao import ship_rao
+
+    sea = synthesise("pm", 1.0, 6.0, seed=3, n_components=6, omega_min_rad_s=0.5, omega_max_rad_s=3.0,
+                     heading=math.radians(45.0))
+    model = V.build_vehicle_model(default_db, SimConfig(table=SMALL), sea, pos)
+    xt, _, _, _, _ = V._interp_np(model, np.asarray(pos))
+    for c, (w, h) in enumerate(zip(sea.omega, sea.heading, strict=True)):
+        co = default_db.coefficients(pos, float(w), float(h))
+        want = (co.excitation + co.coupling @ ship_rao(default_db, float(w), float(h)))
+        want = want / complex(incident_phase(float(sea.k[c]), float(h), pos[0], pos[1]))
+        assert np.allclose(xt[c], want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+
+
+def test_a_second_sea_reuses_the_node_table(default_db):
+    pos = (3.0, -2.4, -2.0)
+    seas = [synthesise("pm", 1.0, 6.0, seed=s, n_components=5, omega_min_rad_s=0.5, omega_max_rad_s=3.0)
+            for s in (1, 2)]
+    cfg = SimConfig(table=SMALL)
+    m1 = V.build_vehicle_model(default_db, cfg, seas[1], pos)
+    V._NODE_TABLES.clear()
+    m2 = V.build_vehicle_model(default_db, cfg, seas[0], pos)
+    m3 = V.build_vehicle_model(default_db, cfg, seas[1], pos)  # from the cached node table of seas[0]
+    for name in ("env_s", "env_o", "env_inc", "a_inf", "rad"):
+        assert np.array_equal(getattr(m1, name), getattr(m3, name)), name
+    assert not np.array_equal(m2.env_o, m3.env_o)
