@@ -51,16 +51,16 @@ from numba import njit, prange
 from hydro.config import check_range
 from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
-from hydro.farfield import outgoing_phase, plane_wave_kinematics
+from hydro.farfield import depth_factor, outgoing_phase, plane_wave_kinematics, rotate_axisymmetric
 from hydro.radiation import added_mass_infinite, fit_radiation
 from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.simconfig import SimConfig
 
 RESYNC_STEPS = 500
+"""Steps between exact re-synchronisations of the wave phasors."""
 RAD0 = 16
 """Index of the first radiation state: position 3, quaternion 4, ν 6, slow velocity 3."""
-"""Steps between exact re-synchronisations of the wave phasors."""
 N_COMMANDS = 10
 """Command vector: thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume rate (2, m³/s)."""
 STATUS_OK, STATUS_LEFT_TABLE, STATUS_NONFINITE = 0, 1, 2
@@ -124,11 +124,13 @@ class VehicleModel(NamedTuple):
     sim_dt: float
     refresh_m: float
     ramp_s: float
+    """The wave load rises as ½(1 − cos(πt/ramp_s)) over the first ``ramp_s`` (0: none), s."""
     munk_rate: float
     """1 / the time constant of the slow velocity that drives the Munk terms, 1/s."""
     filter_s: float
     """Time constant of the slowly varying position at which the wave loads and coefficients are taken, s."""
-    """The wave load rises as ½(1 − cos(πt/ramp_s)) over the first ``ramp_s`` (0: none), s."""
+    depth: float
+    """Water depth, m (inf: deep); the tabulated loads are stored divided by the wave's depth decay."""
 
 
 class VehicleState(NamedTuple):
@@ -313,7 +315,19 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
         bar.close()
     if not valid.any():
         raise ValueError(f"no valid node in the coefficient table around {p0.tolist()} m")
+    # divide out the wave's depth decay f(k, z) at the stored frequencies, as the database does for its
+    # envelopes: the loads vary like e^{kz}, which linear interpolation in z would miss by ~3 % at 3 rad/s
+    # between nodes 0.5 m apart; the kernel multiplies f back in at the actual depth
+    decay = np.stack([depth_factor_vec(db.k, float(z), db.cfg.water.depth_m) for z in zs])  # (nz, nω)
+    for h in heads:
+        env_s[h] /= decay[None, None, :, :, None]
+        env_o[h] /= decay[None, None, :, :, None]
+        cpl[h] /= decay[None, None, :, :, None, None]
     _fill_invalid(valid, (a_nodes, b_nodes, *env_s.values(), *env_o.values(), *cpl.values()))
+    for h in heads:  # the AUH-alone part needs no valid node: every depth layer, even one the hull blocks
+        for m, z in enumerate(zs):
+            for iw in range(nw):
+                inc[h][m, iw] = rotate_axisymmetric(db.alone_coefficients(iw, float(z))[2], h) / decay[m, iw]
     a_inf = np.zeros((nx, ny, nz, 6, 6))
     fits = []
     for i, j, m in idx:
@@ -361,6 +375,10 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
         for c in range(nc):
             vel[m, c] = plane_wave_kinematics(float(sea.omega[c]), float(sea.k[c]), float(z), water.g_m_s2,
                                               float(sea.heading[c]), water.depth_m)[0]
+    # the loads are stored divided by the wave's depth decay (node_table), the velocity is divided here; the
+    # kernel puts f(z) back at the actual depth
+    decay = np.stack([depth_factor_vec(sea.k, float(z), water.depth_m) for z in nt.zs])  # (nz, nc)
+    vel /= decay[:, :, None]
     return _assemble(db, cfg, sea, (nt.xs, nt.ys, nt.zs), nt.a_inf, nt.rad, nt.sigma, nt.omc, env_inc, vel,
                      env_s, env_o)
 
@@ -409,7 +427,8 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
         thr_pos=np.array([t.position_m for t in cfg.thrusters]), thr_dir=np.array([t.direction for t in cfg.thrusters]),
         thr_lim=thr_lim, eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]), eng_lim=eng_lim,
         sim_dt=float(cfg.sim_dt_s), refresh_m=float(cfg.table.refresh_m), ramp_s=float(cfg.wave_ramp_s),
-        filter_s=float(cfg.wave_frame_filter_s), munk_rate=1.0 / float(cfg.munk_filter_s))
+        filter_s=float(cfg.wave_frame_filter_s), munk_rate=1.0 / float(cfg.munk_filter_s),
+        depth=float(db.cfg.water.depth_m))
     check_time_step(model)
     return model
 
@@ -515,6 +534,14 @@ def _bracket(ax, v):
 
 
 @njit(cache=True)
+def _depth_decay(k, z, depth):
+    """f(z) of a linear wave's potential: e^{kz}, or cosh(k(z + h))/cosh(kh) (as hydro.farfield.depth_factor)."""
+    if math.isinf(depth) or k * depth > 20.0:
+        return math.exp(k * z)
+    return math.cosh(k * (z + depth)) / math.cosh(k * depth)
+
+
+@njit(cache=True)
 def _refresh(m, s, b, p):
     """Interpolate the table at position p into the per-simulation cache of simulation b."""
     tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
@@ -575,6 +602,12 @@ def _refresh(m, s, b, p):
                 xt[c, d] += wz * m.env_inc[kk, c, d]
             for d in range(3):
                 ut[c, d] += wz * m.vel_inc[kk, c, d]
+    for c in range(nc):  # the wave's depth decay at p, divided out of the table
+        f = _depth_decay(m.k[c], p[2], m.depth)
+        for d in range(6):
+            xt[c, d] *= f
+        for d in range(3):
+            ut[c, d] *= f
     s.minv[b][:, :] = np.linalg.inv(m.mass_rb + ainf)
     for d in range(3):
         s.ref[b, d] = p[d]
@@ -851,14 +884,14 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
                 break
             _unpack(s, b, xr, xi)
         _actuate(m, act, cmd, dt, lag, trig, tau)
-        # the slowly varying position this step moves to (first-order filter of the CG position)
+        # the slowly varying position this step moves to (second-order low-pass of the CG position)
         for d in range(3):
             if wf > 0.0:  # critically damped 2nd-order filter: wave-frequency motion leaks ∝ 1/(ωτ)²
                 prate[d] = pbar[3 + d] + dt * (wf * wf * (y[d] - pbar[d]) - 2.0 * wf * pbar[3 + d])
                 dpb[d] = dt * prate[d]
-            else:
+            else:  # the instantaneous CG: p̄ goes to the predicted end-of-step position
                 prate[d] = 0.0
-                dpb[d] = y[d] - pbar[d]
+                dpb[d] = y[d] + dt * y[7 + d] - pbar[d]
         # wave load at mid-step (the phasors advanced half a step in time and along the filtered path) and,
         # in the same pass, the phasors at the end of the step (one sweep over the components)
         resync = (nstep + 1) % RESYNC_STEPS == 0
@@ -966,6 +999,17 @@ def _weights_np(ax: np.ndarray, v: float) -> np.ndarray:
     return np.array([np.interp(v, ax, row) for row in np.eye(len(ax))])
 
 
+def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """The wave's depth decay f(z) for wavenumbers ``k`` (the numpy form of the kernel's)."""
+    return np.array([float(depth_factor(float(kk), z, depth)) for kk in k])
+
+
+def _inside_np(m: VehicleModel, p: np.ndarray) -> bool:
+    """Whether p lies in the table's box (an axis of one node is free), as the kernel's refresh decides."""
+    tol = 1e-6
+    return all(len(ax) == 1 or ax[0] - tol <= v <= ax[-1] + tol for ax, v in zip((m.xs, m.ys, m.zs), p, strict=True))
+
+
 def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
     """Table at p by tensor-product linear weights (numpy twin of the kernel's refresh)."""
     wx, wy, wz = _weights_np(m.xs, p[0]), _weights_np(m.ys, p[1]), _weights_np(m.zs, p[2])
@@ -977,6 +1021,8 @@ def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
     xt = (np.einsum("ijk,ijkcd->cd", w3, m.env_s) * rs[:, None] + np.einsum("ijk,ijkcd->cd", w3, m.env_o) * ro[:, None]
           + np.einsum("k,kcd->cd", wz, m.env_inc))
     ut = np.einsum("k,kcd->cd", wz, m.vel_inc)
+    f = np.asarray(depth_factor_vec(m.k, float(p[2]), m.depth))
+    xt, ut = xt * f[:, None], ut * f[:, None]
     ainf = np.einsum("ijk,ijkde->de", w3, m.a_inf)
     cr = np.einsum("ijk,ijkpde->pde", w3, m.rad)
     return xt, ut, np.linalg.inv(m.mass_rb + ainf), ainf, cr
@@ -1031,11 +1077,18 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
     nj = len(m.sigma)
     out = np.zeros((nb, n_steps, 13))
     for b in range(nb):
-        cache = None
+        cache = _interp_np(m, s.ref[b]) if np.all(np.isfinite(s.ref[b])) else None
         for i in range(n_steps):
+            if s.status[b] != STATUS_OK:
+                out[b, i:] = np.nan
+                break
             y = s.y[b]
             pbar = s.pbar[b, :3].copy()
             if cache is None or np.sum((pbar - s.ref[b]) ** 2) > m.refresh_m**2:
+                if not _inside_np(m, pbar):
+                    s.status[b] = STATUS_LEFT_TABLE
+                    out[b, i:] = np.nan
+                    break
                 cache = _interp_np(m, pbar)
                 s.ref[b] = pbar
             xt, ut, minv, ainf, cr = cache
@@ -1044,7 +1097,7 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
                 prate = s.pbar[b, 3:] + dt * (wf * wf * (y[:3] - pbar) - 2.0 * wf * s.pbar[b, 3:])
                 dpb = dt * prate
             else:
-                prate, dpb = np.zeros(3), y[:3] - pbar
+                prate, dpb = np.zeros(3), y[:3] + dt * y[7:10] - pbar
             dl = -0.5 * m.k * (m.cos_b * dpb[0] + m.sin_b * dpb[1])
             pm = s.phasor[b] * np.exp(0.5j * m.omega * dt) * (1 - 0.5 * dl**2 + 1j * dl)
             tm = s.t[b] + 0.5 * dt

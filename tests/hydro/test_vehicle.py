@@ -71,7 +71,7 @@ def test_numba_kernel_and_numpy_twin_agree(default_db):
     n = 600
     rec, eta = np.zeros((1, n + 1, 13)), np.zeros((1, n + 1))
     V.advance(model, s1, cmd, n, 1, rec, eta, 0)
-    slow = V.advance_numpy(model, s2, cmd, n)
+    slow = np.concatenate([V.advance_numpy(model, s2, cmd, n // 3) for _ in range(3)], axis=1)  # in chunks
     assert s1.status[0] == V.STATUS_OK
     assert np.allclose(rec[0, 1:], slow[0], rtol=1e-8, atol=1e-10)
     assert np.allclose(s1.act, s2.act, rtol=1e-12)
@@ -255,7 +255,7 @@ def test_bad_input_is_refused(default_db):
 @pytest.mark.parametrize("pos", [(3.0, -2.4, -2.0), (10.0, -6.5, -2.0), (0.0, -9.0, -2.5)])
 def test_tabulated_load_equals_the_database_at_the_nodes(default_db, pos):
     """Near, blend and far zones: the table's wave load per component (incident-relative) equals
-    HydroDatabase.coefficients' excitation + coupling · ship RAO at a node, and A∞ its own estimate."""
+    HydroDatabase.coefficients' excitation + coupling · ship RAO at a node."""
     from hydro.conventions import incident_phase
     from hydro.rao import ship_rao
 
@@ -267,7 +267,9 @@ def test_tabulated_load_equals_the_database_at_the_nodes(default_db, pos):
         co = default_db.coefficients(pos, float(w), float(h))
         want = (co.excitation + co.coupling @ ship_rao(default_db, float(w), float(h)))
         want = want / complex(incident_phase(float(sea.k[c]), float(h), pos[0], pos[1]))
-        assert np.allclose(xt[c], want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+        # the table takes the wave's depth decay f(k, z) at each component's own k, the database interpolates
+        # f · envelope between its stored frequencies: both second-order accurate, up to ~1 % apart
+        assert np.linalg.norm(xt[c] - want) < 1e-2 * np.linalg.norm(want)
 
 
 def test_a_second_sea_reuses_the_node_table(default_db):
@@ -282,3 +284,23 @@ def test_a_second_sea_reuses_the_node_table(default_db):
     for name in ("env_s", "env_o", "env_inc", "a_inf", "rad"):
         assert np.array_equal(getattr(m1, name), getattr(m3, name)), name
     assert not np.array_equal(m2.env_o, m3.env_o)
+
+
+def test_a_depth_layer_inside_the_hull_still_carries_the_incident_load(default_db):
+    """Just under the keel the box's upper layer lies in the hull: the AUH-alone load must still be there,
+    and between layers the table follows the database (the depth decay is divided out, then put back)."""
+    from hydro.conventions import incident_phase
+    from hydro.rao import ship_rao
+
+    pos = (0.0, 0.0, -1.5)
+    sea = synthesise("pm", 1.0, 6.0, seed=5, n_components=4, omega_min_rad_s=0.8, omega_max_rad_s=3.0)
+    model = V.build_vehicle_model(default_db, SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.5)),
+                                  sea, pos)
+    assert np.abs(model.env_inc).min(axis=(1, 2)).min() > 0  # every layer
+    p = np.array([0.0, 0.0, -1.2])  # reachable, between the z = −1.5 node and the blocked z = −1.0 layer
+    xt, _, _, _, _ = V._interp_np(model, p)
+    for c, (w, h) in enumerate(zip(sea.omega, sea.heading, strict=True)):
+        co = default_db.coefficients(p, float(w), float(h))
+        want = (co.excitation + co.coupling @ ship_rao(default_db, float(w), float(h)))
+        want = want / complex(incident_phase(float(sea.k[c]), float(h), p[0], p[1]))
+        assert np.linalg.norm(xt[c] - want) < 0.03 * np.linalg.norm(want)
