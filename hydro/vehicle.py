@@ -25,6 +25,8 @@ Newton–Euler in ship axes (the mean ship frame is inertial), per simulation::
   load relative to that wave: the AUH-alone part, the ship's scattered part (envelope × the phase of the
   scattered wave, as the database interpolates it) and the part radiated by the ship's own RAO motion
   (envelope × e^{−ikd}); each envelope is tabulated and interpolated, the phases are evaluated exactly.
+  Pressure has no moment about the axis of a hull of revolution, so the component of the potential-flow
+  moment along the tilted AUH's axis (which the upright-body data would otherwise give it) is removed.
 - Munk moment of manoeuvring on the slowly varying velocity v̄ relative to the current (a state,
   low-passed with ``munk_filter_s``); it makes the disc pitch-unstable above ≈ 0.4 m/s of through-water
   speed, as potential flow says (A33 − A11 ≈ 254 kg against K55 = 44.5 N·m/rad).
@@ -711,9 +713,17 @@ def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     fs[0] = r[0, 0] * f0 + r[0, 1] * f1 + r[0, 2] * f2 + fw[0] - g0
     fs[1] = r[1, 0] * f0 + r[1, 1] * f1 + r[1, 2] * f2 + fw[1] - g1
     fs[2] = r[2, 0] * f0 + r[2, 1] * f1 + r[2, 2] * f2 + fw[2] - g2
-    fs[3] = r[0, 0] * f3 + r[0, 1] * f4 + r[0, 2] * f5 + fw[3] - g3 - (wh1 * l2 - wh2 * l1) - (s1 * p2 - s2 * p1)
-    fs[4] = r[1, 0] * f3 + r[1, 1] * f4 + r[1, 2] * f5 + fw[4] - g4 - (wh2 * l0 - wh0 * l2) - (s2 * p0 - s0 * p2)
-    fs[5] = r[2, 0] * f3 + r[2, 1] * f4 + r[2, 2] * f5 + fw[5] - g5 - (wh0 * l1 - wh1 * l0) - (s0 * p1 - s1 * p0)
+    # potential-flow moment (waves − radiation memory − Munk): pressure acts normal to a hull of revolution,
+    # so it has no moment about the hull's own axis n = R e_z; the upright-body data would give it one once
+    # the AUH tilts (and spin it up), so that component is removed
+    m0 = fw[3] - g3 - (s1 * p2 - s2 * p1)
+    m1 = fw[4] - g4 - (s2 * p0 - s0 * p2)
+    m2 = fw[5] - g5 - (s0 * p1 - s1 * p0)
+    n0, n1, n2 = r[0, 2], r[1, 2], r[2, 2]
+    mn = m0 * n0 + m1 * n1 + m2 * n2
+    fs[3] = r[0, 0] * f3 + r[0, 1] * f4 + r[0, 2] * f5 + m0 - mn * n0 - (wh1 * l2 - wh2 * l1)
+    fs[4] = r[1, 0] * f3 + r[1, 1] * f4 + r[1, 2] * f5 + m1 - mn * n1 - (wh2 * l0 - wh0 * l2)
+    fs[5] = r[2, 0] * f3 + r[2, 1] * f4 + r[2, 2] * f5 + m2 - mn * n2 - (wh0 * l1 - wh1 * l0)
     for d in range(6):
         acc = 0.0
         for e in range(6):
@@ -1054,8 +1064,12 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarra
     f_b += tau - m.lin_damp @ nu_b
     inertia_s = rot @ np.diag(np.diag(m.mass_rb)[3:]) @ rot.T
     slow = vbar - m.current
-    f_s = tr @ f_b + fw - frad
-    f_s[3:] -= np.cross(om_s, inertia_s @ om_s) + np.cross(slow, ainf[:3, :3] @ slow)
+    pot = fw - frad
+    pot[3:] -= np.cross(slow, ainf[:3, :3] @ slow)
+    axis = rot[:, 2]
+    pot[3:] -= (pot[3:] @ axis) * axis  # no pressure moment about the axis of a hull of revolution
+    f_s = tr @ f_b + pot
+    f_s[3:] -= np.cross(om_s, inertia_s @ om_s)
     return np.concatenate([nu_s[:3], qdot, minv @ f_s, vbar_dot])
 
 
