@@ -136,6 +136,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from hydro.plots import plot_records
     from hydro.simconfig import load_sim_config
     from hydro.simulate import (
+        STATUS_TEXT,
         commands_from,
         describe,
         irregular_sea,
@@ -144,7 +145,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         simulate,
         write_simulation_csv,
     )
-    from hydro.vehicle import STATUS_OK, STATUS_TEXT
+    from hydro.vehicle import STATUS_OK
 
     cfg = load_sim_config(args.config)
     db = HydroDatabase(_database_path(args))
@@ -176,8 +177,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     print(f"AUH significant motion (4σ after the first quarter): {describe(significant(rec.auh))}")
     if rec.status != STATUS_OK:
         last = rec.t_s[np.isfinite(rec.auh[:, 0])][-1]
-        print(f"auh: warning: the simulation stopped at t = {last:.1f} s: the AUH {STATUS_TEXT[rec.status]} "
-              f"(enlarge table.half_width_m / half_height_m in {args.config}); the CSV ends there", file=sys.stderr)
+        hint = (f" (enlarge table.half_width_m / half_height_m in {args.config})" if rec.status == 1 else "")
+        print(f"auh: warning: the simulation stopped at t = {last:.1f} s: the AUH {STATUS_TEXT[rec.status]}{hint}; "
+              "the CSV ends there", file=sys.stderr)
         return 1
     return 0
 

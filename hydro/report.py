@@ -215,7 +215,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     from hydro.plots import plot_records
     from hydro.response import auh_motion_record, ship_motion_record
     from hydro.simconfig import TableConfig, load_sim_config
-    from hydro.simulate import describe, rao_damping, significant, simulate, wave_frequency
+    from hydro.simulate import STATUS_TEXT, describe, rao_damping, significant, simulate, wave_frequency
 
     sim_cfg = load_sim_config(SIM_CONFIG)
     sim_cfg = dataclasses.replace(sim_cfg, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.5,
@@ -248,7 +248,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
                   f"- RAO superposition, 4σ: {describe(sig_rao)}",
                   f"- Cummins time domain, 4σ of the wave-frequency part: {describe(sig_td)}; slow drift over "
                   f"{t_done:.0f} s: ({', '.join(f'{v:.2f}' for v in drift)}) m"
-                  + ("" if sim.status == 0 else " (it left the coefficient table there)"),
+                  + ("" if sim.status == 0 else f" (then it {STATUS_TEXT[sim.status]})"),
                   f"- Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s (the P–M energy "
                   "above 3.5 rad/s, about 2 %, is left out).", ""]
 

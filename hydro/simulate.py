@@ -41,7 +41,7 @@ class SimulationRecord(NamedTuple):
     ship: np.ndarray
     """Ship motion about its mean pose (n, 6): m, rad."""
     status: int
-    """:data:`hydro.vehicle.STATUS_OK`, or why the run stopped early (its rows after that are NaN)."""
+    """:data:`hydro.vehicle.STATUS_OK`, or why the run stopped early (:data:`STATUS_TEXT`; rows after are NaN)."""
 
 
 def regular_sea(db: HydroDatabase, omega_rad_s: float, amplitude_m: float, heading: float) -> SeaState:
@@ -101,11 +101,42 @@ def simulate(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence
     state = V.initial_state(model, sea.amplitude[None], sea.phase[None], start[None], volume0_m3=vol)
     cmd = np.zeros(V.N_COMMANDS) if commands is None else commands
     res = V.run(model, state, cmd, duration_s, cfg.ctrl_dt_s)[0]
+    status = res.status
+    hit = _first_contact(db, res.pose[:, :3])
+    if hit is not None:  # the record ends where the AUH touches the hull or breaks the surface
+        i, status = hit
+        res.pose[i + 1:] = np.nan
+        res.eta_m[i + 1:] = np.nan
     auh = res.pose - np.concatenate([start, [0.0, 0.0, 0.0]])
     ok = np.isfinite(auh[:, 0])
     auh[ok, 5] = np.unwrap(auh[ok, 5])
     ship = np.full_like(auh, np.nan) if alone else ship_motion_record(db, sea, res.t_s)
-    return SimulationRecord(res.t_s, res.eta_m, auh, ship, res.status)
+    return SimulationRecord(res.t_s, res.eta_m, auh, ship, status)
+
+
+STATUS_HULL, STATUS_SURFACE = 3, 4
+"""Why a run stopped beyond :data:`hydro.vehicle.STATUS_TEXT`: the AUH touched the hull, or broke the surface."""
+STATUS_TEXT = {**V.STATUS_TEXT, STATUS_HULL: "touched the ship's hull", STATUS_SURFACE: "broke the surface"}
+
+
+def _first_contact(db: HydroDatabase, pos_s: np.ndarray) -> tuple[int, int] | None:
+    """First record (index, status) at which the AUH breaks the surface or overlaps the ship's hull.
+
+    The AUH is taken as its upright envelope (radius, top and bottom BG-offset from the CG), the test of
+    :meth:`hydro.bodies.AUH.check_position`.
+    """
+    ok = np.isfinite(pos_s[:, 0])
+    x, y, z = (np.where(ok, pos_s[:, d], 0.0) for d in range(3))
+    auh, ship = db.auh, db.ship
+    top = z + db.cfg.auh.bg_m + auh.half_height
+    bottom = z + db.cfg.auh.bg_m - auh.half_height
+    surface = ok & (top >= 0.0)
+    hull = ok & (ship.horizontal_distance(x, y) < auh.radius) & (bottom < 0.0) & (top > -db.cfg.ship.draft_m)
+    bad = np.nonzero(surface | hull)[0]
+    if not len(bad):
+        return None
+    i = int(bad[0])
+    return i, (STATUS_SURFACE if surface[i] else STATUS_HULL)
 
 
 def write_simulation_csv(path: Path, rec: SimulationRecord) -> Path:

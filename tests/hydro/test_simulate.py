@@ -151,3 +151,22 @@ def test_bad_sim_config_names_the_field(tmp_path, data, match):
     p.write_text(yaml.safe_dump(data))
     with pytest.raises(ValueError, match=match):
         load_sim_config(p)
+
+
+@pytest.mark.parametrize("position, why", [(("0", "-3", "-1.5"), "broke the surface"),
+                                           (("0", "0", "-1.5"), "touched the ship's hull")])
+def test_simulate_stops_where_the_auh_surfaces_or_hits_the_hull(tmp_path, sim_yaml, capsys, position, why):
+    """With both buoyancy engines at +500 ml the AUH rises (≈ 0.14 m/s): beside the ship it breaks the
+    surface, under it it meets the keel; the CSV ends with the first record in contact and the command
+    exits 1."""
+    out = tmp_path / "rise.csv"
+    code = main(["simulate", "--config", str(sim_yaml), "--regular", "--omega-rad-s", "1.0", "--amplitude-m", "0.01",
+                 "--heading-deg", "0", "--position", *position, "--duration-s", "40", "--buoyancy-ml", "500", "500",
+                 "--out", str(out)])
+    assert code == 1
+    assert why in capsys.readouterr().err
+    rows = _rows(out)
+    assert 20 < len(rows) < 401
+    tops = [-1.5 + float(r["heave_m"]) + 0.037 + 0.22 for r in rows[-2:]]
+    limit = 0.0 if why == "broke the surface" else -0.3  # the surface, or the tiny ship's keel
+    assert tops[0] < limit <= tops[1]  # the last row is the first in contact
