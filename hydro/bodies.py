@@ -137,15 +137,28 @@ class AUH:
         out[3, 3] = out[4, 4] = k
         return out
 
+    def contact(self, pos_s: np.ndarray, ship: Ship) -> tuple[np.ndarray, np.ndarray]:
+        """(breaks the surface, overlaps the ship's hull) for the upright AUH at CG positions ``pos_s`` (…, 3) m.
+
+        Boolean arrays of shape …; a NaN position is neither.
+        """
+        p = np.asarray(pos_s, dtype=float)
+        x, y, z = p[..., 0], p[..., 1], p[..., 2]
+        top = z + self.cfg.bg_m + self.half_height
+        bottom = z + self.cfg.bg_m - self.half_height
+        surface = top >= 0.0
+        hull = (ship.horizontal_distance(x, y) < self.radius) & (bottom < 0.0) & (top > -ship.cfg.draft_m)
+        return surface, hull
+
     def check_position(self, pos_s: np.ndarray | tuple[float, float, float], ship: Ship) -> None:
         """Raise ``ValueError`` if the AUH at CG position ``pos_s`` (m) pierces the surface or the hull."""
         x, y, z = (float(v) for v in pos_s)
-        top = z + self.cfg.bg_m + self.half_height
-        if top >= 0.0:
+        surface, hull = self.contact(np.array([x, y, z]), ship)
+        if surface:
+            top = z + self.cfg.bg_m + self.half_height
             raise ValueError(f"position z = {z} m puts the AUH's top at {top:.3f} m, above the free surface; "
                              f"allowed z < {-(self.cfg.bg_m + self.half_height):.3f} m")
-        bottom = z + self.cfg.bg_m - self.half_height
-        if ship.horizontal_distance(x, y) < self.radius and bottom < 0.0 and top > -ship.cfg.draft_m:
+        if hull:
             raise ValueError(
                 f"position ({x}, {y}, {z}) m puts the AUH (radius {self.radius} m) inside the ship's hull "
                 f"(|x| ≤ {ship.cfg.length_m / 2} m, |y| ≤ {ship.cfg.beam_m / 2} m, z ≥ {-ship.cfg.draft_m} m); "

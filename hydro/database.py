@@ -149,6 +149,13 @@ class HydroDatabase:
         """Return ``omega`` (rad/s) or raise ``ValueError`` if outside the stored frequencies."""
         return check_range("omega (rad/s)", omega, float(self.omegas[0]), float(self.omegas[-1]))
 
+    def check_band(self, omegas: np.ndarray) -> None:
+        """Raise ``ValueError`` unless all of a sea's component frequencies (rad/s) lie in the stored band."""
+        lo, hi = float(np.min(omegas)), float(np.max(omegas))
+        if lo < self.omegas[0] or hi > self.omegas[-1]:
+            raise ValueError(f"sea components span {lo:.3f}–{hi:.3f} rad/s; the database holds "
+                             f"[{self.omegas[0]:g}, {self.omegas[-1]:g}] rad/s: synthesise within that band")
+
     def check_heading(self, heading: float) -> float:
         """Return the heading (rad) in [0, 2π) or raise ``ValueError`` if the database cannot give it."""
         h = float(np.mod(float(heading), 2 * np.pi))

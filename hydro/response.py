@@ -19,13 +19,6 @@ from hydro.rao import ExtraDamping, auh_rao, ship_rao
 from hydro.seastate import SeaState
 
 
-def _check_band(db: HydroDatabase, sea: SeaState) -> None:
-    lo, hi = float(sea.omega.min()), float(sea.omega.max())
-    if lo < db.omegas[0] or hi > db.omegas[-1]:
-        raise ValueError(f"sea components span {lo:.3f}–{hi:.3f} rad/s; the database holds "
-                         f"[{db.omegas[0]:g}, {db.omegas[-1]:g}] rad/s: synthesise within that band")
-
-
 def _superpose(raos: np.ndarray, sea: SeaState, t_s: np.ndarray) -> np.ndarray:
     """Σ_n Re(RAO_n a_n e^{i(ω_n t + φ_n)}) for RAOs (n, 6) → (len(t), 6)."""
     c = raos * (sea.amplitude * np.exp(1j * sea.phase))[:, None]  # (n, 6)
@@ -34,7 +27,7 @@ def _superpose(raos: np.ndarray, sea: SeaState, t_s: np.ndarray) -> np.ndarray:
 
 def ship_motion_record(db: HydroDatabase, sea: SeaState, t_s: np.ndarray) -> np.ndarray:
     """Ship motion (len(t), 6): m for surge, sway, heave; rad for roll, pitch, yaw (about its CG)."""
-    _check_band(db, sea)
+    db.check_band(sea.omega)
     raos = np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)])
     return _superpose(raos, sea, np.asarray(t_s, dtype=float))
 
@@ -42,7 +35,7 @@ def ship_motion_record(db: HydroDatabase, sea: SeaState, t_s: np.ndarray) -> np.
 def auh_motion_record(db: HydroDatabase, sea: SeaState, t_s: np.ndarray, pos_s: Sequence[float], *,
                       alone: bool = False, damping: ExtraDamping | None = None) -> np.ndarray:
     """AUH motion about its mean pose at ``pos_s`` (len(t), 6), m and rad, beside the moving ship."""
-    _check_band(db, sea)
+    db.check_band(sea.omega)
     out = []
     for w, h in zip(sea.omega, sea.heading, strict=True):
         k = wavenumber(float(w), db.cfg.water.depth_m, db.cfg.water.g_m_s2)

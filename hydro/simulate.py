@@ -122,16 +122,9 @@ STATUS_TEXT = {**V.STATUS_TEXT, STATUS_HULL: "touched the ship's hull", STATUS_S
 def _first_contact(db: HydroDatabase, pos_s: np.ndarray) -> tuple[int, int] | None:
     """First record (index, status) at which the AUH breaks the surface or overlaps the ship's hull.
 
-    The AUH is taken as its upright envelope (radius, top and bottom BG-offset from the CG), the test of
-    :meth:`hydro.bodies.AUH.check_position`.
+    The test is :meth:`hydro.bodies.AUH.contact`, the one behind the database's position check.
     """
-    ok = np.isfinite(pos_s[:, 0])
-    x, y, z = (np.where(ok, pos_s[:, d], 0.0) for d in range(3))
-    auh, ship = db.auh, db.ship
-    top = z + db.cfg.auh.bg_m + auh.half_height
-    bottom = z + db.cfg.auh.bg_m - auh.half_height
-    surface = ok & (top >= 0.0)
-    hull = ok & (ship.horizontal_distance(x, y) < auh.radius) & (bottom < 0.0) & (top > -db.cfg.ship.draft_m)
+    surface, hull = db.auh.contact(pos_s, db.ship)
     bad = np.nonzero(surface | hull)[0]
     if not len(bad):
         return None

@@ -274,7 +274,7 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
     heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
     for h in heads:
         db.check_heading(h)
-    key = (id(db), cfg.table, tuple(np.round(p0, 9)), heads, alone)
+    key = (str(db.path.resolve()), db.cfg.sha256(), cfg.table, tuple(np.round(p0, 9)), heads, alone)
     hit = _NODE_TABLES.get(key)
     if hit is not None:
         return hit
@@ -353,7 +353,7 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
     a new sea with the same headings then costs a fraction of a second. ``alone`` leaves the ship out (its
     scattered and radiated waves).
     """
-    _check_sea(db, sea)
+    db.check_band(sea.omega)
     comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
     nt = node_table(db, cfg, start_s, list(comp_head), alone=alone, progress=progress)
     nx, ny, nz, nc = len(nt.xs), len(nt.ys), len(nt.zs), len(sea.omega)
@@ -383,13 +383,6 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
     vel /= decay[:, :, None]
     return _assemble(db, cfg, sea, (nt.xs, nt.ys, nt.zs), nt.a_inf, nt.rad, nt.sigma, nt.omc, env_inc, vel,
                      env_s, env_o)
-
-
-def _check_sea(db: HydroDatabase, sea: SeaState) -> None:
-    lo, hi = float(sea.omega.min()), float(sea.omega.max())
-    if lo < db.omegas[0] or hi > db.omegas[-1]:
-        raise ValueError(f"sea components span {lo:.3f}–{hi:.3f} rad/s; the database holds "
-                         f"[{db.omegas[0]:g}, {db.omegas[-1]:g}] rad/s: synthesise within that band")
 
 
 def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
