@@ -170,6 +170,16 @@ class VehicleState(NamedTuple):
     """(nb, 6, 6): A∞ at ``ref`` (ship axes)."""
     cr: np.ndarray
     """(nb, 6, 6J): radiation residues at ``ref``, cr[b, d, 6j + e] = C_j[d, e]."""
+    cur: np.ndarray
+    """(nb, 3): current velocity, ship axes, m/s (per simulation: scenario randomisation)."""
+    quad: np.ndarray
+    """(nb, 6): quadratic drag per DOF."""
+    mrb: np.ndarray
+    """(nb, 6, 6): rigid-body mass matrix about the CG."""
+    lind: np.ndarray
+    """(nb, 6, 6): linear damping, body frame."""
+    phys: np.ndarray
+    """(nb, 4): ρ g V (N), m g (N), BG (m), ρ g (N/m³)."""
 
 
 # ----------------------------------------------------------------------------------------- table
@@ -443,7 +453,11 @@ def check_time_step(model: VehicleModel) -> None:
 def initial_state(model: VehicleModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
                   euler0: np.ndarray | None = None, nu0: np.ndarray | None = None,
                   volume0_m3: np.ndarray | None = None) -> VehicleState:
-    """States of a batch: amplitudes and phases (nb, nc), starts (nb, 3) m, attitudes (nb, 3) rad (roll, pitch, yaw)."""
+    """States of a batch: amplitudes and phases (nb, nc), starts (nb, 3) m, attitudes (nb, 3) rad (roll, pitch, yaw).
+
+    The vehicle's parameters (current, drag, mass matrix, linear damping, ``phys``) start as the model's, one
+    copy per simulation, which a caller may then change per simulation (scenario randomisation).
+    """
     amp = np.atleast_2d(np.asarray(sea_amplitude, dtype=float))
     ph = np.atleast_2d(np.asarray(sea_phase, dtype=float))
     nb, nc = amp.shape
@@ -468,7 +482,10 @@ def initial_state(model: VehicleModel, sea_amplitude: np.ndarray, sea_phase: np.
                         pbar=np.concatenate([start, np.zeros((nb, 3))], axis=1),
                         ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
                         ut=np.zeros((nb, nc, 3), dtype=complex), minv=np.zeros((nb, 6, 6)),
-                        ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)))
+                        ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
+                        cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
+                        mrb=np.repeat(model.mass_rb[None], nb, axis=0),
+                        lind=np.repeat(model.lin_damp[None], nb, axis=0), phys=np.repeat(model.phys[None], nb, axis=0))
 
 
 def euler_to_quaternion(e: np.ndarray) -> np.ndarray:
@@ -603,7 +620,7 @@ def _refresh(m, s, b, p):
             xt[c, d] *= f
         for d in range(3):
             ut[c, d] *= f
-    s.minv[b][:, :] = np.linalg.inv(m.mass_rb + ainf)
+    s.minv[b][:, :] = np.linalg.inv(s.mrb[b] + ainf)
     for d in range(3):
         s.ref[b, d] = p[d]
     return True
@@ -625,7 +642,7 @@ def _rot_at(y, i, r):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
+def _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     """dy/dt with the wave load fw, orbital velocity uw (ship axes) and thruster wrench tau (body) held.
 
     Newton–Euler in ship axes (inertial): (M_RB,s + A∞) ν̇_s = F_s − ω_s × (I_s ω_s), ν_s = (v, ω) in ship
@@ -661,12 +678,14 @@ def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     w0 = r[0, 0] * wh0 + r[1, 0] * wh1 + r[2, 0] * wh2
     w1 = r[0, 1] * wh0 + r[1, 1] * wh1 + r[2, 1] * wh2
     w2 = r[0, 2] * wh0 + r[1, 2] * wh1 + r[2, 2] * wh2
-    c0, c1, c2 = uw[0] + m.current[0], uw[1] + m.current[1], uw[2] + m.current[2]
+    cur, mrb = s.cur[b], s.mrb[b]
+    c0, c1, c2 = uw[0] + cur[0], uw[1] + cur[1], uw[2] + cur[2]
     u0 = v0 - (r[0, 0] * c0 + r[1, 0] * c1 + r[2, 0] * c2)
     u1 = v1 - (r[0, 1] * c0 + r[1, 1] * c1 + r[2, 1] * c2)
     u2 = v2 - (r[0, 2] * c0 + r[1, 2] * c1 + r[2, 2] * c2)
     # body-frame loads: restoring (weight at the CG, buoyancy BG above it), buoyancy engines, drag, damping
-    rho_gv, weight, bg, rg = m.phys[0], m.phys[1], m.phys[2], m.phys[3]
+    ph = s.phys[b]
+    rho_gv, weight, bg, rg = ph[0], ph[1], ph[2], ph[3]
     ez0, ez1, ez2 = r[2, 0], r[2, 1], r[2, 2]  # Rᵀ e_z
     net = rho_gv - weight
     f3 = -bg * rho_gv * ez1
@@ -679,14 +698,14 @@ def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
         f3 += fb * (py * ez2 - pz * ez1)
         f4 += fb * (pz * ez0 - px * ez2)
         f5 += fb * (px * ez1 - py * ez0)
-    q = m.quad
+    q = s.quad[b]
     f0 = net * ez0 - q[0] * abs(u0) * u0
     f1 = net * ez1 - q[1] * abs(u1) * u1
     f2 = net * ez2 - q[2] * abs(u2) * u2
     f3 -= q[3] * abs(w0) * w0
     f4 -= q[4] * abs(w1) * w1
     f5 -= q[5] * abs(w2) * w2
-    ld = m.lin_damp
+    ld = s.lind[b]
     f0 += tau[0] - (ld[0, 0] * v0 + ld[0, 1] * v1 + ld[0, 2] * v2 + ld[0, 3] * w0 + ld[0, 4] * w1 + ld[0, 5] * w2)
     f1 += tau[1] - (ld[1, 0] * v0 + ld[1, 1] * v1 + ld[1, 2] * v2 + ld[1, 3] * w0 + ld[1, 4] * w1 + ld[1, 5] * w2)
     f2 += tau[2] - (ld[2, 0] * v0 + ld[2, 1] * v1 + ld[2, 2] * v2 + ld[2, 3] * w0 + ld[2, 4] * w1 + ld[2, 5] * w2)
@@ -694,11 +713,11 @@ def _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     f4 += tau[4] - (ld[4, 0] * v0 + ld[4, 1] * v1 + ld[4, 2] * v2 + ld[4, 3] * w0 + ld[4, 4] * w1 + ld[4, 5] * w2)
     f5 += tau[5] - (ld[5, 0] * v0 + ld[5, 1] * v1 + ld[5, 2] * v2 + ld[5, 3] * w0 + ld[5, 4] * w1 + ld[5, 5] * w2)
     # total load in ship axes: R f_b + waves − radiation memory − gyroscopic − Munk
-    i0, i1, i2 = m.mass_rb[3, 3] * w0, m.mass_rb[4, 4] * w1, m.mass_rb[5, 5] * w2  # I_b ω_b
+    i0, i1, i2 = mrb[3, 3] * w0, mrb[4, 4] * w1, mrb[5, 5] * w2  # I_b ω_b
     l0 = r[0, 0] * i0 + r[0, 1] * i1 + r[0, 2] * i2  # R I_b ω_b = I_s ω_s
     l1 = r[1, 0] * i0 + r[1, 1] * i1 + r[1, 2] * i2
     l2 = r[2, 0] * i0 + r[2, 1] * i1 + r[2, 2] * i2
-    s0, s1, s2 = y[13] - m.current[0], y[14] - m.current[1], y[15] - m.current[2]
+    s0, s1, s2 = y[13] - cur[0], y[14] - cur[1], y[15] - cur[2]
     p0 = ainf[0, 0] * s0 + ainf[0, 1] * s1 + ainf[0, 2] * s2
     p1 = ainf[1, 0] * s0 + ainf[1, 1] * s1 + ainf[1, 2] * s2
     p2 = ainf[2, 0] * s0 + ainf[2, 1] * s1 + ainf[2, 2] * s2
@@ -915,16 +934,16 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
                 xmid[6 * j + e] = eh_r[j] * y[ic] - eh_i[j] * y[ic + n6] + gh_r[j] * nun[e]
         _matvec6(cr, xmid, frad)
         # RK4 of the rigid body (16 states) with the wave, radiation and actuator loads held
-        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, y, k1, r, work)
+        _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, y, k1, r, work)
         for j in range(RAD0):
             tmp[j] = y[j] + 0.5 * dt * k1[j]
-        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k2, r, work)
+        _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, tmp, k2, r, work)
         for j in range(RAD0):
             tmp[j] = y[j] + 0.5 * dt * k2[j]
-        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k3, r, work)
+        _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, tmp, k3, r, work)
         for j in range(RAD0):
             tmp[j] = y[j] + dt * k3[j]
-        _rhs(m, minv, ainf, frad, fw, uw, tau, vol, tmp, k4, r, work)
+        _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, tmp, k4, r, work)
         ok = True
         for j in range(RAD0):
             y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
@@ -1013,7 +1032,7 @@ def _inside_np(m: VehicleModel, p: np.ndarray) -> bool:
     return all(len(ax) == 1 or ax[0] - tol <= v <= ax[-1] + tol for ax, v in zip((m.xs, m.ys, m.zs), p, strict=True))
 
 
-def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
+def _interp_np(m: VehicleModel, p: np.ndarray, mass_rb: np.ndarray) -> tuple[np.ndarray, ...]:
     """Table at p by tensor-product linear weights (numpy twin of the kernel's refresh)."""
     wx, wy, wz = _weights_np(m.xs, p[0]), _weights_np(m.ys, p[1]), _weights_np(m.zs, p[2])
     w3 = np.einsum("i,j,k->ijk", wx, wy, wz)
@@ -1028,11 +1047,11 @@ def _interp_np(m: VehicleModel, p: np.ndarray) -> tuple[np.ndarray, ...]:
     xt, ut = xt * f[:, None], ut * f[:, None]
     ainf = np.einsum("ijk,ijkde->de", w3, m.a_inf)
     cr = np.einsum("ijk,ijkpde->pde", w3, m.rad)
-    return xt, ut, np.linalg.inv(m.mass_rb + ainf), ainf, cr
+    return xt, ut, np.linalg.inv(mass_rb + ainf), ainf, cr
 
 
-def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarray, fw: np.ndarray, uw: np.ndarray,
-            tau: np.ndarray, vol: np.ndarray, y: np.ndarray) -> np.ndarray:
+def _rhs_np(m: VehicleModel, s: VehicleState, b: int, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarray,
+            fw: np.ndarray, uw: np.ndarray, tau: np.ndarray, vol: np.ndarray, y: np.ndarray) -> np.ndarray:
     rot = _rot_np(y[3:7])
     tr = np.kron(np.eye(2), rot)
     nu_s = y[7:13]
@@ -1043,8 +1062,8 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarra
     vbar = y[13:16]
     vbar_dot = m.munk_rate * (nu_s[:3] - vbar)
     v, om = nu_b[:3], nu_b[3:]
-    vr = v - rot.T @ (uw + m.current)
-    rho_gv, weight, bg, rg = m.phys
+    vr = v - rot.T @ (uw + s.cur[b])
+    rho_gv, weight, bg, rg = s.phys[b]
     ez = rot.T @ np.array([0.0, 0.0, 1.0])
     f_b = np.zeros(6)
     f_b[:3] += (rho_gv - weight) * ez
@@ -1052,11 +1071,11 @@ def _rhs_np(m: VehicleModel, minv: np.ndarray, ainf: np.ndarray, frad: np.ndarra
     for i in range(len(vol)):
         f_b[:3] += rg * vol[i] * ez
         f_b[3:] += np.cross(m.eng_pos[i], rg * vol[i] * ez)
-    f_b[:3] -= m.quad[:3] * np.abs(vr) * vr
-    f_b[3:] -= m.quad[3:] * np.abs(om) * om
-    f_b += tau - m.lin_damp @ nu_b
-    inertia_s = rot @ np.diag(np.diag(m.mass_rb)[3:]) @ rot.T
-    slow = vbar - m.current
+    f_b[:3] -= s.quad[b, :3] * np.abs(vr) * vr
+    f_b[3:] -= s.quad[b, 3:] * np.abs(om) * om
+    f_b += tau - s.lind[b] @ nu_b
+    inertia_s = rot @ np.diag(np.diag(s.mrb[b])[3:]) @ rot.T
+    slow = vbar - s.cur[b]
     pot = fw - frad
     pot[3:] -= np.cross(slow, ainf[:3, :3] @ slow)
     axis = rot[:, 2]
@@ -1084,7 +1103,7 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
     nj = len(m.sigma)
     out = np.zeros((nb, n_steps, 13))
     for b in range(nb):
-        cache = _interp_np(m, s.ref[b]) if np.all(np.isfinite(s.ref[b])) else None
+        cache = _interp_np(m, s.ref[b], s.mrb[b]) if np.all(np.isfinite(s.ref[b])) else None
         for i in range(n_steps):
             if s.status[b] != STATUS_OK:
                 out[b, i:] = np.nan
@@ -1096,7 +1115,7 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
                     s.status[b] = STATUS_LEFT_TABLE
                     out[b, i:] = np.nan
                     break
-                cache = _interp_np(m, pbar)
+                cache = _interp_np(m, pbar, s.mrb[b])
                 s.ref[b] = pbar
             xt, ut, minv, ainf, cr = cache
             tau = _actuate_np(m, s.act[b], commands[b], dt)
@@ -1119,10 +1138,10 @@ def advance_numpy(m: VehicleModel, s: VehicleState, commands: np.ndarray, n_step
             z_mid = eh * z + ((eh - 1) / lam[:, None]) * nu_n[None, :]
             frad = np.einsum("pde,pe->d", cr, z_mid.real)
             rb = y[:RAD0]
-            k1 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb)
-            k2 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k1)
-            k3 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k2)
-            k4 = _rhs_np(m, minv, ainf, frad, fw, uw, tau, vol, rb + dt * k3)
+            k1 = _rhs_np(m, s, b, minv, ainf, frad, fw, uw, tau, vol, rb)
+            k2 = _rhs_np(m, s, b, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k1)
+            k3 = _rhs_np(m, s, b, minv, ainf, frad, fw, uw, tau, vol, rb + 0.5 * dt * k2)
+            k4 = _rhs_np(m, s, b, minv, ainf, frad, fw, uw, tau, vol, rb + dt * k3)
             y[:RAD0] += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             ef = np.exp(lam * dt)[:, None]
             lam2 = lam[:, None]

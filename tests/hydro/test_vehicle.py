@@ -262,7 +262,7 @@ def test_tabulated_load_equals_the_database_at_the_nodes(default_db, pos):
     sea = synthesise("pm", 1.0, 6.0, seed=3, n_components=6, omega_min_rad_s=0.5, omega_max_rad_s=3.0,
                      heading=math.radians(45.0))
     model = V.build_vehicle_model(default_db, SimConfig(table=SMALL), sea, pos)
-    xt, _, _, _, _ = V._interp_np(model, np.asarray(pos))
+    xt, _, _, _, _ = V._interp_np(model, np.asarray(pos), model.mass_rb)
     for c, (w, h) in enumerate(zip(sea.omega, sea.heading, strict=True)):
         co = default_db.coefficients(pos, float(w), float(h))
         want = (co.excitation + co.coupling @ ship_rao(default_db, float(w), float(h)))
@@ -298,9 +298,38 @@ def test_a_depth_layer_inside_the_hull_still_carries_the_incident_load(default_d
                                   sea, pos)
     assert np.abs(model.env_inc).min(axis=(1, 2)).min() > 0  # every layer
     p = np.array([0.0, 0.0, -1.2])  # reachable, between the z = −1.5 node and the blocked z = −1.0 layer
-    xt, _, _, _, _ = V._interp_np(model, p)
+    xt, _, _, _, _ = V._interp_np(model, p, model.mass_rb)
     for c, (w, h) in enumerate(zip(sea.omega, sea.heading, strict=True)):
         co = default_db.coefficients(p, float(w), float(h))
         want = (co.excitation + co.coupling @ ship_rao(default_db, float(w), float(h)))
         want = want / complex(incident_phase(float(sea.k[c]), float(h), p[0], p[1]))
         assert np.linalg.norm(xt[c] - want) < 0.03 * np.linalg.norm(want)
+
+
+def test_per_simulation_parameters_match_a_model_with_those_defaults(default_db):
+    """A batch whose second simulation has its own current, drag, mass matrix and damping (scenario
+    randomisation) runs exactly as a lone simulation of a model built with those values, in the kernel
+    and in the numpy twin."""
+    cfg = SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.0))
+    pos = np.array([0.0, -30.0, -3.0])
+    sea = _regular(1.2, 0.5, 0.2)
+    model = V.build_vehicle_model(default_db, cfg, sea, pos, alone=True)
+    cur, quad = np.array([0.2, -0.1, 0.0]), model.quad * 1.3
+    mrb = model.mass_rb.copy()
+    mrb[3:, 3:] *= 1.2
+    lind = model.lin_damp * 0.7
+    other = model._replace(current=cur, quad=quad, mass_rb=mrb, lin_damp=lind)
+    cmd = np.zeros((2, V.N_COMMANDS))
+    cmd[:, :4] = [3.0, -2.0, 1.0, 4.0]
+    batch = V.initial_state(model, np.repeat(sea.amplitude[None], 2, 0), np.repeat(sea.phase[None], 2, 0), pos)
+    batch.cur[1], batch.quad[1], batch.mrb[1], batch.lind[1] = cur, quad, mrb, lind
+    lone = V.initial_state(other, sea.amplitude[None], sea.phase[None], pos)
+    rec, eta = np.zeros((1, 1, 13)), np.zeros((1, 1))
+    V.advance(model, batch, cmd, 500, 0, rec, eta, 0)
+    V.advance(other, lone, cmd[1:], 500, 0, rec, eta, 0)
+    assert np.array_equal(batch.y[1], lone.y[0])
+    assert not np.allclose(batch.y[0, :13], lone.y[0, :13], atol=1e-3)
+    twin = V.initial_state(model, np.repeat(sea.amplitude[None], 2, 0), np.repeat(sea.phase[None], 2, 0), pos)
+    twin.cur[1], twin.quad[1], twin.mrb[1], twin.lind[1] = cur, quad, mrb, lind
+    V.advance_numpy(model, twin, cmd, 500)
+    assert np.allclose(twin.y[:, :13], batch.y[:, :13], rtol=0, atol=1e-8)
