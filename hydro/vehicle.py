@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -133,6 +134,11 @@ class VehicleModel(NamedTuple):
     """Time constant of the slowly varying position at which the wave loads and coefficients are taken, s."""
     depth: float
     """Water depth, m (inf: deep); the tabulated loads are stored divided by the wave's depth decay."""
+    step_waves: np.ndarray
+    """(6, nc) per-step constants of the components: cos, sin of ω dt/2 and ω dt; k cos β, k sin β
+    (derived from the fields above by :func:`step_constants`; rebuild them if you replace those)."""
+    step_poles: np.ndarray
+    """(9, J) exact propagators of the radiation states over dt/2 and dt (:func:`step_constants`)."""
 
 
 class VehicleState(NamedTuple):
@@ -273,27 +279,78 @@ _NODE_TABLES: dict[tuple, NodeTable] = {}
 _NODE_TABLES_MAX = 8
 
 
+def table_z_top(db: HydroDatabase) -> float:
+    """The highest CG depth (m, ship frame) at which the upright AUH stays below the mean surface."""
+    return -(db.cfg.auh.bg_m + 0.5 * db.cfg.auh.height_m) - 1e-3
+
+
+def check_table_axes(db: HydroDatabase, axes: Sequence[Sequence[float] | np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Explicit table axes (x, y, z in m, ship frame) as ascending arrays inside the database, or ``ValueError``."""
+    if len(axes) != 3:
+        raise ValueError(f"table axes must be three (x, y, z), got {len(axes)}")
+    fx, fy = db.far_axes
+    bounds = ((float(fx[0]), float(fx[-1])), (float(fy[0]), float(fy[-1])), (float(db.alone_z[0]), table_z_top(db)))
+    out = []
+    for name, ax, (lo, hi) in zip("xyz", axes, bounds, strict=True):
+        a = np.asarray(ax, dtype=float)
+        if a.ndim != 1 or not len(a) or not np.all(np.isfinite(a)) or np.any(np.diff(a) <= 0.0):
+            raise ValueError(f"table axis {name} must be a non-empty ascending list of finite values (m), got {a}")
+        if a[0] < lo - 1e-9 or a[-1] > hi + 1e-9:
+            raise ValueError(f"table axis {name} spans [{a[0]:g}, {a[-1]:g}] m; allowed: within [{lo:g}, {hi:g}] m "
+                             f"(the database's extent{', below the surface' if name == 'z' else ''})")
+        out.append(np.ascontiguousarray(a))
+    return tuple(out)
+
+
 def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.ndarray, headings: Sequence[float],
-               *, alone: bool = False, progress: bool = False) -> NodeTable:
+               *, alone: bool = False, progress: bool = False,
+               axes: Sequence[Sequence[float] | np.ndarray] | None = None,
+               cache_dir: str | Path | None = None) -> NodeTable:
     """The coefficient nodes of ``cfg.table``'s box around ``start_s`` for the wave ``headings`` (rad), cached.
 
-    Nodes the AUH cannot occupy (in the hull, above the surface) take the values of the nearest valid node:
-    it cannot reach them without the collision that ends a simulation.
+    ``axes`` (x, y, z node positions, m, ship frame) replace the box when given: an operating area that
+    follows the database's own grid. Nodes the AUH cannot occupy (in the hull, above the surface) take the
+    values of the nearest valid node: it cannot reach them without the collision that ends a simulation.
+    Tables are kept in memory per process and, with ``cache_dir``, on disk (:mod:`hydro.tablecache`).
     """
-    p0 = db.check_position(start_s)
     heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
     for h in heads:
         db.check_heading(h)
-    key = (str(db.path.resolve()), db.cfg.sha256(), cfg.table, tuple(np.round(p0, 9)), heads, alone)
+    if axes is None:
+        p0 = db.check_position(start_s)
+        tc = cfg.table
+        fx, fy = db.far_axes
+        xs = _box_axis(p0[0], tc.half_width_m, tc.spacing_m, float(fx[0]), float(fx[-1]))
+        ys = _box_axis(p0[1], tc.half_width_m, tc.spacing_m, float(fy[0]), float(fy[-1]))
+        zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), table_z_top(db))
+    else:
+        xs, ys, zs = check_table_axes(db, axes)
+    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone)
     hit = _NODE_TABLES.get(key)
     if hit is not None:
         return hit
-    tc = cfg.table
-    fx, fy = db.far_axes
-    xs = _box_axis(p0[0], tc.half_width_m, tc.spacing_m, float(fx[0]), float(fx[-1]))
-    ys = _box_axis(p0[1], tc.half_width_m, tc.spacing_m, float(fy[0]), float(fy[-1]))
-    z_top = -(db.cfg.auh.bg_m + 0.5 * db.cfg.auh.height_m) - 1e-3
-    zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), z_top)
+    if cache_dir is not None:
+        from hydro import tablecache
+
+        hit = tablecache.load(cache_dir, db, (xs, ys, zs), heads, alone)
+        if hit is not None:
+            _remember(key, hit)
+            return hit
+    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress)
+    _remember(key, out)
+    if cache_dir is not None:
+        tablecache.save(cache_dir, db, (xs, ys, zs), heads, alone, out)
+    return out
+
+
+def _remember(key: tuple, table: NodeTable) -> None:
+    if len(_NODE_TABLES) >= _NODE_TABLES_MAX:
+        _NODE_TABLES.pop(next(iter(_NODE_TABLES)))
+    _NODE_TABLES[key] = table
+
+
+def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
+                        alone: bool, progress: bool) -> NodeTable:
     nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
     valid = np.zeros((nx, ny, nz), dtype=bool)
     a_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
@@ -342,30 +399,40 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
                 inc[h][m, iw] = rotate_axisymmetric(db.alone_coefficients(iw, float(z))[2], h) / decay[m, iw]
     a_inf = np.zeros((nx, ny, nz, 6, 6))
     fits = []
+    seen: dict[bytes, tuple] = {}  # nodes with the same A(ω), B(ω) (far from the hull: the AUH alone) share a fit
     for i, j, m in idx:
-        ainf = added_mass_infinite(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], t_max_s=60.0, dt_s=0.05).value
-        fits.append(fit_radiation(db.omegas, a_nodes[i, j, m], b_nodes[i, j, m], ainf))
-        a_inf[i, j, m] = 0.5 * (ainf + ainf.T)
+        a, b = a_nodes[i, j, m], b_nodes[i, j, m]
+        sig = a.tobytes() + b.tobytes()
+        if sig not in seen:
+            ainf = added_mass_infinite(db.omegas, a, b, t_max_s=60.0, dt_s=0.05).value
+            seen[sig] = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
+        a_inf[i, j, m], fit = seen[sig]
+        fits.append(fit)
     rad_c = np.stack([f.coeff for f in fits]).reshape(nx, ny, nz, len(fits[0].sigma), 6, 6)
-    out = NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), np.asarray(fits[0].sigma, dtype=float),
-                    np.asarray(fits[0].omega_c, dtype=float), inc, env_s, env_o, cpl)
-    if len(_NODE_TABLES) >= _NODE_TABLES_MAX:
-        _NODE_TABLES.pop(next(iter(_NODE_TABLES)))
-    _NODE_TABLES[key] = out
-    return out
+    return NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), np.asarray(fits[0].sigma, dtype=float),
+                     np.asarray(fits[0].omega_c, dtype=float), inc, env_s, env_o, cpl)
 
 
 def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
-                        alone: bool = False, progress: bool = False) -> VehicleModel:
+                        alone: bool = False, progress: bool = False,
+                        axes: Sequence[Sequence[float] | np.ndarray] | None = None,
+                        cache_dir: str | Path | None = None,
+                        table_headings: Sequence[float] | None = None) -> VehicleModel:
     """The kernel's arrays for ``sea`` on ``cfg.table``'s box around ``start_s`` (m, ship frame).
 
     The node table (the slow part, ~16 s for the default box) is cached per box, start and heading set;
-    a new sea with the same headings then costs a fraction of a second. ``alone`` leaves the ship out (its
+    a new sea with the same headings then costs a fraction of a second. ``axes`` and ``cache_dir`` are
+    passed to :func:`node_table`; ``table_headings`` (rad, a superset of the sea's) names the table to use,
+    so that seas of fewer headings (or a calm one) share one table. ``alone`` leaves the ship out (its
     scattered and radiated waves).
     """
     db.check_band(sea.omega)
     comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
-    nt = node_table(db, cfg, start_s, list(comp_head), alone=alone, progress=progress)
+    heads = list(comp_head) if table_headings is None else list(table_headings)
+    have = set(np.round(np.mod(heads, 2 * np.pi), 9).tolist())
+    if not set(comp_head.tolist()) <= have:
+        raise ValueError(f"table_headings {table_headings} must include every heading of the sea's components")
+    nt = node_table(db, cfg, start_s, heads, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir)
     nx, ny, nz, nc = len(nt.xs), len(nt.ys), len(nt.zs), len(sea.omega)
     xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
                np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))
@@ -417,13 +484,16 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
     thr_lim = np.array([[t.max_thrust_n, t.time_constant_s, math.radians(t.max_vector_deg), t.vector_time_constant_s]
                         for t in cfg.thrusters])
     eng_lim = np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines])
+    cos_b, sin_b = np.cos(sea.heading), np.sin(sea.heading)
+    step_waves, step_poles = step_constants(np.asarray(sea.omega, dtype=float), np.asarray(sea.k, dtype=float), cos_b,
+                                            sin_b, sigma, omc, float(cfg.sim_dt_s))
     model = VehicleModel(
         xs=np.ascontiguousarray(axes[0], dtype=float), ys=np.ascontiguousarray(axes[1], dtype=float),
         zs=np.ascontiguousarray(axes[2], dtype=float), a_inf=a_inf, rad=np.ascontiguousarray(rad_c),
         sigma=sigma, omc=omc,
         env_inc=env_inc, vel_inc=vel, env_s=env_s, env_o=env_o,
         omega=np.asarray(sea.omega, dtype=float), k=np.asarray(sea.k, dtype=float),
-        cos_b=np.cos(sea.heading), sin_b=np.sin(sea.heading),
+        cos_b=cos_b, sin_b=sin_b,
         hull=np.array([0.5 * db.cfg.ship.length_m, 0.5 * db.cfg.ship.beam_m]),
         mass_rb=np.asarray(db.ds["auh_mass_matrix"].values, dtype=float),
         lin_damp=np.ascontiguousarray(lin), quad=np.asarray(d.quadratic, dtype=float),
@@ -433,9 +503,27 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
         thr_lim=thr_lim, eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]), eng_lim=eng_lim,
         sim_dt=float(cfg.sim_dt_s), refresh_m=float(cfg.table.refresh_m), ramp_s=float(cfg.wave_ramp_s),
         filter_s=float(cfg.wave_frame_filter_s), munk_rate=1.0 / float(cfg.munk_filter_s),
-        depth=float(db.cfg.water.depth_m))
+        depth=float(db.cfg.water.depth_m), step_waves=step_waves, step_poles=step_poles)
     check_time_step(model)
     return model
+
+
+def step_constants(omega: np.ndarray, k: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray, sigma: np.ndarray,
+                   omc: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's per-step constants: (6, nc) phasor turns and wavenumber components, (9, J) propagators.
+
+    Poles λ = −σ + iω_c: over dt/2, e^{λdt/2} (re, im) and Re((e^{λdt/2} − 1)/λ); over dt, E = e^{λdt},
+    G = (E − 1)/λ and H = (E − 1 − λdt)/λ² (re, im each).
+    """
+    waves = np.stack([np.cos(0.5 * dt * omega), np.sin(0.5 * dt * omega), np.cos(dt * omega), np.sin(dt * omega),
+                      k * cos_b, k * sin_b])
+    lam = -np.asarray(sigma, dtype=float) + 1j * np.asarray(omc, dtype=float)
+    eh = np.exp(0.5 * dt * lam)
+    ef = np.exp(dt * lam)
+    gf = (ef - 1.0) / lam
+    hf = (ef - 1.0 - lam * dt) / lam**2
+    poles = np.stack([eh.real, eh.imag, ((eh - 1.0) / lam).real, ef.real, ef.imag, gf.real, gf.imag, hf.real, hf.imag])
+    return np.ascontiguousarray(waves), np.ascontiguousarray(poles)
 
 
 def check_time_step(model: VehicleModel) -> None:
@@ -861,27 +949,16 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
     nstep = s.steps[b]
     theta = s.theta[b].copy()
     pr, pi = np.empty(nc), np.empty(nc)
-    hr, hi, fr, fi, kx, ky = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc)
     for c in range(nc):
         pr[c], pi[c] = s.phasor[b, c].real, s.phasor[b, c].imag
-        hr[c], hi[c] = math.cos(0.5 * dt * m.omega[c]), math.sin(0.5 * dt * m.omega[c])
-        fr[c], fi[c] = math.cos(dt * m.omega[c]), math.sin(dt * m.omega[c])
-        kx[c], ky[c] = m.k[c] * m.cos_b[c], m.k[c] * m.sin_b[c]
+    # per-step phasor turns and the exact propagators of the radiation states over dt/2 and dt
+    sw = m.step_waves
+    hr, hi, fr, fi, kx, ky = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5]
     xr, xi = np.empty((9, nc)), np.empty((9, nc))
-    # exact propagators of the radiation states (per pole) over dt/2 (mid-step) and dt
     nj = m.sigma.shape[0]
     n6 = 6 * nj
-    eh_r, eh_i, gh_r = np.empty(nj), np.empty(nj), np.empty(nj)
-    e_r, e_i, g_r, g_i, h_r, h_i = (np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj),
-                                    np.empty(nj))
-    for j in range(nj):
-        lam = complex(-m.sigma[j], m.omc[j])
-        eh = np.exp(lam * 0.5 * dt)
-        eh_r[j], eh_i[j], gh_r[j] = eh.real, eh.imag, ((eh - 1.0) / lam).real
-        ef = np.exp(lam * dt)
-        gf = (ef - 1.0) / lam
-        hf = (ef - 1.0 - lam * dt) / (lam * lam)
-        e_r[j], e_i[j], g_r[j], g_i[j], h_r[j], h_i[j] = ef.real, ef.imag, gf.real, gf.imag, hf.real, hf.imag
+    sq = m.step_poles
+    eh_r, eh_i, gh_r, e_r, e_i, g_r, g_i, h_r, h_i = sq[0], sq[1], sq[2], sq[3], sq[4], sq[5], sq[6], sq[7], sq[8]
     nun, frad, xmid = np.empty(6), np.empty(6), np.empty(n6)
     if not math.isnan(s.ref[b, 0]):
         _unpack(s, b, xr, xi)
