@@ -5,7 +5,8 @@ every later process loads it in well under a second. An entry's name is a hash o
 on: the database file (path, size, modification time and configuration hash), the node axes, the wave
 headings, the alone flag and the source of the code that computes it — the table functions of
 :mod:`hydro.vehicle` and the whole of the modules they use — so that a change to that code never serves a
-stale table, while a change to the time-domain kernel keeps it. Writes are atomic (a temporary file, then a rename); a corrupt entry is recomputed.
+stale table, while a change to the time-domain kernel keeps it. Writes are atomic (a temporary file, then a
+rename); a corrupt entry is recomputed.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ LOG = logging.getLogger(__name__)
 _SOURCES = ("radiation.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py", "config.py")
 """Modules whose code determines a table's values (with :data:`_FUNCTIONS` of hydro.vehicle)."""
 _FUNCTIONS = ("_box_axis", "_node_coefficients", "table_z_top", "check_table_axes", "_compute_node_table",
-              "_fill_invalid", "depth_factor_vec", "NodeTable")
+              "_fill_invalid", "depth_factor_vec", "NodeTable", "_node_block", "_map_node_blocks")
 
 
 def default_cache_dir() -> Path:
@@ -95,7 +96,7 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
     fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)
+            np.savez(f, **arrays)  # type: ignore[arg-type]
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -139,6 +139,10 @@ class VehicleModel(NamedTuple):
     (derived from the fields above by :func:`step_constants`; rebuild them if you replace those)."""
     step_poles: np.ndarray
     """(9, J) exact propagators of the radiation states over dt/2 and dt (:func:`step_constants`)."""
+    z_hold: float
+    """Above the table's top layer and up to this z (m) the top layer's coefficients are held (the depth decay
+    still follows z) instead of stopping: an operating area that reaches the surface, where breaching ends an
+    episode. Default: the top layer itself (no hold)."""
 
 
 class VehicleState(NamedTuple):
@@ -349,6 +353,51 @@ def _remember(key: tuple, table: NodeTable) -> None:
     _NODE_TABLES[key] = table
 
 
+NODE_BLOCK = 32
+"""Nodes per unit of work when a large table is computed in worker processes."""
+_FORK_DB: list[HydroDatabase] = []
+
+
+def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool) -> list:
+    """Per point: None (in the hull, above the surface) or (A, B, [per heading: inc, scattered, outgoing, coupling])."""
+    db = _FORK_DB[0]
+    out: list = []
+    for p in points:
+        try:
+            db.check_position(p)
+        except ValueError:
+            out.append(None)
+            continue
+        per_head = []
+        a = b = None
+        for h in heads:
+            a, b, inc_h, es, eo, cp = _node_coefficients(db, p, h, alone)
+            per_head.append((inc_h, es, eo, cp))
+        out.append((a, b, per_head))
+    return out
+
+
+def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool):
+    """Yield (block index list, rows) for every block: in forked worker processes when the table is large."""
+    import os
+
+    starts = np.cumsum([0] + [len(b) for b in blocks])
+    work = int(starts[-1]) * max(len(heads), 1)
+    workers = min(os.cpu_count() or 1, len(blocks))
+    _FORK_DB[:] = [db]
+    if work < 400 or workers < 2:
+        for k, blk in enumerate(blocks):
+            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
+        futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
+        for k, fut in enumerate(futures):
+            yield list(range(starts[k], starts[k + 1])), fut.result()
+
+
 def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
                         alone: bool, progress: bool) -> NodeTable:
     nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
@@ -365,25 +414,24 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         from tqdm import tqdm
 
         bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
-    for i, j, m in idx:
-        p = np.array([xs[i], ys[j], zs[m]])
-        try:
-            db.check_position(p)
-        except ValueError:
+    points = [np.array([xs[i], ys[j], zs[m]]) for i, j, m in idx]
+    blocks = [list(range(k, min(k + NODE_BLOCK, len(idx)))) for k in range(0, len(idx), NODE_BLOCK)]
+    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone):
+        for n, row in zip(block, rows, strict=True):
             if bar is not None:
                 bar.update(len(heads))
-            continue
-        valid[i, j, m] = True
-        for h in heads:
-            a, b, inc_h, es, eo, cp = _node_coefficients(db, p, h, alone)
-            a_nodes[i, j, m], b_nodes[i, j, m] = a, b  # A and B do not depend on the heading
-            inc[h][m], env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = inc_h, es, eo, cp
-            if bar is not None:
-                bar.update(1)
+            if row is None:
+                continue
+            i, j, m = idx[n]
+            valid[i, j, m] = True
+            a_nodes[i, j, m], b_nodes[i, j, m] = row[0], row[1]  # A and B do not depend on the heading
+            for h, (inc_h, es, eo, cp) in zip(heads, row[2], strict=True):
+                inc[h][m], env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = inc_h, es, eo, cp
     if bar is not None:
         bar.close()
     if not valid.any():
-        raise ValueError(f"no valid node in the coefficient table around {p0.tolist()} m")
+        raise ValueError(f"no valid node in the coefficient table x {xs[[0, -1]].tolist()}, y {ys[[0, -1]].tolist()}, "
+                         f"z {zs[[0, -1]].tolist()} m: every node is in the hull or above the surface")
     # divide out the wave's depth decay f(k, z) at the stored frequencies, as the database does for its
     # envelopes: the loads vary like e^{kz}, which linear interpolation in z would miss by ~3 % at 3 rad/s
     # between nodes 0.5 m apart; the kernel multiplies f back in at the actual depth
@@ -503,7 +551,7 @@ def _assemble(db: HydroDatabase, cfg: SimConfig, sea: SeaState, axes: tuple[np.n
         thr_lim=thr_lim, eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]), eng_lim=eng_lim,
         sim_dt=float(cfg.sim_dt_s), refresh_m=float(cfg.table.refresh_m), ramp_s=float(cfg.wave_ramp_s),
         filter_s=float(cfg.wave_frame_filter_s), munk_rate=1.0 / float(cfg.munk_filter_s),
-        depth=float(db.cfg.water.depth_m), step_waves=step_waves, step_poles=step_poles)
+        depth=float(db.cfg.water.depth_m), step_waves=step_waves, step_poles=step_poles, z_hold=float(axes[2][-1]))
     check_time_step(model)
     return model
 
@@ -647,11 +695,11 @@ def _refresh(m, s, b, p):
     tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
     if ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
             or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
-            or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > m.zs[-1] + tol))):
+            or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > max(m.zs[-1], m.z_hold) + tol))):
         return False
     i0, i1, tx = _bracket(m.xs, p[0])
     j0, j1, ty = _bracket(m.ys, p[1])
-    k0, k1, tz = _bracket(m.zs, p[2])
+    k0, k1, tz = _bracket(m.zs, min(p[2], m.zs[-1]))
     nc = m.omega.shape[0]
     nj = m.sigma.shape[0]
     xt, ut, ainf, cr = s.xt[b], s.ut[b], s.ainf[b], s.cr[b]
@@ -1106,7 +1154,9 @@ def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
 def _inside_np(m: VehicleModel, p: np.ndarray) -> bool:
     """Whether p lies in the table's box (an axis of one node is free), as the kernel's refresh decides."""
     tol = 1e-6
-    return all(len(ax) == 1 or ax[0] - tol <= v <= ax[-1] + tol for ax, v in zip((m.xs, m.ys, m.zs), p, strict=True))
+    tops = (m.xs[-1], m.ys[-1], max(m.zs[-1], m.z_hold))
+    return all(len(ax) == 1 or ax[0] - tol <= v <= top + tol
+               for ax, v, top in zip((m.xs, m.ys, m.zs), p, tops, strict=True))
 
 
 def _interp_np(m: VehicleModel, p: np.ndarray, mass_rb: np.ndarray) -> tuple[np.ndarray, ...]:

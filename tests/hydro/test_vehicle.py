@@ -333,3 +333,26 @@ def test_per_simulation_parameters_match_a_model_with_those_defaults(default_db)
     twin.cur[1], twin.quad[1], twin.mrb[1], twin.lind[1] = cur, quad, mrb, lind
     V.advance_numpy(model, twin, cmd, 500)
     assert np.allclose(twin.y[:, :13], batch.y[:, :13], rtol=0, atol=1e-8)
+
+
+def test_above_the_top_layer_the_coefficients_are_held_only_with_z_hold(default_db):
+    """Rising above the table's top layer stops the run (left the table) unless ``z_hold`` allows it; then
+    the kernel and its twin agree there."""
+    cfg = SimConfig(table=TableConfig(half_width_m=0.0, half_height_m=0.5, spacing_z_m=0.5), wave_frame_filter_s=0.0)
+    pos = np.array([0.0, -30.0, -1.6])
+    model = V.build_vehicle_model(default_db, cfg, _regular(1.0, 0.0, 0.05), pos, alone=True)
+    assert model.zs[-1] == pytest.approx(-1.1) and model.z_hold == model.zs[-1]
+    up = np.array([3e-4, 3e-4])  # lighter by 0.6 l: rises at ~0.07 m/s
+
+    def rise(mdl):
+        s = V.initial_state(mdl, np.array([[0.05]]), np.zeros((1, 1)), pos[None], volume0_m3=up)
+        return s, V.run(mdl, s, np.zeros(V.N_COMMANDS), 16.0, 0.1)[0]
+
+    s, res = rise(model)
+    assert res.status == V.STATUS_LEFT_TABLE
+    held = model._replace(z_hold=-0.3)
+    s, res = rise(held)
+    assert res.status == V.STATUS_OK and res.pose[-1, 2] > -1.0
+    twin = V.initial_state(held, np.array([[0.05]]), np.zeros((1, 1)), pos[None], volume0_m3=up)
+    out = V.advance_numpy(held, twin, np.zeros((1, V.N_COMMANDS)), 800)
+    assert np.allclose(out[0, -1, :3], res.pose[-1, :3], atol=1e-8)
