@@ -1,0 +1,117 @@
+"""What the vehicle measures: USBL fixes, depth, compass, DVL and IMU, each sampled, noisy and late as configured.
+
+Models (σ scaled per episode by the sensor-quality factor q; all noise Gaussian, drawn from the env's seeded
+generator through a per-env buffer of standard normals and uniforms, :data:`N_NOISE` per control step):
+
+- **USBL** (ship-mounted transceiver at ``transceiver_m``): every ``period_s`` a ping; the slant range
+  r = |p − p_T| sets the noise (range σ = σ_r0 + σ_rel·r; azimuth and elevation σ_b each, so the cross-range
+  error grows ∝ r), the loss probability (dropout_prob + dropout_prob_per_m·r) and the latency
+  (r / sound speed + processing latency): the fix — the position at the ping — arrives that much later.
+  The fix is taken in the moving ship's axes and corrected for all but ``1 − motion_compensation`` of the
+  ship's roll, pitch and yaw, plus the attitude sensor's own error, both turning the fix about the
+  transceiver: an error ∝ range from the ship's own motion.
+- **Depth**: −z of the CG + noise. **Compass**: yaw (ship frame; the dynamically positioned ship keeps its
+  heading, which the vehicle is told) + noise. **DVL**: body-frame velocity over ground + noise
+  (σ = σ0 + σ_rel·speed); a lost sample keeps the last. **IMU**: roll, pitch (σ in deg) and body rates.
+
+Every sensor holds its last sample between updates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from auh_gym.config import SensorConfig
+
+N_NOISE = 18
+"""Noise draws per env step: 16 standard normals (USBL 6, depth, compass, DVL 3, IMU 5) and 2 uniforms."""
+U_USBL, U_DVL = 16, 17
+"""Columns of the uniforms (dropouts) in a step's draws."""
+N_SENSORS = 5
+"""Update clocks: USBL, depth, compass, DVL, IMU."""
+N_MEAS = 10
+"""Held measurements: depth, yaw, DVL (3), roll, pitch, rates (3)."""
+N_PARAMS = 27
+"""Length of the packed sensor parameters (:func:`pack_params`)."""
+
+
+def pack_params(cfg: SensorConfig) -> np.ndarray:
+    """The sensor configuration as one float array for the kernels (SI units, radians)."""
+    u, d, c, v, i = cfg.usbl, cfg.depth, cfg.compass, cfg.dvl, cfg.imu
+    deg = math.pi / 180.0
+    out = np.array([
+        u.period_s, d.period_s, c.period_s, v.period_s, i.period_s,                         # 0-4 periods
+        u.sound_speed_m_s, u.processing_latency_s, u.range_sigma_m, u.range_sigma_rel,      # 5-8
+        u.bearing_sigma_deg * deg, u.dropout_prob, u.dropout_prob_per_m,                    # 9-11
+        u.attitude_sigma_deg * deg, u.motion_compensation, *u.transceiver_m,                 # 12-16
+        d.sigma, c.sigma * deg, v.sigma_m_s, v.sigma_rel, v.dropout_prob,                   # 17-21
+        i.attitude_sigma_deg * deg, i.rate_sigma_deg_s * deg,                               # 22-23
+        0.0, 0.0, 0.0])                                                                     # 24-26 spare
+    assert len(out) == N_PARAMS
+    return out
+
+
+@njit(cache=True)
+def _rotate_small(v0, v1, v2, a0, a1, a2):
+    """The vector v rotated by the rotation vector (a0, a1, a2) (exact, Rodrigues)."""
+    th = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    if th < 1e-15:
+        return v0, v1, v2
+    k0, k1, k2 = a0 / th, a1 / th, a2 / th
+    c, s = math.cos(th), math.sin(th)
+    kv = k0 * v0 + k1 * v1 + k2 * v2
+    x0 = v0 * c + (k1 * v2 - k2 * v1) * s + k0 * kv * (1.0 - c)
+    x1 = v1 * c + (k2 * v0 - k0 * v2) * s + k1 * kv * (1.0 - c)
+    x2 = v2 * c + (k0 * v1 - k1 * v0) * s + k2 * kv * (1.0 - c)
+    return x0, x1, x2
+
+
+@njit(cache=True)
+def usbl_ping(sp, q, pos, ship, n, fix):
+    """One ping: the noisy fix of CG position ``pos`` (ship frame) into ``fix[0:3]``; its latency (s) or −1 (lost).
+
+    ``ship`` (6,): the ship's motion (m, rad); ``n``: this step's draws (normals 0-5 used, uniform 16).
+    """
+    t0, t1, t2 = sp[14], sp[15], sp[16]
+    # the AUH relative to the transceiver, in the moving ship's axes (small ship rotations)
+    r0, r1, r2 = pos[0] - (t0 + ship[0]), pos[1] - (t1 + ship[1]), pos[2] - (t2 + ship[2])
+    r0, r1, r2 = _rotate_small(r0, r1, r2, -ship[3], -ship[4], -ship[5])
+    rng = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    p_loss = min(1.0, sp[10] + sp[11] * rng)
+    if n[U_USBL] < p_loss:
+        return -1.0
+    # range and direction noise
+    rn = max(rng + q * (sp[7] + sp[8] * rng) * n[0], 0.0)
+    az = math.atan2(r1, r0) + q * sp[9] * n[1]
+    el = math.atan2(r2, math.hypot(r0, r1)) + q * sp[9] * n[2]
+    m0, m1, m2 = rn * math.cos(el) * math.cos(az), rn * math.cos(el) * math.sin(az), rn * math.sin(el)
+    # back to the mean ship frame with the ship's attitude, of which (1 − compensation) is missed, plus the
+    # attitude sensor's error
+    keep = sp[13]
+    sa = q * sp[12]
+    m0, m1, m2 = _rotate_small(m0, m1, m2, keep * ship[3] + sa * n[3], keep * ship[4] + sa * n[4],
+                               keep * ship[5] + sa * n[5])
+    fix[0], fix[1], fix[2] = t0 + ship[0] + m0, t1 + ship[1] + m1, t2 + ship[2] + m2
+    return rng / sp[5] + sp[6]
+
+
+@njit(cache=True)
+def sample_onboard(sp, q, which, pos, euler, nu_b, n, meas):
+    """Update the on-board sensors whose clock is due (``which``: depth, compass, DVL, IMU flags) into ``meas``."""
+    if which[1]:
+        meas[0] = -pos[2] + q * sp[17] * n[6]
+    if which[2]:
+        meas[1] = euler[2] + q * sp[18] * n[7]
+    if which[3] and n[U_DVL] >= sp[21]:
+        sp_ = math.sqrt(nu_b[0] ** 2 + nu_b[1] ** 2 + nu_b[2] ** 2)
+        sig = q * (sp[19] + sp[20] * sp_)
+        for d in range(3):
+            meas[2 + d] = nu_b[d] + sig * n[8 + d]
+    if which[4]:
+        meas[5] = euler[0] + q * sp[22] * n[11]
+        meas[6] = euler[1] + q * sp[22] * n[12]
+        for d in range(3):
+            meas[7 + d] = nu_b[3 + d] + q * sp[23] * n[13 + d]

@@ -1,0 +1,6 @@
+# auh_gym/AUHRecoveryCalm-v0: the recovery task in calm water, no current (a curriculum's first stage).
+base: configs/env/recovery.yaml
+sea:
+  hs_m: [0.0, 0.0]
+current:
+  speed_m_s: [0.0, 0.0]
