@@ -106,7 +106,7 @@ P_RAMP = 25
 N_PAR = 26
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _commands(e, b, a, cmd):
     """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s)."""
     p = e.par
@@ -136,7 +136,7 @@ def _commands(e, b, a, cmd):
     cmd[9] = rate * p[P_RATE]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _euler(y):
     w, x, yy, z = y[3], y[4], y[5], y[6]
     roll = math.atan2(2 * (w * x + yy * z), 1 - 2 * (x * x + yy * yy))
@@ -145,22 +145,31 @@ def _euler(y):
     return roll, pitch, yaw
 
 
-@njit(cache=True)
-def _post(m, s, e, b, init, obs, terms):
-    """Everything after the physics of env b's step (or at its reset, ``init``): returns the outcome code."""
+POST_WORK = 38
+"""Length of :func:`_post`'s work array."""
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _post(m, s, e, b, init, obs, terms, pw, r):
+    """Everything after the physics of env b's step (or at its reset, ``init``): returns the outcome code.
+
+    ``pw`` (:data:`POST_WORK`,) and ``r`` (3, 3): private work arrays.
+    """
     p = e.par
     y = s.y[b]
     t = s.t[b]
-    nc = m.omega.shape[0]
     g = 1.0
     if t < p[P_RAMP]:
         g = 0.5 * (1.0 - math.cos(math.pi * t / p[P_RAMP]))
     # the ship's motion (RAO superposition in the same sea) and the station point riding on it
-    ship = np.zeros(6)
-    shipv = np.zeros(6)
+    ship, shipv = pw[0:6], pw[6:12]
+    for d in range(6):
+        ship[d] = 0.0
+        shipv[d] = 0.0
     sph = e.ship_ph[b]
     resync = init or (int(e.track[b, 3]) + 1) % V.RESYNC_STEPS == 0
-    for c in range(nc):
+    c0, c1 = s.active[b, 0], s.active[b, 1]  # the components of this env's sea (the others are silent)
+    for c in range(c0, c1):
         a = s.amp[b, c]
         if a == 0.0:
             continue
@@ -185,9 +194,8 @@ def _post(m, s, e, b, init, obs, terms):
     svz = shipv[2] + shipv[3] * st[1] - shipv[4] * st[0]
     pos = y[0:3]
     roll, pitch, yaw = _euler(y)
-    r = np.empty((3, 3))
     V._rot_at(y, 3, r)
-    nu_b = np.empty(6)
+    nu_b = pw[21:27]
     for d in range(3):
         nu_b[d] = r[0, d] * y[7] + r[1, d] * y[8] + r[2, d] * y[9]
         nu_b[3 + d] = r[0, d] * y[10] + r[1, d] * y[11] + r[2, d] * y[12]
@@ -198,7 +206,7 @@ def _post(m, s, e, b, init, obs, terms):
     rate = math.sqrt(y[10] ** 2 + y[11] ** 2 + y[12] ** 2)
     # clearances: the surface (incident elevation at the AUH) above its top, the hull (box) from its rim
     eta = 0.0
-    for c in range(nc):
+    for c in range(c0, c1):
         eta += s.phasor[b, c].real
     eta *= g
     top = pos[2] + p[P_GEOM + 5] + p[P_GEOM + 4]
@@ -224,17 +232,18 @@ def _post(m, s, e, b, init, obs, terms):
     q = e.qual[b]
     sp = e.sp
     clk = e.clock[b]
-    due = np.zeros(5, dtype=np.bool_)
+    due = pw[27:32]
     for k in range(5):
+        due[k] = 0.0
         if init or t + 1e-9 >= clk[k]:
-            due[k] = True
+            due[k] = 1.0
             clk[k] = t + sp[k] if init else clk[k] + sp[k] * max(1.0, math.floor((t + 1e-9 - clk[k]) / sp[k]) + 1.0)
     pend, fix = e.pend[b], e.fix[b]
     if not init and math.isfinite(pend[4]) and pend[4] <= t + 1e-9:
         fix[0], fix[1], fix[2], fix[3] = pend[0], pend[1], pend[2], pend[3]
         pend[4] = np.nan
     if due[0] and finite:
-        got = np.empty(3)
+        got = pw[32:35]
         lat = sensors.usbl_ping(sp, q, pos, ship, n, got)
         if init:  # at launch the vehicle is told where it is (a fix without loss or delay)
             if lat < 0.0:
@@ -244,7 +253,9 @@ def _post(m, s, e, b, init, obs, terms):
         elif lat >= 0.0:
             pend[0], pend[1], pend[2], pend[3], pend[4] = got[0], got[1], got[2], t, t + lat
     if finite:
-        sensors.sample_onboard(sp, q, due, pos, np.array([roll, pitch, yaw]), nu_b, n, e.meas[b])
+        eul = pw[35:38]
+        eul[0], eul[1], eul[2] = roll, pitch, yaw
+        sensors.sample_onboard(sp, q, due, pos, eul, nu_b, n, e.meas[b])
     # success: held within the tolerances for the hold time
     tr = e.track[b]
     inside = dist < p[P_TOL] and rel_speed < p[P_TOL + 1] and rate < p[P_TOL + 2]
@@ -301,7 +312,7 @@ def _post(m, s, e, b, init, obs, terms):
     return code
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _finish(e, b, obs, terms):
     """The returned observation (float32, clipped, non-finite → 0) and the weighted reward of env b."""
     for k in range(obs.shape[1]):
@@ -315,18 +326,18 @@ def _finish(e, b, obs, terms):
     e.reward[b] = r
 
 
-@njit(cache=True)
-def _step_one(m, s, e, b, actions, obs, terms, codes):
+@njit(cache=True, inline="always", error_model="numpy")
+def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
     a = actions[b]
     for k in range(a.shape[0]):
         e.last_act[b, k] = min(max(a[k], -1.0), 1.0)
     _commands(e, b, e.last_act[b], e.cmd[b])
-    V._advance_one(m, s, b, e.cmd[b], int(e.par[P_SUB]), 0, e.rec, e.eta, 0)
-    codes[b] = _post(m, s, e, b, False, obs[b], terms[b])
+    V._advance_one(m, s, b, e.cmd[b], int(e.par[P_SUB]), 0, e.rec, e.eta, 0, wk)
+    codes[b] = _post(m, s, e, b, False, obs[b], terms[b], pw, r)
     _finish(e, b, obs, terms)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_bad(mask, actions):
     """1 + the flat index of the first non-finite action of a masked env, or 0."""
     for b in range(mask.shape[0]):
@@ -337,34 +348,46 @@ def _first_bad(mask, actions):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=V.FASTMATH, error_model="numpy")
+def _step_range(m, s, e, mask, actions, obs, terms, codes, lo, hi):
+    """Step the envs lo … hi − 1 where ``mask``, one after another, with one set of work arrays.
+
+    The per-env code is inlined here, so the reference counts of the arrays of ``m``, ``s`` and ``e`` are
+    taken once per call of this function, not once per env.
+    """
+    wk, pw, r = V.work_arrays(m), np.empty(POST_WORK), np.empty((3, 3))
+    for b in range(lo, hi):
+        if mask[b]:
+            _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r)
+
+
+@njit(cache=True, error_model="numpy")
 def step_serial(m, s, e, mask, actions, obs, terms, codes):
     """Step the envs where ``mask``; one thread (small batches). Returns :func:`_first_bad` (0: stepped)."""
     bad = _first_bad(mask, actions)
     if bad:
         return bad
-    for b in range(mask.shape[0]):
-        if mask[b]:
-            _step_one(m, s, e, b, actions, obs, terms, codes)
+    _step_range(m, s, e, mask, actions, obs, terms, codes, 0, mask.shape[0])
     return 0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def step_parallel(m, s, e, mask, actions, obs, terms, codes):
-    """Step the envs where ``mask``, in parallel. Returns :func:`_first_bad` (0: stepped)."""
+    """Step the envs where ``mask``, in parallel chunks. Returns :func:`_first_bad` (0: stepped)."""
     bad = _first_bad(mask, actions)
     if bad:
         return bad
-    for b in prange(mask.shape[0]):
-        if mask[b]:
-            _step_one(m, s, e, b, actions, obs, terms, codes)
+    nb = mask.shape[0]
+    nchunk = min(nb, V.N_CHUNKS)
+    for ch in prange(nchunk):
+        _step_range(m, s, e, mask, actions, obs, terms, codes, ch * nb // nchunk, (ch + 1) * nb // nchunk)
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe_reset(m, s, e, b, obs, terms):
     """Sensors, tracking and the first observation of env b just after its reset."""
-    code = _post(m, s, e, b, True, obs[b], terms[b])
+    code = _post(m, s, e, b, True, obs[b], terms[b], np.empty(POST_WORK), np.empty((3, 3)))
     _finish(e, b, obs, terms)
     return code
 
@@ -579,7 +602,7 @@ class Engine:
         euler0 = np.array([0.0, 0.0, math.radians(sc.yaw_deg)])
         one = V.initial_state(m, amp[None], phase[None], start[None], euler0=euler0)
         for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "pbar", "ref", "xt", "ut",
-                     "minv", "ainf", "cr"):
+                     "minv", "ainf", "cr", "active"):
             getattr(s, name)[b] = getattr(one, name)[0]
         cd = math.radians(sc.current_direction_deg)
         s.cur[b] = (sc.current_speed_m_s * math.cos(cd), sc.current_speed_m_s * math.sin(cd), 0.0)

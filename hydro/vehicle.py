@@ -69,6 +69,8 @@ N_COMMANDS = 10
 STATUS_OK, STATUS_LEFT_TABLE, STATUS_NONFINITE = 0, 1, 2
 STATUS_TEXT = {STATUS_OK: "ok", STATUS_LEFT_TABLE: "left the coefficient table", STATUS_NONFINITE: "non-finite state"}
 _FAST = {"reassoc", "contract", "arcp", "nsz"}
+FASTMATH = _FAST
+"""The kernel's fast-math flags (no ``nnan``/``ninf``: finiteness checks stay exact), for callers that inline it."""
 """LLVM fast-math flags of the kernels: reordering for SIMD, but NaN and infinity stay detectable."""
 MAX_PHASE_STEP = 0.5
 """Largest ω·sim_dt (rad) accepted: the phasor recurrences and RK4 lose accuracy beyond it."""
@@ -190,6 +192,10 @@ class VehicleState(NamedTuple):
     """(nb, 6, 6): linear damping, body frame."""
     phys: np.ndarray
     """(nb, 4): ρ g V (N), m g (N), BG (m), ρ g (N/m³)."""
+    active: np.ndarray
+    """(nb, 2) int: the components [lo, hi) that carry a wave (every other amplitude is zero), which alone the
+    kernel visits: a batch on a table of several headings pays only for its own sea. Set from ``amp`` by
+    :func:`active_range`; a caller changing ``amp`` sets it again."""
 
 
 # ----------------------------------------------------------------------------------------- table
@@ -621,7 +627,17 @@ def initial_state(model: VehicleModel, sea_amplitude: np.ndarray, sea_phase: np.
                         ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
                         cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
                         mrb=np.repeat(model.mass_rb[None], nb, axis=0),
-                        lind=np.repeat(model.lin_damp[None], nb, axis=0), phys=np.repeat(model.phys[None], nb, axis=0))
+                        lind=np.repeat(model.lin_damp[None], nb, axis=0), phys=np.repeat(model.phys[None], nb, axis=0),
+                        active=active_range(amp))
+
+
+def active_range(amp: np.ndarray) -> np.ndarray:
+    """(nb, 2) int: per simulation the smallest component range [lo, hi) holding every non-zero amplitude."""
+    amp = np.atleast_2d(amp)
+    nz = amp != 0.0
+    lo = np.where(nz.any(axis=1), nz.argmax(axis=1), 0)
+    hi = np.where(nz.any(axis=1), amp.shape[1] - nz[:, ::-1].argmax(axis=1), 0)
+    return np.stack([lo, hi], axis=1).astype(np.int64)
 
 
 def euler_to_quaternion(e: np.ndarray) -> np.ndarray:
@@ -669,7 +685,7 @@ def check_commands(commands: np.ndarray, nb: int) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------------------- kernel
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bracket(ax, v):
     n = ax.shape[0]
     if n == 1:
@@ -681,7 +697,7 @@ def _bracket(ax, v):
     return i, i + 1, min(max(t, 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _depth_decay(k, z, depth):
     """f(z) of a linear wave's potential: e^{kz}, or cosh(k(z + h))/cosh(kh) (as hydro.farfield.depth_factor)."""
     if math.isinf(depth) or k * depth > 20.0:
@@ -689,9 +705,12 @@ def _depth_decay(k, z, depth):
     return math.cosh(k * (z + depth)) / math.cosh(k * depth)
 
 
-@njit(cache=True)
-def _refresh(m, s, b, p):
-    """Interpolate the table at position p into the per-simulation cache of simulation b."""
+@njit(cache=True, error_model="numpy")
+def _refresh(m, s, b, p, wc, wi):
+    """Interpolate the table at position p into the per-simulation cache of simulation b.
+
+    ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays (see :func:`work_arrays`).
+    """
     tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
     if ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
             or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
@@ -700,7 +719,6 @@ def _refresh(m, s, b, p):
     i0, i1, tx = _bracket(m.xs, p[0])
     j0, j1, ty = _bracket(m.ys, p[1])
     k0, k1, tz = _bracket(m.zs, min(p[2], m.zs[-1]))
-    nc = m.omega.shape[0]
     nj = m.sigma.shape[0]
     xt, ut, ainf, cr = s.xt[b], s.ut[b], s.ainf[b], s.cr[b]
     xt[:, :] = 0.0
@@ -711,9 +729,9 @@ def _refresh(m, s, b, p):
     xh = min(max(p[0], -m.hull[0]), m.hull[0])
     yh = min(max(p[1], -m.hull[1]), m.hull[1])
     dist = math.hypot(p[0] - xh, p[1] - yh)
-    rs = np.empty(nc, dtype=np.complex128)
-    ro = np.empty(nc, dtype=np.complex128)
-    for c in range(nc):
+    c0, c1 = s.active[b, 0], s.active[b, 1]
+    rs, ro = wc[0], wc[1]
+    for c in range(c0, c1):
         kc = m.k[c]
         a_s = kc * ((p[0] - xh) * m.cos_b[c] + (p[1] - yh) * m.sin_b[c]) - kc * dist
         a_o = kc * (p[0] * m.cos_b[c] + p[1] * m.sin_b[c]) - kc * dist
@@ -730,7 +748,7 @@ def _refresh(m, s, b, p):
                     continue
                 w = wx * wy * wz
                 es, eo = m.env_s[ii, jj, kk], m.env_o[ii, jj, kk]
-                for c in range(nc):
+                for c in range(c0, c1):
                     fs, fo = w * rs[c], w * ro[c]
                     for d in range(6):
                         xt[c, d] += fs * es[c, d] + fo * eo[c, d]
@@ -745,24 +763,60 @@ def _refresh(m, s, b, p):
     for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
         if wz == 0.0:
             continue
-        for c in range(nc):
+        for c in range(c0, c1):
             for d in range(6):
                 xt[c, d] += wz * m.env_inc[kk, c, d]
             for d in range(3):
                 ut[c, d] += wz * m.vel_inc[kk, c, d]
-    for c in range(nc):  # the wave's depth decay at p, divided out of the table
+    for c in range(c0, c1):  # the wave's depth decay at p, divided out of the table
         f = _depth_decay(m.k[c], p[2], m.depth)
         for d in range(6):
             xt[c, d] *= f
         for d in range(3):
             ut[c, d] *= f
-    s.minv[b][:, :] = np.linalg.inv(s.mrb[b] + ainf)
+    mi = s.minv[b]
+    for d in range(6):
+        for e in range(6):
+            wi[d, e] = s.mrb[b, d, e] + ainf[d, e]
+    _inv6(wi, mi)
     for d in range(3):
         s.ref[b, d] = p[d]
     return True
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, error_model="numpy")
+def _inv6(w, out):
+    """Invert the 6×6 matrix w[:, :6] into out (Gauss–Jordan, partial pivoting; w (6, 12) is overwritten).
+
+    Written out rather than ``np.linalg.inv`` so the kernel has no raising path (a singular matrix gives
+    non-finite values, which the kernel reports as a non-finite state).
+    """
+    for d in range(6):
+        for e in range(6):
+            w[d, 6 + e] = 1.0 if d == e else 0.0
+    for col in range(6):
+        piv, big = col, abs(w[col, col])
+        for row in range(col + 1, 6):
+            if abs(w[row, col]) > big:
+                piv, big = row, abs(w[row, col])
+        if piv != col:
+            for e in range(12):
+                w[col, e], w[piv, e] = w[piv, e], w[col, e]
+        inv = 1.0 / w[col, col]
+        for e in range(12):
+            w[col, e] *= inv
+        for row in range(6):
+            if row != col:
+                f = w[row, col]
+                if f != 0.0:
+                    for e in range(12):
+                        w[row, e] -= f * w[col, e]
+    for d in range(6):
+        for e in range(6):
+            out[d, e] = w[d, 6 + e]
+
+
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _rot_at(y, i, r):
     """Rotation matrix (body → ship axes) of the unit quaternion y[i:i+4] into r (3, 3), without a slice."""
     w, x, yy, z = y[i], y[i + 1], y[i + 2], y[i + 3]
@@ -777,7 +831,7 @@ def _rot_at(y, i, r):
     r[2, 2] = 1 - 2 * (x * x + yy * yy)
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
     """dy/dt with the wave load fw, orbital velocity uw (ship axes) and thruster wrench tau (body) held.
 
@@ -879,7 +933,7 @@ def _rhs(m, s, b, minv, ainf, frad, fw, uw, tau, vol, y, dy, r, work):
         dy[7 + d] = acc
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _actuate(m, act, cmd, dt, lag, trig, tau):
     """Advance the actuator states one step toward the commands and return their body-frame wrench in tau.
 
@@ -914,20 +968,19 @@ def _actuate(m, act, cmd, dt, lag, trig, tau):
         tau[5] += px * f1 - py * f0
 
 
-@njit(cache=True)
-def _unpack(s, b, xr, xi):
-    """Copy the refreshed complex tables of simulation b into real (9, nc) arrays: load 6, velocity 3."""
-    nc = xr.shape[1]
+@njit(cache=True, error_model="numpy")
+def _unpack(s, b, xr, xi, c0, nc):
+    """Copy the refreshed complex tables of simulation b's nc active components c0… into real (9, ≥ nc) arrays."""
     for c in range(nc):
         for d in range(6):
-            xr[d, c] = s.xt[b, c, d].real
-            xi[d, c] = s.xt[b, c, d].imag
+            xr[d, c] = s.xt[b, c0 + c, d].real
+            xi[d, c] = s.xt[b, c0 + c, d].imag
         for d in range(3):
-            xr[6 + d, c] = s.ut[b, c, d].real
-            xi[6 + d, c] = s.ut[b, c, d].imag
+            xr[6 + d, c] = s.ut[b, c0 + c, d].real
+            xi[6 + d, c] = s.ut[b, c0 + c, d].imag
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _matvec6(a, x, out):
     """Out (6,) = a (6, n) @ x (n,), six contiguous dot products in one sweep."""
     g0 = g1 = g2 = g3 = g4 = g5 = 0.0
@@ -942,7 +995,7 @@ def _matvec6(a, x, out):
     out[0], out[1], out[2], out[3], out[4], out[5] = g0, g1, g2, g3, g4, g5
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
     """One sweep over the components: mid-step load and orbital velocity (9,) into ``out``; phasors advanced.
 
@@ -979,46 +1032,94 @@ def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
     out[5], out[6], out[7], out[8] = a5, a6, a7, a8
 
 
-@njit(cache=True, fastmath=_FAST)
-def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
-    dt = m.sim_dt
+N_CHUNKS = 64
+"""A batch is stepped in at most this many chunks of simulations, each with its own work array."""
+
+
+@njit(cache=True)
+def work_arrays(m):
+    """The work arrays of :func:`_advance_one`, one set per thread and reused for every simulation it steps.
+
+    Made once per batch chunk: a per-call ``np.empty`` would cost an allocation, and a reshape or a raising
+    operation in the kernel would stop numba pruning the reference counts of every array of ``m`` and ``s``
+    at each call (atomic operations that two threads fight over).
+    """
     nc = m.omega.shape[0]
+    n6 = 6 * m.sigma.shape[0]
+    ws = np.empty(4 * RAD0 + (RAD0 + 12 * m.sigma.shape[0]) + 33 + 15 + 3 * nc + 12 + n6 + 6 + 8 + 16)
+    return ws, np.empty((7, 3)), np.empty((2, 9, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
+
+
+@njit(cache=True, error_model="numpy")
+def _take(ws, at, n):
+    """The view ws[at:at + n] and the next offset (the work array carved without allocating)."""
+    return ws[at:at + n], at + n
+
+
+@njit(cache=True, inline="always", fastmath=_FAST, error_model="numpy")
+def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
+    """Advance simulation b ``n_steps`` steps; ``wk``: private work arrays from :func:`work_arrays`."""
+    ws, wr, wx, wc, wi = wk
+    dt = m.sim_dt
+    c0 = s.active[b, 0]
+    nc = s.active[b, 1] - c0  # the active components c0 … c0 + nc − 1 (local index c ↔ component c0 + c)
     ny = s.y.shape[1]
     y = s.y[b]
-    k1, k2, k3, k4, tmp = np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny), np.empty(ny)
-    r = np.empty((3, 3))
-    work = np.empty(33)
-    fwu, tau = np.empty(9), np.empty(6)
+    k1, at = _take(ws, 0, RAD0)
+    k2, at = _take(ws, at, RAD0)
+    k3, at = _take(ws, at, RAD0)
+    k4, at = _take(ws, at, RAD0)
+    tmp, at = _take(ws, at, ny)
+    r = wr[0:3]
+    work, at = _take(ws, at, 33)
+    fwu, at = _take(ws, at, 9)
+    tau, at = _take(ws, at, 6)
     fw, uw = fwu[0:6], fwu[6:9]
-    # per-simulation scalars and small rows live in locals (no false sharing between threads)
-    act = s.act[b].copy()
-    pbar = s.pbar[b].copy()
+    # per-simulation scalars and small rows live in the thread's work array (no false sharing between threads)
+    act, at = _take(ws, at, 10)
+    pbar, at = _take(ws, at, 6)
+    for d in range(10):
+        act[d] = s.act[b, d]
+    for d in range(6):
+        pbar[d] = s.pbar[b, d]
     t = s.t[b]
     nstep = s.steps[b]
-    theta = s.theta[b].copy()
-    pr, pi = np.empty(nc), np.empty(nc)
+    theta, at = _take(ws, at, nc)
     for c in range(nc):
-        pr[c], pi[c] = s.phasor[b, c].real, s.phasor[b, c].imag
+        theta[c] = s.theta[b, c0 + c]
+    omega, amp = m.omega[c0:c0 + nc], s.amp[b, c0:c0 + nc]
+    pr, at = _take(ws, at, nc)
+    pi, at = _take(ws, at, nc)
+    for c in range(nc):
+        pr[c], pi[c] = s.phasor[b, c0 + c].real, s.phasor[b, c0 + c].imag
     # per-step phasor turns and the exact propagators of the radiation states over dt/2 and dt
     sw = m.step_waves
-    hr, hi, fr, fi, kx, ky = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5]
-    xr, xi = np.empty((9, nc)), np.empty((9, nc))
+    c1 = c0 + nc
+    hr, hi, fr, fi = sw[0, c0:c1], sw[1, c0:c1], sw[2, c0:c1], sw[3, c0:c1]
+    kx, ky = sw[4, c0:c1], sw[5, c0:c1]
+    xr, xi = wx[0], wx[1]  # (9, ≥ nc)
     nj = m.sigma.shape[0]
     n6 = 6 * nj
     sq = m.step_poles
     eh_r, eh_i, gh_r, e_r, e_i, g_r, g_i, h_r, h_i = sq[0], sq[1], sq[2], sq[3], sq[4], sq[5], sq[6], sq[7], sq[8]
-    nun, frad, xmid = np.empty(6), np.empty(6), np.empty(n6)
+    nun, at = _take(ws, at, 6)
+    frad, at = _take(ws, at, 6)
+    xmid, at = _take(ws, at, n6)
     if not math.isnan(s.ref[b, 0]):
-        _unpack(s, b, xr, xi)
-    dpb, prate = np.empty(3), np.empty(3)
+        _unpack(s, b, xr, xi, c0, nc)
+    dpb, at = _take(ws, at, 3)
+    prate, at = _take(ws, at, 3)
     wf = 1.0 / m.filter_s if m.filter_s > 0.0 else 0.0
-    lag = np.empty(8)
-    trig = np.empty((4, 3))
+    lag, at = _take(ws, at, 8)
+    trig = wr[3:7]
     for i in range(4):
         lag[i] = 1.0 - math.exp(-dt / m.thr_lim[i, 1])
         lag[4 + i] = 1.0 - math.exp(-dt / m.thr_lim[i, 3])
         trig[i, 0], trig[i, 1], trig[i, 2] = act[4 + i], math.cos(act[4 + i]), math.sin(act[4 + i])
     status = s.status[b]
+    # views made once, not per step (each view costs an atomic reference count)
+    vol = act[8:10]
+    minv, ainf, cr = s.minv[b], s.ainf[b], s.cr[b]
     for step in range(n_steps):
         if status != STATUS_OK:
             break
@@ -1026,10 +1127,10 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
         for d in range(3):
             moved += (pbar[d] - s.ref[b, d]) ** 2
         if not moved <= m.refresh_m ** 2:  # NaN ref: first step
-            if not _refresh(m, s, b, pbar):
+            if not _refresh(m, s, b, pbar, wc, wi):
                 status = STATUS_LEFT_TABLE
                 break
-            _unpack(s, b, xr, xi)
+            _unpack(s, b, xr, xi, c0, nc)
         _actuate(m, act, cmd, dt, lag, trig, tau)
         # the slowly varying position this step moves to (second-order low-pass of the CG position)
         for d in range(3):
@@ -1048,8 +1149,6 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
             g = 0.5 * (1.0 - math.cos(math.pi * tm / m.ramp_s))
             for d in range(9):
                 fwu[d] *= g
-        vol = act[8:10]
-        minv, ainf, cr = s.minv[b], s.ainf[b], s.cr[b]
         # radiation memory at mid-step: the states propagated exactly over dt/2 with ν held
         for d in range(6):
             nun[d] = y[7 + d]
@@ -1095,11 +1194,11 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
             pbar[d] += dpb[d]
             pbar[3 + d] = prate[d]
         for c in range(nc):
-            theta[c] += m.omega[c] * dt - (kx[c] * dpb[0] + ky[c] * dpb[1])
+            theta[c] += omega[c] * dt - (kx[c] * dpb[0] + ky[c] * dpb[1])
         if resync:  # exact phasors from the accumulated phases
             for c in range(nc):
-                pr[c] = s.amp[b, c] * math.cos(theta[c])
-                pi[c] = s.amp[b, c] * math.sin(theta[c])
+                pr[c] = amp[c] * math.cos(theta[c])
+                pi[c] = amp[c] * math.sin(theta[c])
         if rec_every > 0 and (step + 1) % rec_every == 0:
             i = rec_start + (step + 1) // rec_every
             for d in range(13):
@@ -1116,19 +1215,34 @@ def _advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start):
     for d in range(6):
         s.pbar[b, d] = pbar[d]
     for c in range(nc):
-        s.theta[b, c] = theta[c]
-        s.phasor[b, c] = complex(pr[c], pi[c])
+        s.theta[b, c0 + c] = theta[c]
+        s.phasor[b, c0 + c] = complex(pr[c], pi[c])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _advance_range(m, s, commands, n_steps, rec_every, rec, eta, rec_start, lo, hi):
+    """Advance simulations lo … hi − 1 one after another with one set of work arrays.
+
+    The per-simulation code is inlined, so the arrays of ``m`` and ``s`` are reference-counted once per call,
+    not once per simulation.
+    """
+    wk = work_arrays(m)
+    for b in range(lo, hi):
+        _advance_one(m, s, b, commands[b], n_steps, rec_every, rec, eta, rec_start, wk)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def advance(m, s, commands, n_steps, rec_every, rec, eta, rec_start):
     """Advance every simulation of the batch ``n_steps`` physics steps with ``commands`` (nb, 10) held.
 
     Every ``rec_every`` steps (0: never) the position, quaternion and ν_s (13) go to ``rec[b, i]`` and the
     incident elevation at the AUH to ``eta[b, i]``, i counted from ``rec_start``.
     """
-    for b in prange(s.y.shape[0]):
-        _advance_one(m, s, b, commands[b], n_steps, rec_every, rec, eta, rec_start)
+    nb = s.y.shape[0]
+    nchunk = min(nb, N_CHUNKS)
+    for ch in prange(nchunk):
+        _advance_range(m, s, commands, n_steps, rec_every, rec, eta, rec_start, ch * nb // nchunk,
+                       (ch + 1) * nb // nchunk)
 
 
 # ----------------------------------------------------------------------------------------- numpy twin
