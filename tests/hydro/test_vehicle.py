@@ -356,3 +356,49 @@ def test_above_the_top_layer_the_coefficients_are_held_only_with_z_hold(default_
     twin = V.initial_state(held, np.array([[0.05]]), np.zeros((1, 1)), pos[None], volume0_m3=up)
     out = V.advance_numpy(held, twin, np.zeros((1, V.N_COMMANDS)), 800)
     assert np.allclose(out[0, -1, :3], res.pose[-1, :3], atol=1e-8)
+
+
+def test_active_range_covers_every_non_zero_amplitude():
+    amp = np.zeros((4, 10))
+    amp[0, 3:6] = 1.0
+    amp[1, [2, 8]] = 0.5
+    amp[3, :] = 0.1
+    np.testing.assert_array_equal(V.active_range(amp), [[3, 6], [2, 9], [0, 0], [0, 10]])
+
+
+def test_the_kernel_visits_only_the_active_components_and_gets_the_same_motion(default_db):
+    """A batch on a table of two headings: the silent heading's components are skipped, the result equal."""
+    sea1 = synthesise("pm", 1.0, 6.0, seed=2, n_components=6, omega_min_rad_s=0.5, omega_max_rad_s=3.0)
+    two = SeaState(omega=np.tile(sea1.omega, 2), k=np.tile(sea1.k, 2), amplitude=np.tile(sea1.amplitude, 2),
+                   phase=np.tile(sea1.phase, 2), heading=np.repeat([0.0, np.pi / 2], 6))
+    pos = np.array([3.0, -2.4, -2.0])
+    model = V.build_vehicle_model(default_db, SimConfig(table=SMALL), two, pos)
+    amp = np.concatenate([np.zeros(6), sea1.amplitude])[None]
+    ph = np.tile(sea1.phase, 2)[None]
+    s1 = V.initial_state(model, amp, ph, pos[None])
+    assert s1.active.tolist() == [[6, 12]]
+    s2 = V.initial_state(model, amp, ph, pos[None])
+    s2.active[:] = (0, 12)  # every component visited (the first six with zero amplitude)
+    cmd = np.array([[20.0, -10.0, 5.0, 15.0, 0.3, -0.2, 0.1, 0.0, 5e-6, -5e-6]])
+    rec1, rec2, eta = np.zeros((1, 301, 13)), np.zeros((1, 301, 13)), np.zeros((1, 301))
+    V.advance(model, s1, cmd, 300, 1, rec1, eta, 0)
+    V.advance(model, s2, cmd, 300, 1, rec2, eta, 0)
+    np.testing.assert_allclose(rec1, rec2, rtol=1e-10, atol=1e-12)
+    assert np.abs(rec1[0, -1, :3] - pos).max() > 0.01
+
+
+def test_the_kernel_inverse_matches_numpy():
+    from hydro.vehicle import _inv6
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        a = rng.normal(size=(6, 6)) + 6 * np.eye(6)
+        a[[0, 4]] = a[[4, 0]]  # needs pivoting
+        w, out = np.zeros((6, 12)), np.zeros((6, 6))
+        w[:, :6] = a
+        _inv6(w, out)
+        np.testing.assert_allclose(out, np.linalg.inv(a), rtol=1e-10, atol=1e-12)
+    w = np.zeros((6, 12))  # singular: non-finite, not an exception
+    out = np.zeros((6, 6))
+    _inv6(w, out)
+    assert not np.all(np.isfinite(out))
