@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-slow lint bench bench-sim database
+.PHONY: setup demo test test-slow lint bench bench-sim bench-env database
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -32,9 +32,13 @@ test: setup lint
 test-slow: setup
 	$(PY) -m pytest -q -m slow
 
-bench: bench-sim
+bench: bench-sim bench-env
 	$(PY) bench/bench_database_build.py
 
 bench-sim: setup
 	$(PY) bench/bench_vehicle.py
 	$(PY) bench/bench_timedomain.py
+
+# Env steps per second: one env, the vector env at 1, 64, 1024 envs, Pendulum-v1 as a yardstick.
+bench-env: setup
+	$(PY) bench/bench_env.py
