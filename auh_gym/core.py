@@ -642,3 +642,19 @@ class Engine:
     def truncated(self) -> np.ndarray:
         """Envs at the time limit."""
         return self.arrays.track[:, 3] >= self.cfg.max_steps
+
+    def ship_motion(self) -> np.ndarray:
+        """(n, 6) the ship's motion now per env: surge, sway, heave (m), roll, pitch, yaw (rad), as the kernel has it.
+
+        The RAO superposition of the kernel's last step (with the wave ramp), for diagnostics and evaluation.
+        """
+        e, s = self.arrays, self.state
+        ramp = self.cfg.wave_ramp_s
+        g = np.where(s.t < ramp, 0.5 * (1.0 - np.cos(np.pi * s.t / max(ramp, 1e-12))), 1.0)
+        on = s.amp != 0.0
+        z = np.einsum("bc,cd->bd", np.where(on, e.ship_ph, 0.0), e.xi_ship)
+        return g[:, None] * z.real
+
+    def thrust_fraction_sq(self) -> np.ndarray:
+        """(n,) Σ over the thrusters of (thrust / max thrust)² now (the energy term)."""
+        return np.sum((self.state.act[:, :4] / self.arrays.par[P_TMAX]) ** 2, axis=1)
