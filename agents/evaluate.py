@@ -1,0 +1,234 @@
+"""The evaluation harness: seeded rollouts of any policy over a fixed scenario set, and their metrics.
+
+Every policy answers SB3's ``predict(obs, state, episode_start, deterministic)``. The harness runs each
+scenario's episodes together in one native vector env (both cores), with the privileged block switched on
+for its own bookkeeping: the policy sees only the sensor part of the observation, the metrics come from the
+true state.
+
+Metrics per scenario (means over its episodes unless said):
+
+=======================  ============================================================================
+key                      meaning
+=======================  ============================================================================
+``success_rate``         fraction of episodes that held the station (the env's success: 0.5 m, 0.25 m/s,
+                         5°/s for 10 s)
+``time_to_station_s``    time of the first arrival within the position tolerance, over the episodes
+                         that arrived (null if none did)
+``rms_position_m``       RMS distance to the moving station from the first arrival to the episode's end
+``rms_heave_m``          RMS vertical offset from the moving station over the same steps
+``rms_roll_deg``,        RMS roll and pitch of the AUH relative to the ship's over the same steps
+``rms_pitch_deg``
+``energy_used``          ∫ Σ_i (T_i / T_max)² dt over the episode, s (the energy reward term's integral)
+``collisions``           episodes that ended on the hull (count)
+``breaches``             episodes that broke the surface (count)
+``outcomes``             count per ending (success, hull_collision, surface_breach, left_area, …)
+=======================  ============================================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from auh_gym.config import resolve
+from auh_gym.core import N_BASE_OBS
+
+METRICS = ("success_rate", "time_to_station_s", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg",
+           "energy_used", "collisions", "breaches")
+"""The per-scenario metric keys of a results file (a contract: scripts read them)."""
+TRACK_EVERY = 10
+"""Control steps between the recorded trajectory points of an episode (1 s at 0.1 s)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """One named scenario: reset options and env-config overrides."""
+
+    name: str
+    options: Mapping[str, Any]
+    overrides: Mapping[str, Any]
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioSet:
+    """A scenario file: the env, episodes per scenario, the base seed and the scenarios."""
+
+    env_id: str
+    episodes: int
+    seed: int
+    scenarios: tuple[Scenario, ...]
+    path: str
+
+
+def load_scenarios(path: str | Path) -> ScenarioSet:
+    """A scenario set from YAML; unknown keys or a malformed scenario → ``ValueError`` naming it."""
+    p = resolve(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"scenario file {p} not found")
+    data = yaml.safe_load(p.read_text()) or {}
+    allowed = {"env_id", "episodes", "seed", "scenarios"}
+    if not isinstance(data, dict) or set(data) - allowed:
+        raise ValueError(f"{p}: unknown key(s) {sorted(set(data) - allowed)}; allowed: {sorted(allowed)}")
+    raw = data.get("scenarios")
+    if not isinstance(raw, list) or not raw:
+        raise ValueError(f"{p}: 'scenarios' must be a non-empty list")
+    out, names = [], set()
+    for i, sc in enumerate(raw):
+        if not isinstance(sc, dict) or "name" not in sc or set(sc) - {"name", "options", "overrides"}:
+            raise ValueError(f"{p}: scenario {i} must be a mapping with 'name' and optionally 'options', 'overrides'"
+                             f" (got {sc!r})")
+        if sc["name"] in names:
+            raise ValueError(f"{p}: scenario name {sc['name']!r} appears twice")
+        names.add(sc["name"])
+        out.append(Scenario(str(sc["name"]), dict(sc.get("options") or {}), dict(sc.get("overrides") or {})))
+    episodes = int(data.get("episodes", 8))
+    if episodes < 1:
+        raise ValueError(f"{p}: episodes = {episodes}; allowed: ≥ 1")
+    return ScenarioSet(str(data.get("env_id", "auh_gym/AUHRecovery-v0")), episodes, int(data.get("seed", 0)),
+                       tuple(out), str(path))
+
+
+def _rms(x: list[float]) -> float | None:
+    return float(math.sqrt(np.mean(np.square(x)))) if x else None
+
+
+def _mean(x: Sequence[float | None]) -> float | None:
+    v = [a for a in x if a is not None]
+    return float(np.mean(v)) if v else None
+
+
+def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
+                 deterministic: bool = True) -> dict[str, Any]:
+    """The metrics (and per-episode records) of one scenario: ``episodes`` seeded episodes at once."""
+    import gymnasium as gym
+
+    import auh_gym  # noqa: F401
+
+    over = {**scenario.overrides, "privileged": True}
+    vec = gym.make_vec(env_id, num_envs=episodes, overrides=over)
+    base: Any = vec.unwrapped if hasattr(vec, "unwrapped") else vec
+    eng = base.engine
+    n_pol = N_BASE_OBS + eng.n_act  # what the policy may see
+    tol = eng.cfg.success.position_tol_m
+    dt = eng.cfg.ctrl_dt_s
+    policy = make_policy(vec)
+    obs, _ = vec.reset(seed=seed, options=dict(scenario.options))
+    j = n_pol
+    live = np.ones(episodes, dtype=bool)
+    start = np.ones(episodes, dtype=bool)
+    arrived = np.full(episodes, np.nan)
+    hold: list[dict[str, list[float]]] = [{"d": [], "z": [], "roll": [], "pitch": []} for _ in range(episodes)]
+    energy = np.zeros(episodes)
+    outcome: list[str] = [""] * episodes
+    success = np.zeros(episodes, dtype=bool)
+    tracks: list[list[list[float]]] = [[] for _ in range(episodes)]
+    steps = 0
+    while live.any():
+        act, _ = policy.predict(obs[:, :n_pol], episode_start=start, deterministic=deterministic)
+        start[:] = False
+        obs, _, term, trunc, info = vec.step(np.asarray(act, dtype=np.float32))
+        steps += 1
+        ship = eng.ship_motion()
+        effort = eng.thrust_fraction_sq()
+        for b in np.nonzero(live)[0]:
+            rel = obs[b, j:j + 3].astype(float)
+            d = float(np.linalg.norm(rel))
+            energy[b] += effort[b] * dt
+            if np.isnan(arrived[b]) and d < tol:
+                arrived[b] = steps * dt
+            if not np.isnan(arrived[b]):
+                h = hold[b]
+                h["d"].append(d)
+                h["z"].append(float(rel[2]))
+                h["roll"].append(math.degrees(float(obs[b, j + 6]) - ship[b, 3]))
+                h["pitch"].append(math.degrees(float(obs[b, j + 7]) - ship[b, 4]))
+            if steps % TRACK_EVERY == 0:
+                tracks[b].append([round(steps * dt, 2), *[round(float(v), 3) for v in rel]])
+            if term[b] or trunc[b]:
+                live[b] = False
+                outcome[b] = str(info["outcome"][b])
+                success[b] = bool(info["is_success"][b])
+    vec.close()
+    per: list[dict[str, Any]] = []
+    for k in range(episodes):
+        h = hold[k]
+        per.append({"seed": seed + k, "outcome": outcome[k], "success": bool(success[k]),
+                    "time_to_station_s": None if np.isnan(arrived[k]) else float(arrived[k]),
+                    "rms_position_m": _rms(h["d"]), "rms_heave_m": _rms(h["z"]), "rms_roll_deg": _rms(h["roll"]),
+                    "rms_pitch_deg": _rms(h["pitch"]), "energy_used": float(energy[k])})
+    counts: dict[str, int] = {}
+    for o in outcome:
+        counts[o] = counts.get(o, 0) + 1
+    return {
+        "options": dict(scenario.options), "overrides": dict(scenario.overrides), "episodes": episodes,
+        "success_rate": float(np.mean(success)),
+        "time_to_station_s": _mean([e["time_to_station_s"] for e in per]),
+        "rms_position_m": _mean([e["rms_position_m"] for e in per]),
+        "rms_heave_m": _mean([e["rms_heave_m"] for e in per]),
+        "rms_roll_deg": _mean([e["rms_roll_deg"] for e in per]),
+        "rms_pitch_deg": _mean([e["rms_pitch_deg"] for e in per]),
+        "energy_used": float(np.mean(energy)),
+        "collisions": counts.get("hull_collision", 0), "breaches": counts.get("surface_breach", 0),
+        "outcomes": counts, "per_episode": per, "trajectory": tracks[0],
+    }
+
+
+def _git_revision() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=10,
+                             cwd=Path(__file__).resolve().parents[1])
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: ScenarioSet, episodes: int | None = None,
+             seed: int | None = None, progress: bool = True) -> dict[str, Any]:
+    """Run every scenario; the results document (JSON-ready)."""
+    n = episodes if episodes is not None else scenarios.episodes
+    s = seed if seed is not None else scenarios.seed
+    if n < 1:
+        raise ValueError(f"episodes = {n}; allowed: ≥ 1")
+    t0 = time.perf_counter()
+    results: dict[str, Any] = {}
+    items = scenarios.scenarios
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(items), desc=f"evaluate {policy_name}", unit="scenario")
+    for sc in items:
+        results[sc.name] = run_scenario(make_policy, scenarios.env_id, sc, n, s)
+        if bar is not None:
+            bar.set_postfix_str(f"{sc.name}: success {results[sc.name]['success_rate']:.2f}")
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    overall = {k: _mean([r[k] for r in results.values()]) for k in METRICS}
+    overall["collisions"] = sum(r["collisions"] for r in results.values())
+    overall["breaches"] = sum(r["breaches"] for r in results.values())
+    return {"policy": policy_name, "env_id": scenarios.env_id, "scenario_file": scenarios.path, "episodes": n,
+            "seed": s, "git_revision": _git_revision(), "wall_time_s": round(time.perf_counter() - t0, 1),
+            "overall": overall, "scenarios": results}
+
+
+def write_json(doc: Mapping[str, Any], out: str | Path) -> Path:
+    """Write atomically (a temp file in the same folder, then rename)."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+    with os.fdopen(fd, "w") as fh:
+        json.dump(doc, fh, indent=1)
+    os.replace(tmp, out)
+    return out
