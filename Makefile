@@ -14,9 +14,14 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 
 setup: $(VENV)/.installed
 
-# Main job on the shipped default database: RAO report and the study's comparisons.
+# Main job on the shipped default data: RAO report and the study's comparisons, then PID, LQR and the
+# shipped policy on the standard scenario set, and their leaderboard.
 demo: setup
 	$(VENV)/bin/auh report --db data/hydro/default.nc --out results/report
+	$(VENV)/bin/auh evaluate --policy pid --out results/eval/pid.json
+	$(VENV)/bin/auh evaluate --policy lqr --out results/eval/lqr.json
+	$(VENV)/bin/auh evaluate --policy models/ppo_recovery --out results/eval/ppo.json
+	$(VENV)/bin/auh leaderboard results/eval/pid.json results/eval/lqr.json results/eval/ppo.json --out results/leaderboard
 
 # Rebuild the shipped database from its committed config (about 17 min on 2 cores).
 database: setup

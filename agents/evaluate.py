@@ -230,5 +230,6 @@ def write_json(doc: Mapping[str, Any], out: str | Path) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
     with os.fdopen(fd, "w") as fh:
         json.dump(doc, fh, indent=1)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, out)
     return out

@@ -24,7 +24,7 @@ def policy_factory(spec: str) -> tuple[str, Callable[[Any], Any]]:
         raise FileNotFoundError(f"policy {spec!r} is neither one of {list(BASELINES)} nor an existing file or folder")
     policy = TrainedPolicy(path)
     label = path.parent.name if path.suffix == ".zip" else path.name
-    return f"{policy.algo}:{label}", lambda env: policy
+    return f"{policy.algo}:{label}", lambda env: policy.bind(env)
 
 
 class TrainedPolicy:
@@ -65,6 +65,16 @@ class TrainedPolicy:
                     self.norm = pickle.load(fh)
                 break
         self.n_obs = int(self.model.observation_space.shape[0])
+        self.residual_spec = ((cfg or {}).get("hyperparams") or {}).get("residual")
+        self.residual: Any = None
+
+    def bind(self, env: Any) -> TrainedPolicy:
+        """Attach to the env it will drive (a residual policy builds its base controller for it)."""
+        if self.residual_spec:
+            from agents.sb3_vec import make_residual
+
+            self.residual = make_residual(self.residual_spec, env)
+        return self
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
                 ) -> tuple[Any, Any]:
@@ -75,9 +85,19 @@ class TrainedPolicy:
         if obs.shape[-1] != self.n_obs:
             raise ValueError(f"{self.path} expects {self.n_obs} observations, got {obs.shape[-1]}: the model was "
                              "trained on another environment configuration")
+        raw = obs
         if self.norm is not None:
             obs = self.norm.normalize_obs(obs)
-        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        act, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        if self.residual_spec:
+            if self.residual is None:
+                raise ValueError(f"{self.path} is a residual policy: bind(env) it before predict")
+            single = raw.ndim == 1
+            start = np.zeros(len(raw) if not single else 1, dtype=bool) if episode_start is None else \
+                np.asarray(episode_start, dtype=bool).reshape(-1)
+            act = self.residual.combine(raw[None] if single else raw, np.atleast_2d(act), start)
+            act = (act[0] if single else act).astype(np.float32)
+        return act, state
 
 
 def _run_config(model: Path) -> dict[str, Any] | None:

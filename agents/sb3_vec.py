@@ -4,6 +4,10 @@ SB3 resets a finished sub-env within the same step and hands back the last obser
 ``info["terminal_observation"]`` (with ``info["TimeLimit.truncated"]`` when it was cut by the time limit);
 the Gymnasium vector env resets on the next step. This adapter resets the finished sub-envs at once
 (``reset_mask``), so SB3 sees its own convention, and passes ``is_success`` for SB3's success logging.
+
+With ``residual={"base": "lqr" | "pid", "scale": s}`` the learner's actions are corrections: the env
+receives clip(base(obs) + s · action), the base controller running on the same observations (residual
+policy learning: the learner starts from the baseline's behaviour).
 """
 
 from __future__ import annotations
@@ -18,7 +22,8 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 class AUHSB3VecEnv(VecEnv):
     """``n_envs`` AUH envs (``gymnasium.make_vec(env_id, ...)``) as one SB3 VecEnv."""
 
-    def __init__(self, env_id: str, n_envs: int, env_kwargs: dict[str, Any] | None = None) -> None:
+    def __init__(self, env_id: str, n_envs: int, env_kwargs: dict[str, Any] | None = None,
+                 residual: dict[str, Any] | None = None) -> None:
         import gymnasium as gym
 
         import auh_gym  # noqa: F401
@@ -28,6 +33,9 @@ class AUHSB3VecEnv(VecEnv):
         super().__init__(n_envs, self.vec.single_observation_space, self.vec.single_action_space)
         self._actions: np.ndarray | None = None
         self._seed_next: int | None = None
+        self.residual = make_residual(residual, self.vec) if residual else None
+        self._obs: np.ndarray | None = None
+        self._start = np.ones(n_envs, dtype=bool)
         self.render_mode = None
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
@@ -40,11 +48,17 @@ class AUHSB3VecEnv(VecEnv):
         seed = self._seed_next
         self._seed_next = None
         obs, _ = self.vec.reset(seed=seed)
+        self._obs, self._start[:] = obs, True
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         """Hold the actions for :meth:`step_wait`."""
-        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        if self.residual is not None:
+            assert self._obs is not None, "reset first"
+            a = self.residual.combine(self._obs, a, self._start)
+            self._start[:] = False
+        self._actions = a
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """Step all sub-envs; finished ones are reset at once (SB3's convention)."""
@@ -61,6 +75,8 @@ class AUHSB3VecEnv(VecEnv):
             fresh, _ = self.vec.reset(options={"reset_mask": done})
             obs = obs.copy()
             obs[idx] = fresh[idx]
+            self._start[idx] = True
+        self._obs = obs
         return obs, rew.astype(np.float32), done, infos
 
     def close(self) -> None:
@@ -94,3 +110,33 @@ class AUHSB3VecEnv(VecEnv):
         if isinstance(indices, int):
             return [indices]
         return indices
+
+
+class Residual:
+    """A base controller plus scaled corrections: the action the env gets in residual learning."""
+
+    def __init__(self, base: Any, scale: float) -> None:
+        if not 0.0 < scale <= 2.0:
+            raise ValueError(f"residual.scale = {scale}; allowed: (0, 2]")
+        self.base, self.scale = base, float(scale)
+
+    def combine(self, obs: np.ndarray, correction: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
+        """clip(base(obs) + scale · correction, −1, 1), batched."""
+        from auh_gym.core import N_BASE_OBS
+
+        n_pol = N_BASE_OBS + correction.shape[1]
+        base, _ = self.base.predict(np.asarray(obs)[:, :n_pol], episode_start=episode_start)
+        return np.clip(np.asarray(base, dtype=np.float64) + self.scale * correction, -1.0, 1.0)
+
+
+def make_residual(spec: dict[str, Any], env: Any) -> Residual:
+    """A :class:`Residual` from ``{"base": "lqr" | "pid", "scale": s}`` for the (vector) env ``env``."""
+    from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy
+
+    if not isinstance(spec, dict) or set(spec) - {"base", "scale"}:
+        raise ValueError(f"residual = {spec!r}; allowed: a mapping with 'base' (lqr, pid) and 'scale'")
+    bases = {"lqr": LQRPolicy, "pid": PIDPolicy}
+    name = spec.get("base", "lqr")
+    if name not in bases:
+        raise ValueError(f"residual.base = {name!r}; allowed: {sorted(bases)}")
+    return Residual(bases[name](EnvFacts.of(env)), float(spec.get("scale", 0.3)))

@@ -1,7 +1,8 @@
 """Training with Stable-Baselines3 from RL-Zoo-style configs, into a self-describing run folder.
 
 A config file (``configs/agents/<algo>.yml``) maps env ids to hyperparameters: ``policy``, ``n_envs``,
-``n_timesteps``, ``normalize`` (VecNormalize of observations and rewards), ``policy_kwargs``, ``env_kwargs``
+``n_timesteps``, ``normalize`` (VecNormalize of observations and rewards), ``policy_kwargs``, ``env_kwargs``,
+``residual`` (``{base: lqr|pid, scale: s}``: learn corrections to a baseline, see :mod:`agents.sb3_vec`)
 (passed to ``gymnasium.make_vec``: ``config``, ``overrides``), RL Zoo's ``noise_type``/``noise_std`` for
 TD3, and every other key to the algorithm's constructor. The same file works with
 ``python -m rl_zoo3.train -conf``.
@@ -32,7 +33,8 @@ import numpy as np
 import yaml
 
 ALGOS = ("ppo", "sac", "td3")
-RUN_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "policy_kwargs", "env_kwargs", "noise_type", "noise_std")
+RUN_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "policy_kwargs", "env_kwargs", "noise_type", "noise_std",
+            "residual")
 """Config keys the trainer reads itself; all others go to the algorithm."""
 
 
@@ -108,13 +110,13 @@ def _atomic_text(path: Path, text: str) -> None:
 
 
 def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any], normalize: bool, monitor: str | None = None,
-                 training: bool = True) -> Any:
+                 training: bool = True, residual: dict[str, Any] | None = None) -> Any:
     """The SB3 VecEnv of a run: native batched envs, episode monitor, optional VecNormalize."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.sb3_vec import AUHSB3VecEnv
 
-    env: Any = VecMonitor(AUHSB3VecEnv(env_id, n_envs, env_kwargs), filename=monitor,
+    env: Any = VecMonitor(AUHSB3VecEnv(env_id, n_envs, env_kwargs, residual=residual), filename=monitor,
                           info_keywords=("is_success",))
     if normalize:
         env = VecNormalize(env, norm_obs=True, norm_reward=training, training=training)
@@ -161,8 +163,10 @@ def train(args: TrainArgs) -> Path:
     env_kwargs = dict(hp.get("env_kwargs") or {})
     n_envs, total = int(hp["n_envs"]), int(args.timesteps if (args.resume and args.timesteps) else hp["n_timesteps"])
     normalize = bool(hp.get("normalize", False))
-    env = make_vec_env(env_id, n_envs, env_kwargs, normalize, monitor=str(run / "monitor.csv"))
-    eval_env = make_vec_env(env_id, min(args.eval_episodes, 16), env_kwargs, normalize, training=False)
+    residual = hp.get("residual")
+    env = make_vec_env(env_id, n_envs, env_kwargs, normalize, monitor=str(run / "monitor.csv"), residual=residual)
+    eval_env = make_vec_env(env_id, min(args.eval_episodes, 16), env_kwargs, normalize, training=False,
+                            residual=residual)
     kwargs = {k: v for k, v in hp.items() if k not in RUN_KEYS}
     if hp.get("noise_type"):
         if hp["noise_type"] != "normal":
@@ -250,7 +254,10 @@ def plot_training_curve(run: str | Path) -> Path | None:
     ax[1].set_xlabel("environment steps")
     for a in ax:
         a.grid(alpha=0.3)
-        a.legend(fontsize=8)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8)
+        else:
+            a.text(0.5, 0.5, "no finished episode yet", transform=a.transAxes, ha="center", color="0.5")
     fig.suptitle(run.name)
     fig.tight_layout()
     out = run / "training_curve.png"

@@ -110,6 +110,13 @@ def test_bad_scenario_files_are_named(text, words, tmp_path):
         assert w in str(err.value)
 
 
+def test_an_unknown_scenario_option_is_named(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text("episodes: 1\nscenarios: [{name: a, options: {wave_height_m: 1.0}}]\n")
+    with pytest.raises(ValueError, match="wave_height_m"):
+        evaluate("pid", policy_factory("pid")[1], load_scenarios(p), progress=False)
+
+
 def test_results_of_different_scenario_sets_are_not_compared(results, tmp_path):
     a = dict(results["pid"])
     b = dict(results["random"], scenario_file="other.yaml")

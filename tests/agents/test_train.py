@@ -102,13 +102,38 @@ def test_shipped_configs_are_valid_for_every_registered_env():
             assert hp["n_timesteps"] > 0 and hp["n_envs"] >= 1
 
 
-def test_rl_zoo_trains_the_env(tmp_path):
-    conf = tmp_path / "zoo.yml"
-    conf.write_text(yaml.safe_dump({ENV: {**SMALL["ppo"], "n_envs": 2, "n_timesteps": 512}}))
+def test_rl_zoo_trains_the_env_from_the_committed_config(tmp_path):
+    """The issue's command, with the committed ``configs/agents/ppo.yml`` and a short budget."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", ENV, "--gym-packages",
-                          "auh_gym", "-conf", str(conf), "--log-folder", str(tmp_path / "logs"), "--seed", "0",
-                          "--eval-freq", "-1", "--save-freq", "-1"], capture_output=True, text=True, timeout=600,
-                         cwd=ROOT, env=env)
+    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "auh_gym/AUHRecovery-v0",
+                          "--gym-packages", "auh_gym", "-conf", "configs/agents/ppo.yml", "-n", "512",
+                          "-params", "n_envs:2", "batch_size:128", "--log-folder", str(tmp_path / "logs"),
+                          "--seed", "0", "--eval-freq", "-1", "--save-freq", "-1"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT, env=env)
     assert res.returncode == 0, res.stderr[-2000:]
     assert list((tmp_path / "logs" / "ppo").glob("*/*.zip"))
+
+
+def test_a_residual_policy_trains_and_predicts_base_plus_correction(tmp_path):
+    conf = tmp_path / "res.yml"
+    conf.write_text(yaml.safe_dump({ENV: {**SMALL["ppo"], "residual": {"base": "lqr", "scale": 0.3}}}))
+    run = tmp_path / "run"
+    assert main(["train", "--algo", "ppo", "--config", str(conf), "--env-id", ENV, "--out", str(run),
+                 "--eval-every", "100000", "--no-progress"]) == 0
+    import gymnasium as gym
+
+    from agents.baselines import EnvFacts, LQRPolicy
+
+    env = gym.make(ENV)
+    obs, _ = env.reset(seed=0)
+    pol = TrainedPolicy(run).bind(env)
+    base = LQRPolicy(EnvFacts.of(env))
+    a, _ = pol.predict(obs, episode_start=np.array([True]))
+    b, _ = base.predict(obs, episode_start=np.array([True]))
+    assert a.shape == (5,) and 0.0 < np.max(np.abs(a - b)) <= 0.3 * 1.0 + 1e-6  # a bounded correction
+    with pytest.raises(ValueError, match="bind"):
+        TrainedPolicy(run).predict(obs)
+    bad = tmp_path / "bad.yml"
+    bad.write_text(yaml.safe_dump({ENV: {**SMALL["ppo"], "residual": {"base": "mpc"}}}))
+    assert main(["train", "--algo", "ppo", "--config", str(bad), "--env-id", ENV, "--out", str(tmp_path / "r2"),
+                 "--no-progress"]) == 2
