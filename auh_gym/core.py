@@ -361,16 +361,6 @@ def _step_range(m, s, e, mask, actions, obs, terms, codes, lo, hi):
             _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r)
 
 
-@njit(cache=True, error_model="numpy")
-def step_serial(m, s, e, mask, actions, obs, terms, codes):
-    """Step the envs where ``mask``; one thread (small batches). Returns :func:`_first_bad` (0: stepped)."""
-    bad = _first_bad(mask, actions)
-    if bad:
-        return bad
-    _step_range(m, s, e, mask, actions, obs, terms, codes, 0, mask.shape[0])
-    return 0
-
-
 @njit(cache=True, parallel=True, error_model="numpy")
 def step_parallel(m, s, e, mask, actions, obs, terms, codes):
     """Step the envs where ``mask``, in parallel chunks. Returns :func:`_first_bad` (0: stepped)."""
@@ -516,7 +506,8 @@ class Engine:
         self.terms = np.zeros((nb, len(rewards.TERMS)))
         self.codes = np.zeros(nb, dtype=np.int64)
         self.scenarios: list[Scenario | None] = [None] * nb
-        self._step = step_parallel if nb >= 8 else step_serial
+        # one compiled path for every batch size: a single env and a vector env give the same trajectories to the bit
+        self._step = step_parallel
         self._defaults = V.initial_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
 
     # ------------------------------------------------------------------------------------------ reset
