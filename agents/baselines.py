@@ -69,6 +69,26 @@ class BatchPolicy:
         return (act[0] if single else act), state
 
 
+def _navigate(pol: Any, obs: np.ndarray, start: np.ndarray, states: tuple[str, ...]) -> NavigationFilter:
+    """The controller's navigation filter, updated with ``obs``.
+
+    The per-env ``states`` (n, 3) of the envs that start an episode (all, for a new batch size) are zeroed and
+    their filters restarted.
+    """
+    n = obs.shape[0]
+    if pol.nav is None or pol.nav.n != n:
+        pol.nav = NavigationFilter(n, pol.facts.station_m[2], pol.facts.ctrl_dt_s, pol.nav_cfg)
+        for name in states:
+            setattr(pol, name, np.zeros((n, 3)))
+        start = np.ones(n, dtype=bool)
+    if start.any():
+        pol.nav.reset(start)
+        for name in states:
+            getattr(pol, name)[start] = 0.0
+    pol.nav.update(obs)
+    return pol.nav
+
+
 class RandomPolicy(BatchPolicy):
     """Uniform random actions from a seeded generator (the floor of the leaderboard)."""
 
@@ -117,22 +137,9 @@ class PIDPolicy(BatchPolicy):
         self.nav: NavigationFilter | None = None
         self.integral = np.zeros((0, 3))
 
-    def _ensure(self, n: int, start: np.ndarray) -> np.ndarray:
-        if self.nav is None or self.nav.n != n:
-            self.nav = NavigationFilter(n, self.facts.station_m[2], self.facts.ctrl_dt_s, self.nav_cfg)
-            self.integral = np.zeros((n, 3))
-            return np.ones(n, dtype=bool)
-        return start
-
     def _act(self, obs: np.ndarray, start: np.ndarray) -> np.ndarray:
         g, dt = self.g, self.facts.ctrl_dt_s
-        start = self._ensure(obs.shape[0], start)
-        nav = self.nav
-        assert nav is not None
-        if start.any():
-            nav.reset(start)
-            self.integral[start] = 0.0
-        nav.update(obs)
+        nav = _navigate(self, obs, start, ("integral",))
         err, vel = nav.pos, nav.vel
         # guidance: desired velocity toward the station, saturated
         vd = -g.approach_gain_s * err
@@ -247,21 +254,11 @@ class LQRPolicy(BatchPolicy):
         self.alpha = np.array([1.0 - np.exp(-facts.ctrl_dt_s / ax.lag_s) for ax in self.axes])
         self.kr = yaw_rate_gain_n_m_s
         self.nav: NavigationFilter | None = None
-        self.integral = np.zeros((0, 3))
-        self.force = np.zeros((0, 3))
+        self.integral, self.force = np.zeros((0, 3)), np.zeros((0, 3))
 
     def _act(self, obs: np.ndarray, start: np.ndarray) -> np.ndarray:
         n = obs.shape[0]
-        if self.nav is None or self.nav.n != n:
-            self.nav = NavigationFilter(n, self.facts.station_m[2], self.facts.ctrl_dt_s, self.nav_cfg)
-            self.integral, self.force = np.zeros((n, 3)), np.zeros((n, 3))
-            start = np.ones(n, dtype=bool)
-        nav = self.nav
-        if start.any():
-            nav.reset(start)
-            self.integral[start] = 0.0
-            self.force[start] = 0.0
-        nav.update(obs)
+        nav = _navigate(self, obs, start, ("integral", "force"))
         e = nav.pos.copy()
         length = np.linalg.norm(e, axis=1, keepdims=True)
         e *= np.minimum(1.0, self.w.max_error_m / np.maximum(length, 1e-12))

@@ -42,6 +42,9 @@ class NavConfig:
     between updates and turned by a heading read at another time while the AUH turns and accelerates."""
     initial_sigma_m: float = 0.05
     """Position σ just after the launch fix."""
+    transceiver_distance_m: float = 2.0
+    """Rough distance of the USBL transceiver from the station (default config: (3, −2, −0.85) m against the
+    station (3, −2.4, −2) m), added to the fix's distance from the station to estimate the slant range."""
 
 
 def rotation_ship_from_body(roll: np.ndarray, pitch: np.ndarray, cos_yaw: np.ndarray, sin_yaw: np.ndarray
@@ -128,7 +131,7 @@ class NavigationFilter:
             idx = np.nonzero(new)[0]
             back = np.minimum(np.rint(age[idx] / self.dt).astype(np.int64), HISTORY - 1)
             then = self.hist[idx, (self.steps[idx] - back) % HISTORY]
-            rng = np.linalg.norm(fix[idx], axis=1) + 2.0  # the transceiver sits about 2 m from the station
+            rng = np.linalg.norm(fix[idx], axis=1) + cfg.transceiver_distance_m
             r_var = (cfg.usbl_sigma_m + cfg.usbl_sigma_rel * rng) ** 2
             gain = self.var[idx] / (self.var[idx] + r_var)
             corr = gain[:, None] * (fix[idx, :2] - then)
