@@ -36,6 +36,8 @@ ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "policy_kwargs", "env_kwargs", "noise_type", "noise_std",
             "residual")
 """Config keys the trainer reads itself; all others go to the algorithm."""
+EVAL_ENVS_MAX = 16
+"""The periodic evaluation runs at most this many episodes side by side (the rest one after another)."""
 
 
 def algo_class(algo: str) -> Any:
@@ -165,7 +167,7 @@ def train(args: TrainArgs) -> Path:
     normalize = bool(hp.get("normalize", False))
     residual = hp.get("residual")
     env = make_vec_env(env_id, n_envs, env_kwargs, normalize, monitor=str(run / "monitor.csv"), residual=residual)
-    eval_env = make_vec_env(env_id, min(args.eval_episodes, 16), env_kwargs, normalize, training=False,
+    eval_env = make_vec_env(env_id, min(args.eval_episodes, EVAL_ENVS_MAX), env_kwargs, normalize, training=False,
                             residual=residual)
     kwargs = {k: v for k, v in hp.items() if k not in RUN_KEYS}
     if hp.get("noise_type"):

@@ -10,6 +10,7 @@ timer. One control step: actions → thruster commands → ``substeps`` physics 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
@@ -431,8 +432,6 @@ class Engine:
         self.cfg = cfg
         self.n = int(n_envs)
         sim = load_sim_config(resolve(cfg.sim_config))
-        import dataclasses
-
         self.sim = dataclasses.replace(sim, sim_dt_s=cfg.sim_dt_s, ctrl_dt_s=cfg.ctrl_dt_s, wave_ramp_s=cfg.wave_ramp_s)
         self.db = HydroDatabase(resolve(self.sim.database))
         water = self.db.cfg.water
@@ -498,10 +497,10 @@ class Engine:
             meas=np.zeros((nb, sensors.N_MEAS)), noise=np.zeros((nb, CHUNK, sensors.N_NOISE)),
             nidx=np.full(nb, CHUNK, dtype=np.int64), last_act=np.zeros((nb, self.n_act)),
             track=np.zeros((nb, 4)), cmd=np.zeros((nb, V.N_COMMANDS)), rec=np.zeros((1, 1, 13)), eta=np.zeros((1, 1)),
-            weights=np.zeros(len(rewards.TERMS)), obs_lo=obs_lo, obs_hi=obs_hi,
+            weights=rewards.weights(cfg.reward), obs_lo=obs_lo, obs_hi=obs_hi,
             obs32=np.zeros((nb, self.n_obs), dtype=np.float32), reward=np.zeros(nb))
-        self.weights = e_weights = rewards.weights(cfg.reward)
-        self.arrays = self.arrays._replace(weights=e_weights)
+        self.weights = self.arrays.weights
+        """The reward weights of :data:`auh_gym.rewards.TERMS` (the kernel's own array)."""
         self.obs = np.zeros((nb, self.n_obs))
         self.terms = np.zeros((nb, len(rewards.TERMS)))
         self.codes = np.zeros(nb, dtype=np.int64)

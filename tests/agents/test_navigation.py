@@ -14,7 +14,8 @@ from agents.navigation import NavigationFilter, rotation_ship_from_body
 CALM = "auh_gym/AUHRecoveryCalm-v0"
 
 
-def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Estimates, truth (position, velocity), filter velocities and the raw (held) fixes of one driven episode."""
     env = gym.make(CALM, overrides={"privileged": True, **overrides})
     obs, _ = env.reset(seed=seed, options={"start_m": [0.0, -15.0, -2.5], "yaw_deg": 30.0})
     cfg = env.unwrapped.cfg
@@ -34,8 +35,7 @@ def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.nda
         a[2] = np.clip(-0.3 * (obs[23] + 0.5) - 0.6 * obs[26], -0.5, 0.5)  # hold 2.5 m depth (true state)
         obs, _, term, trunc, _ = env.step(a)
         assert not (term or trunc)
-    _run.raw = np.array(raw)  # type: ignore[attr-defined]
-    return np.array(est), np.array(true), np.array(vel)
+    return np.array(est), np.array(true), np.array(vel), np.array(raw)
 
 
 def test_rotation_is_a_proper_rotation_and_matches_a_yaw_turn():
@@ -47,7 +47,7 @@ def test_rotation_is_a_proper_rotation_and_matches_a_yaw_turn():
 
 
 def test_with_ideal_sensors_the_estimate_is_the_true_position_within_dead_reckoning_error():
-    est, true, vel = _run({"sensors": "ideal"}, 300)
+    est, true, vel, _ = _run({"sensors": "ideal"}, 300)
     err = np.linalg.norm(est - true[:, :3], axis=1)
     assert np.max(err[:, None]) < 0.05  # DVL dead reckoning between exact (late) fixes
     np.testing.assert_allclose(vel, true[:, 3:6], atol=1e-6)  # ideal DVL + exact attitude: the true velocity
@@ -55,9 +55,9 @@ def test_with_ideal_sensors_the_estimate_is_the_true_position_within_dead_reckon
 
 def test_with_typical_sensors_the_filter_beats_the_raw_fixes():
     for seed in (3, 4):
-        est, true, _ = _run({"sensors": "typical"}, 600, seed=seed)
+        est, true, _, fixes = _run({"sensors": "typical"}, 600, seed=seed)
         err = np.linalg.norm(est[:, :2] - true[:, :2], axis=1)
-        raw = np.linalg.norm(_run.raw[:, :2] - true[:, :2], axis=1)  # type: ignore[attr-defined]
+        raw = np.linalg.norm(fixes[:, :2] - true[:, :2], axis=1)
         assert np.median(err) < 0.5 * np.median(raw) and np.median(err) < 0.1 and np.max(err) < 0.3
     assert np.abs(est[:, 2] - true[:, 2]).max() < 0.1  # depth sensor
 
