@@ -27,7 +27,7 @@ import capytaine as cpt  # noqa: E402
 from capytaine.bem.airy_waves import froude_krylov_force  # noqa: E402
 
 from hydro.bodies import AUH, Ship  # noqa: E402
-from hydro.config import HydroConfig  # noqa: E402
+from hydro.config import AUHConfig, HydroConfig, WaterConfig  # noqa: E402
 from hydro.constants import DOF_NAMES  # noqa: E402
 from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
 
@@ -188,8 +188,8 @@ def _solve(solver: Any, problems: list[Any], n_threads: int) -> list[Any]:
     return list(results)
 
 
-def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig) -> list[Any]:
-    w = cfg.water
+def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig | WaterConfig) -> list[Any]:
+    w = cfg if isinstance(cfg, WaterConfig) else cfg.water
     kw = dict(omega=float(omega), rho=w.rho_kg_m3, g=w.g_m_s2, water_depth=w.depth_m)
     rad = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in body.dofs]
     dif = [cpt.DiffractionProblem(body=body, wave_direction=float(b), **kw) for b in headings]
@@ -278,6 +278,33 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
     mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.cfg.bg_m))
     return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
                             mass=auh.mass, name=AUH_NAME)
+
+
+def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas: np.ndarray,
+                    headings_rad: np.ndarray, n_threads: int = 1, progress: bool = False) -> dict[str, np.ndarray]:
+    """The AUH alone (no ship), CG at (0, 0, ``z_cg``), on its axisymmetric mesh: a small experiment's BEM.
+
+    Used for cases such as the reference study's wave flume (finite depth, no host ship).
+
+    Returns
+    -------
+    dict
+        ``added_mass``, ``damping`` (n_omega, 6, 6) about the CG, ``froude_krylov``, ``diffraction``
+        (n_omega, n_heading, 6) per m of wave amplitude, phase at the CG, our e^{+iωt} convention.
+    """
+    from tqdm.auto import tqdm
+
+    auh = AUH(auh_cfg, water)
+    body = _alone_body(auh, z_cg)
+    solver = cpt.BEMSolver(method=solver_method("alone"))
+    headings = np.asarray(headings_rad, dtype=float)
+    out: dict[str, list[np.ndarray]] = {}
+    for w in tqdm(np.asarray(omegas, dtype=float), desc="BEM (AUH alone)", disable=not progress):
+        pbs = _problems(body, float(w), headings, water)
+        d = _split(_solve(solver, pbs, n_threads), None, None, len(headings), float(w), pbs)
+        for k, v in d.items():
+            out.setdefault(k, []).append(v)
+    return {k: np.stack(v) for k, v in out.items()}
 
 
 def _inflow(task: Task, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_threads: int

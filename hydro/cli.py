@@ -22,6 +22,9 @@ STATION_MAP_DAMPING_RATIO = 0.1
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``hydro`` and its subcommands on the root parser's subparsers."""
+    from hydro.calibration import cli as calibration_cli
+
+    calibration_cli.add_parser(sub)
     p = sub.add_parser("hydro", help="hydrodynamic database, RAOs, station maps")
     hs = p.add_subparsers(dest="hydro_cmd", required=True)
 

@@ -135,24 +135,64 @@ def solve_motion(omega: float, mass: np.ndarray, stiffness: np.ndarray, added_ma
     Quadratic drag acts on the velocity relative to the water, F = B_q |u − iωξ| (u − iωξ) per DOF, with
     ``fluid_velocity`` u (6,) per m of wave amplitude (zero for rotations: potential flow does not rotate).
     It is linearised as B_eq = (8/3π) B_q a |u − iωξ| at wave amplitude a (m) (Lloyd's energy equivalence)
-    and iterated to a relaxed fixed point.
+    and iterated to a relaxed fixed point. One frequency of :func:`solve_motion_batch`.
     """
+    u = None if fluid_velocity is None else np.asarray(fluid_velocity, dtype=complex)[None]
+    return solve_motion_batch(np.array([omega], dtype=float), mass, stiffness, np.asarray(added_mass)[None],
+                              np.asarray(damping)[None], np.asarray(force, dtype=complex)[None], quadratic,
+                              np.array([wave_amplitude_m], dtype=float), u)[0]
+
+
+def solve_motion_batch(omegas: np.ndarray, mass: np.ndarray, stiffness: np.ndarray, added_mass: np.ndarray,
+                       damping: np.ndarray, force: np.ndarray, quadratic: np.ndarray | None = None,
+                       wave_amplitude_m: np.ndarray | None = None, fluid_velocity: np.ndarray | None = None
+                       ) -> np.ndarray:
+    """:func:`solve_motion` for n conditions at once (the calibration fits call it thousands of times).
+
+    Parameters
+    ----------
+    omegas : ndarray, shape (n,)
+        Angular frequencies, rad/s.
+    mass, stiffness : ndarray, shape (6, 6) or (n, 6, 6)
+        Mass and restoring matrices.
+    added_mass, damping : ndarray, shape (n, 6, 6)
+        Added mass and (all linear) damping at each frequency.
+    force : ndarray of complex, shape (n, 6)
+        Excitation per m of wave amplitude.
+    quadratic : ndarray, shape (6,), optional
+        Quadratic damping per DOF, N·s²/m² or N·m·s²/rad².
+    wave_amplitude_m : ndarray, shape (n,), optional
+        Wave amplitude (m) of each condition, where the quadratic damping is linearised (default 1).
+    fluid_velocity : ndarray of complex, shape (n, 6), optional
+        The water's velocity per m of wave amplitude that the drag acts against.
+
+    Returns
+    -------
+    ndarray of complex, shape (n, 6)
+    """
+    w = np.asarray(omegas, dtype=float)
+    n = len(w)
     bq = np.zeros(6) if quadratic is None else np.asarray(quadratic, dtype=float)
-    u = np.zeros(6, dtype=complex) if fluid_velocity is None else np.asarray(fluid_velocity, dtype=complex)
-    beq = np.zeros(6)
-    xi = np.zeros(6, dtype=complex)
+    u = np.zeros((n, 6), dtype=complex) if fluid_velocity is None else np.asarray(fluid_velocity, dtype=complex)
+    amp = np.ones(n) if wave_amplitude_m is None else np.asarray(wave_amplitude_m, dtype=float)
+    base = -(w**2)[:, None, None] * (mass + added_mass) + 1j * w[:, None, None] * damping + stiffness
+    force = np.asarray(force, dtype=complex)
+    xi = np.linalg.solve(base, force[..., None])[..., 0]
+    if not bq.any():
+        return xi
+    beq = np.zeros((n, 6))
+    eye = np.eye(6)
     for _ in range(_EQLIN_ITERATIONS):
-        z = -omega**2 * (mass + added_mass) + 1j * omega * (damping + np.diag(beq)) + stiffness
-        xi_new = np.linalg.solve(z, force + beq * u)
-        if not bq.any():
-            return xi_new
-        beq_new = 8.0 / (3.0 * math.pi) * bq * np.abs(u - 1j * omega * xi_new) * wave_amplitude_m
+        beq_new = 8.0 / (3.0 * math.pi) * bq * np.abs(u - 1j * w[:, None] * xi) * amp[:, None]
+        beq = beq + _EQLIN_RELAXATION * (beq_new - beq)
+        z = base + 1j * w[:, None, None] * beq[:, :, None] * eye
+        xi_new = np.linalg.solve(z, (force + beq * u)[..., None])[..., 0]
         done = np.allclose(xi_new, xi, rtol=_EQLIN_RTOL, atol=1e-14)
-        xi, beq = xi_new, beq + _EQLIN_RELAXATION * (beq_new - beq)
+        xi = xi_new
         if done:
             return xi
-    LOG.warning("equivalent linearisation did not converge in %d iterations at ω = %.3f rad/s",
-                _EQLIN_ITERATIONS, omega)
+    LOG.warning("equivalent linearisation did not converge in %d iterations (ω = %.3f … %.3f rad/s)",
+                _EQLIN_ITERATIONS, w.min(), w.max())
     return xi
 
 

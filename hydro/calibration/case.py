@@ -1,0 +1,322 @@
+"""A calibration case: the experiment (water, AUH, where it sits, the waves, what was measured) as YAML.
+
+``configs/calibration/flume_table4.yaml`` describes the reference study's wave-flume roll test. A case may
+name a ``base`` case it extends (deep-merged, paths relative to the case file). Every key with a unit says
+it; derived quantities (the CG's depth, the nominal wave height, the flume's cross modes) are computed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hydro.config import AUHConfig, FrequencyConfig, WaterConfig, _from_mapping, check_range
+from hydro.constants import DOF_NAMES, wavenumber
+
+ROOT = Path(__file__).resolve().parents[2]
+"""The project root (shipped data paths in cases are relative to it or to the working directory)."""
+
+
+@dataclass(frozen=True)
+class FlumeConfig:
+    """A wave flume's cross-section (its side walls give cross-flume standing-wave modes)."""
+
+    width_m: float = 1.8
+    """Width between the side walls in m."""
+    length_m: float = 75.0
+    """Length in m (documentation; long flumes have no longitudinal resonance in the band)."""
+    wall_mode: int = 1
+    """Cross-flume mode n (k = nπ/width) that the side-wall effect couples to (1: first, antisymmetric)."""
+
+    def __post_init__(self) -> None:
+        check_range("flume.width_m", self.width_m, 0.0, 1000.0, lo_open=True)
+        check_range("flume.length_m", self.length_m, 0.0, 1e5, lo_open=True)
+        object.__setattr__(self, "wall_mode", int(check_range("flume.wall_mode", self.wall_mode, 1, 10)))
+
+    def mode_omega(self, depth_m: float, g: float) -> float:
+        """Angular frequency (rad/s) of cross mode ``wall_mode``: ω² = g k tanh(k h), k = nπ/width."""
+        k = self.wall_mode * math.pi / self.width_m
+        return math.sqrt(g * k * (math.tanh(k * depth_m) if math.isfinite(depth_m) else 1.0))
+
+
+@dataclass(frozen=True)
+class MeasurementConfig:
+    """What the measurements carry and how uncertain they are when the data do not say (no ``sigma``)."""
+
+    sigma_deg_m: float = 1.0
+    """Absolute standard deviation of a rotation RAO in deg/m (default: the attitude sensor's 0.05° over a
+    0.05 m wave amplitude)."""
+    sigma_m_m: float = 0.01
+    """Absolute standard deviation of a translation RAO in m/m."""
+    sigma_rel: float = 0.05
+    """Relative standard deviation (wave-height repeatability), added in quadrature."""
+    transient_s: float = 0.0
+    """Time at the start of a measured time series left out of the harmonic analysis, in s."""
+
+    def __post_init__(self) -> None:
+        check_range("measurement.sigma_deg_m", self.sigma_deg_m, 0.0, 1e3, lo_open=True)
+        check_range("measurement.sigma_m_m", self.sigma_m_m, 0.0, 10.0, lo_open=True)
+        check_range("measurement.sigma_rel", self.sigma_rel, 0.0, 1.0)
+        check_range("measurement.transient_s", self.transient_s, 0.0, 1e5)
+
+
+@dataclass(frozen=True)
+class BemConfig:
+    """The case's own BEM solve (the AUH alone in the case's water) and where its coefficients are kept."""
+
+    coefficients: str = ""
+    """netCDF file of the coefficients (built on first use if missing or stale); default: the user cache."""
+    frequencies: FrequencyConfig = field(default_factory=lambda: FrequencyConfig(0.8, 7.2, 65))
+    """Frequencies solved (the case's own periods are added)."""
+    n_profile: int = 32
+    """Panels along the hull's meridian."""
+    n_theta: int = 32
+    """Panels around its axis."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "n_profile", int(check_range("bem.n_profile", self.n_profile, 4, 200)))
+        object.__setattr__(self, "n_theta", int(check_range("bem.n_theta", self.n_theta, 8, 400)))
+
+
+@dataclass(frozen=True)
+class CalibrationSettings:
+    """Tuning of detect → rank → fit → select (defaults are what the synthetic study was run with)."""
+
+    alpha: float = 0.01
+    """Significance level of the misfit test (χ² against the noise) and of adding an effect."""
+    max_effects: int = 3
+    """Most effects named together."""
+    candidates: int = 8
+    """Ranked candidates fitted at each step."""
+    starts: int = 3
+    """Starts of each bounded least-squares fit."""
+    bootstrap: int = 40
+    """Bootstrap resamples (of conditions) for stability and confidence intervals."""
+    ambiguity_delta_bic: float = 2.0
+    """A rival whose BIC is within this of the best is a look-alike."""
+    min_stability: float = 0.7
+    """Fraction of bootstrap resamples in which the best must still win against its look-alikes."""
+    seed: int = 0
+    """Seed of the bootstrap."""
+
+    def __post_init__(self) -> None:
+        check_range("calibration.alpha", self.alpha, 0.0, 0.5, lo_open=True)
+        object.__setattr__(self, "max_effects", int(check_range("calibration.max_effects", self.max_effects, 1, 6)))
+        object.__setattr__(self, "candidates", int(check_range("calibration.candidates", self.candidates, 1, 100)))
+        object.__setattr__(self, "starts", int(check_range("calibration.starts", self.starts, 1, 20)))
+        object.__setattr__(self, "bootstrap", int(check_range("calibration.bootstrap", self.bootstrap, 0, 10000)))
+        check_range("calibration.ambiguity_delta_bic", self.ambiguity_delta_bic, 0.0, 100.0)
+        check_range("calibration.min_stability", self.min_stability, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class EffectSetting:
+    """An effect switched on in the case's model (a corrected model lists the effects it was given)."""
+
+    id: str
+    parameters: dict[str, float]
+
+
+@dataclass(frozen=True)
+class CaseConfig:
+    """One experiment, its model and the calibration settings."""
+
+    name: str = "case"
+    """Short name (file names, reports)."""
+    description: str = ""
+    """What the experiment was."""
+    water: WaterConfig = field(default_factory=WaterConfig)
+    """Water (depth finite in a flume)."""
+    auh: AUHConfig = field(default_factory=AUHConfig)
+    """The vehicle (reference study, Table 1)."""
+    cg_above_bottom_m: float | None = None
+    """Height of the AUH's CG above the bottom in m (flume); or give ``cg_depth_m``."""
+    cg_depth_m: float | None = None
+    """Depth of the AUH's CG below the still surface in m."""
+    flume: FlumeConfig | None = None
+    """The flume's cross-section; ``null`` for open water (no side-wall effect)."""
+    wave_heading_deg: float = 90.0
+    """Direction the waves travel toward, from the AUH's x axis toward y (90: along y, roll excited)."""
+    periods_s: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
+    """Wave periods of the test in s."""
+    wave_heights_m: tuple[float, ...] = (0.1, 0.2)
+    """Wave heights (crest to trough) of the test in m."""
+    nominal_wave_height_m: float | None = None
+    """Wave height assumed for rows without one (default: the mean of ``wave_heights_m``)."""
+    dofs: tuple[str, ...] = ("roll",)
+    """Motions measured."""
+    measurement: MeasurementConfig = field(default_factory=MeasurementConfig)
+    """Uncertainty assumed when the data carry none."""
+    bem: BemConfig = field(default_factory=BemConfig)
+    """The case's BEM solve."""
+    effects: tuple[EffectSetting, ...] = ()
+    """Effects already in the model (empty: the inviscid potential-flow model)."""
+    calibration: CalibrationSettings = field(default_factory=CalibrationSettings)
+    """Algorithm settings."""
+    source: str = ""
+    """File the case was read from (set by :func:`load_case`)."""
+
+    def __post_init__(self) -> None:
+        if (self.cg_above_bottom_m is None) == (self.cg_depth_m is None):
+            raise ValueError("give exactly one of cg_above_bottom_m (flume) and cg_depth_m (open water), got "
+                             f"cg_above_bottom_m = {self.cg_above_bottom_m}, cg_depth_m = {self.cg_depth_m}")
+        if self.cg_above_bottom_m is not None and not math.isfinite(self.water.depth_m):
+            raise ValueError("cg_above_bottom_m needs a finite water.depth_m")
+        z = self.z_cg
+        half = 0.5 * self.auh.height_m
+        bottom = -self.water.depth_m
+        if not (bottom + half < z < -half):
+            raise ValueError(f"AUH CG at z = {z:g} m: the hull (half height {half:g} m) must lie between the bottom "
+                             f"({bottom:g} m) and the surface; allowed z in ({bottom + half:g}, {-half:g}) m")
+        check_range("wave_heading_deg", self.wave_heading_deg, -360.0, 360.0)
+        for name in ("periods_s", "wave_heights_m", "dofs"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if not self.periods_s:
+            raise ValueError("periods_s must list at least one period")
+        for t in self.periods_s:
+            check_range("periods_s", t, 0.0, 100.0, lo_open=True)
+        if not self.wave_heights_m:
+            raise ValueError("wave_heights_m must list at least one wave height")
+        for h in self.wave_heights_m:
+            check_range("wave_heights_m", h, 0.0, 20.0, lo_open=True)
+        if self.nominal_wave_height_m is not None:
+            check_range("nominal_wave_height_m", self.nominal_wave_height_m, 0.0, 20.0, lo_open=True)
+        bad = [d for d in self.dofs if d not in DOF_NAMES]
+        if bad or not self.dofs:
+            raise ValueError(f"dofs = {list(self.dofs)}: unknown {bad}; allowed: {list(DOF_NAMES)}")
+
+    @property
+    def z_cg(self) -> float:
+        """The AUH CG's z in m (z up, still surface at 0)."""
+        if self.cg_depth_m is not None:
+            return -float(self.cg_depth_m)
+        return -self.water.depth_m + float(self.cg_above_bottom_m or 0.0)
+
+    @property
+    def heading(self) -> float:
+        """Wave heading in rad."""
+        return math.radians(self.wave_heading_deg)
+
+    @property
+    def wave_height_nominal(self) -> float:
+        """Wave height (m) of rows that do not give one."""
+        if self.nominal_wave_height_m is not None:
+            return float(self.nominal_wave_height_m)
+        return float(np.mean(self.wave_heights_m))
+
+    @property
+    def wall_omega(self) -> float | None:
+        """Angular frequency of the flume's coupled cross mode (rad/s), or None in open water."""
+        if self.flume is None:
+            return None
+        return self.flume.mode_omega(self.water.depth_m, self.water.g_m_s2)
+
+    def bem_omegas(self) -> np.ndarray:
+        """Frequencies the BEM solves (rad/s): the configured grid and the case's periods, sorted."""
+        own = 2.0 * math.pi / np.asarray(self.periods_s)
+        return np.unique(np.round(np.concatenate([self.bem.frequencies.omegas, own]), 12))
+
+    def bem_sha256(self) -> str:
+        """Hash of everything the BEM coefficients depend on (a stale coefficient file is rebuilt)."""
+        auh = asdict(self.auh) | {"n_profile": self.bem.n_profile, "n_theta": self.bem.n_theta}
+        d = {"water": {k: (str(v) if isinstance(v, float) and math.isinf(v) else v)
+                       for k, v in asdict(self.water).items()},
+             "auh": auh, "z_cg": round(self.z_cg, 12), "heading": round(self.heading, 12),
+             "omegas": [round(float(w), 10) for w in self.bem_omegas()]}
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (YAML-writable) of the case, ``source`` left out."""
+        d = asdict(self)
+        d.pop("source")
+        d["effects"] = [{"id": e.id, "parameters": dict(e.parameters)} for e in self.effects]
+        d["water"]["depth_m"] = float(self.water.depth_m) if math.isfinite(self.water.depth_m) else ".inf"
+        for k in ("periods_s", "wave_heights_m", "dofs"):
+            d[k] = list(d[k])
+        return d
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def case_from_dict(data: dict[str, Any], source: str = "") -> CaseConfig:
+    """Build and validate a case from plain data (unknown keys are named)."""
+    data = dict(data)
+    known = {f.name for f in fields(CaseConfig)} - {"source"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"calibration case: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+    kw: dict[str, Any] = {}
+    for k, v in data.items():
+        if k == "water":
+            v = dict(v or {})
+            if v.get("depth_m") in ("inf", ".inf"):
+                v["depth_m"] = math.inf
+            kw[k] = _from_mapping(WaterConfig, v, k)
+        elif k == "auh":
+            kw[k] = _from_mapping(AUHConfig, v, k)
+        elif k == "flume":
+            kw[k] = None if v is None else _from_mapping(FlumeConfig, v, k)
+        elif k == "measurement":
+            kw[k] = _from_mapping(MeasurementConfig, v, k)
+        elif k == "calibration":
+            kw[k] = _from_mapping(CalibrationSettings, v, k)
+        elif k == "bem":
+            v = dict(v or {})
+            if "frequencies" in v:
+                v["frequencies"] = _from_mapping(FrequencyConfig, v["frequencies"], "bem.frequencies")
+            kw[k] = _from_mapping(BemConfig, v, k)
+        elif k == "effects":
+            items = []
+            for i, e in enumerate(v or []):
+                if not isinstance(e, dict) or set(e) - {"id", "parameters"} or "id" not in e:
+                    raise ValueError(f"effects[{i}] must be {{id, parameters}}, got {e!r}")
+                items.append(EffectSetting(str(e["id"]), {str(n): float(x) for n, x in
+                                                          (e.get("parameters") or {}).items()}))
+            kw[k] = tuple(items)
+        else:
+            kw[k] = v
+    return CaseConfig(**kw, source=source)
+
+
+def load_case(path: str | Path) -> CaseConfig:
+    """Read a case YAML (following ``base:`` files, relative to the case's folder) and validate it."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"calibration case not found: {p}")
+    data = yaml.safe_load(p.read_text()) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
+    seen = {p.resolve()}
+    while "base" in data:
+        bp = (p.parent / str(data.pop("base"))).resolve()
+        if bp in seen or not bp.is_file():
+            raise ValueError(f"{p}: base case {bp} is missing or circular")
+        seen.add(bp)
+        base = yaml.safe_load(bp.read_text()) or {}
+        data = _merge({k: v for k, v in base.items() if k != "base"}, data) | (
+            {"base": base["base"]} if "base" in base else {})
+        p = bp
+    return case_from_dict(data, source=str(path))
+
+
+def resolve_path(path: str) -> Path:
+    """A data path from a case: as given if it exists (or is absolute), else relative to the project root."""
+    p = Path(path)
+    return p if p.is_absolute() or p.exists() else ROOT / p
+
+
+def wave_number(case: CaseConfig, omega: float) -> float:
+    """Wavenumber (rad/m) in the case's water."""
+    return wavenumber(omega, case.water.depth_m, case.water.g_m_s2)

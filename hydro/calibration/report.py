@@ -1,0 +1,193 @@
+"""Write a calibration's results: ``report.json``, ``report.md``, ``before_after.png``, ``corrected_case.yaml``.
+
+Every file is written atomically (temporary file in the same folder, then renamed).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hydro.calibration.data import Observations
+from hydro.calibration.fit import Fit, Problem
+from hydro.constants import DOF_NAMES
+
+VERDICT_TEXT = {
+    "named": "the misfit is explained by the effect(s) named below",
+    "ambiguous": "the misfit is explained, but by more than one effect equally well: see the look-alikes and the "
+                 "measurement that would separate them",
+    "unexplained": "the misfit exceeds the noise and no effect in the library explains it",
+    "no_discrepancy": "the model agrees with the data within their uncertainty; nothing is named",
+}
+
+
+def _atomic_write(path: Path, write: Any, binary: bool = False) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb" if binary else "w") as fh:
+            write(fh)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _clean(o: Any) -> Any:
+    if isinstance(o, dict):
+        return {str(k): _clean(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_clean(v) for v in o]
+    if isinstance(o, np.generic):
+        o = o.item()
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o
+
+
+def _units(obs: Observations) -> np.ndarray:
+    return obs.to_si_factor()
+
+
+def condition_table(prob: Problem, fit: Fit) -> list[dict[str, Any]]:
+    """Per measured row: period, wave height, DOF, measured, baseline and corrected amplitude (data units)."""
+    o = prob.obs
+    f = _units(o)
+    base = np.abs(prob.predict()) / f
+    final = np.abs(prob.predict(fit.effects, fit.thetas)) / f
+    return [{"period_s": float(o.period_s[i]), "wave_height_m": float(o.wave_height[i]),
+             "dof": DOF_NAMES[o.dof[i]], "unit": o.unit[i], "measured": float(o.amplitude[i] / f[i]),
+             "sigma": float(o.sigma[i] / f[i]), "baseline": float(base[i]), "corrected": float(final[i])}
+            for i in range(o.n)]
+
+
+def corrected_case(prob: Problem, fit: Fit) -> dict[str, Any]:
+    """The case with the named effects switched into its model (the corrected model configuration)."""
+    d = prob.case.to_dict()
+    d["effects"] = list(d["effects"]) + [{"id": e.id, "parameters": p}
+                                         for e, p in zip(fit.effects, fit.parameters(), strict=True)]
+    return d
+
+
+def plot_before_after(prob: Problem, fit: Fit, path: Path) -> None:
+    """Measured RAO (with 1σ bars) against the baseline and the corrected model, one panel per DOF."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    o, case, model = prob.obs, prob.case, prob.model
+    dofs = sorted(set(o.dof.tolist()))
+    heights = np.where(np.isfinite(o.wave_height), o.wave_height, case.wave_height_nominal)
+    f_si = _units(o)
+    lo = max(0.9 * o.period_s.min(), 2 * math.pi / model.omegas[-1])
+    hi = min(1.1 * o.period_s.max(), 2 * math.pi / model.omegas[0])
+    t_grid = np.linspace(lo, hi, 200)
+    cond = model.at(2 * math.pi / t_grid)
+    fig, axes = plt.subplots(len(dofs), 1, figsize=(7.0, 3.2 * len(dofs)), squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, dof in zip(axes[:, 0], dofs, strict=True):
+        rows = o.dof == dof
+        unit = o.unit[int(np.flatnonzero(rows)[0])]
+        scale = 1.0 / f_si[rows][0]
+        for k, h in enumerate(sorted(set(heights[rows].tolist()))):
+            c = colours[k % len(colours)]
+            amp = np.full(len(t_grid), 0.5 * h)
+            b = np.abs(prob.response(cond, amp)[:, dof]) * scale
+            a = np.abs(prob.response(cond, amp, fit.effects, fit.thetas)[:, dof]) * scale
+            label = f"H = {h:g} m" + ("" if np.isfinite(o.wave_height[rows]).all() else " (assumed)")
+            ax.plot(t_grid, b, ":", color=c, lw=1.2, label=f"baseline, {label}")
+            ax.plot(t_grid, a, "-", color=c, lw=1.6, label=f"corrected, {label}")
+            sel = rows & (heights == h)
+            ax.errorbar(o.period_s[sel], o.amplitude[sel] * scale, yerr=o.sigma[sel] * scale, fmt="o", color=c,
+                        ms=4, capsize=2, label=f"measured, {label}")
+        top = np.nanmax(o.amplitude[rows] * scale)
+        ax.set_ylim(0, 2.5 * top)
+        ax.set_xlabel("wave period (s)")
+        ax.set_ylabel(f"{DOF_NAMES[dof]} RAO ({unit})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    named = ", ".join(fit.ids) or "nothing"
+    axes[0, 0].set_title(f"{case.name}: named {named}", fontsize=9)
+    fig.tight_layout()
+    _atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=130), binary=True)
+    plt.close(fig)
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """``report.md``: the verdict, the errors, the named effects and what the data cannot tell apart."""
+    rem = result["remaining_misfit"]
+    lines = [f"# Calibration of case `{result['case']['name']}`", "",
+             f"**Verdict: `{result['verdict']}`**: {VERDICT_TEXT[result['verdict']]}.", "",
+             f"- Data: {', '.join(result['data']['files'])} ({result['n_conditions']} conditions, "
+             f"{result['n_observations']} observations); uncertainty: {result['data']['sigma_source']}.",
+             f"- Misfit of the model as it stood: χ² = {result['detection']['chi2']:.1f} on "
+             f"{result['detection']['dof']} observations, p = {result['detection']['p_value']:.2g} "
+             f"(level {result['detection']['alpha']}).",
+             f"- Mean relative error of the RAO amplitude: **{100 * result['baseline_error']:.1f} % before, "
+             f"{100 * result['final_error']:.1f} % after**.",
+             f"- What remains: χ² = {rem['chi2']:.1f} on {rem['dof']} degrees of freedom, p = {rem['p_value']:.2g} "
+             f"({'consistent with the noise' if rem['consistent_with_noise'] else 'beyond the noise'}).",
+             ""]
+    if result["effects"]:
+        lines += ["## Effects named", "", "| step | effect | parameters (95 % interval) | Δχ² | ΔBIC | bootstrap "
+                  "stability | look-alikes |", "|---|---|---|---|---|---|---|"]
+        for e in result["effects"]:
+            ev = e["evidence"]
+            ps = "; ".join(f"{n} = {v:.4g} {e['units'][n]}" + (
+                f" [{e['ci'][n][0]:.3g}, {e['ci'][n][1]:.3g}]" if n in e["ci"] else "")
+                for n, v in e["parameters"].items())
+            la = ", ".join(f"{'+'.join(x['effects'][-1:])} (ΔBIC {x['delta_bic']:.1f})" for x in ev["look_alikes"])
+            lines.append(f"| {ev['step']} | `{e['id']}` | {ps} | {ev['delta_chi2']:.1f} | {ev['delta_bic']:.1f} | "
+                         f"{ev['bootstrap_stability']:.2f} | {la or 'none'} |")
+        lines.append("")
+        for e in result["effects"]:
+            sep = e["evidence"]["separating_measurement"]
+            if sep:
+                lines.append(f"- `{e['id']}` is not told apart from its look-alike by these data: {sep['why']}. "
+                             f"Measure that to separate them.")
+        lines.append("")
+    lines += ["## Conditions", "", "| T (s) | H (m) | DOF | measured | σ | baseline | corrected |",
+              "|---|---|---|---|---|---|---|"]
+    for r in result["conditions"]:
+        h = "?" if r["wave_height_m"] is None else f"{r['wave_height_m']:g}"
+        lines.append(f"| {r['period_s']:.3g} | {h} | {r['dof']} | {r['measured']:.4g} | {r['sigma']:.2g} | "
+                     f"{r['baseline']:.4g} | {r['corrected']:.4g} |")
+    lines += ["", "Units as in the data (" + ", ".join(sorted({r['unit'] for r in result['conditions']})) + "). "
+              "Before/after plot: `before_after.png`; corrected model: `corrected_case.yaml`.", ""]
+    return "\n".join(lines)
+
+
+def write_report(result: dict[str, Any], out: str | Path, data_files: list[str], sigma_source: str) -> Path:
+    """Write the four report files into ``out``; return the folder."""
+    from hydro import __version__
+
+    out = Path(out)
+    fit, prob = result.pop("_fit"), result.pop("_prob")
+    result["case"] = {"name": prob.case.name, "source": prob.case.source}
+    result["data"] = {"files": list(data_files), "sigma_source": sigma_source}
+    result["metric"] = "mean over the measured rows of |model − measured| / measured, RAO amplitude (a fraction)"
+    result["conditions"] = condition_table(prob, fit)
+    result["created"] = datetime.now(UTC).isoformat()
+    result["software"] = {"auh-recovery": __version__}
+    amb = [e for e in result["effects"] if e["evidence"]["ambiguous"]]
+    result["look_alikes"] = [x for e in amb for x in e["evidence"]["look_alikes"]]
+    result["separating_measurement"] = amb[0]["evidence"]["separating_measurement"] if amb else None
+    clean = _clean(result)
+    _atomic_write(out / "report.json", lambda fh: json.dump(clean, fh, indent=1, ensure_ascii=False))
+    _atomic_write(out / "report.md", lambda fh: fh.write(markdown(clean)))
+    header = (f"# Corrected model of case {prob.case.name}: written by `auh calibrate` on "
+              f"{result['created'][:10]}\n# from {', '.join(data_files)}; verdict {result['verdict']}.\n")
+    _atomic_write(out / "corrected_case.yaml", lambda fh: (fh.write(header), yaml.safe_dump(
+        _clean(corrected_case(prob, fit)), fh, sort_keys=False, allow_unicode=True)))
+    plot_before_after(prob, fit, out / "before_after.png")
+    return out
