@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-slow lint bench bench-sim bench-env database
+.PHONY: setup demo test test-slow lint bench bench-sim bench-env bench-calibration database
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -22,6 +22,7 @@ demo: setup
 	$(VENV)/bin/auh evaluate --policy lqr --out results/eval/lqr.json
 	$(VENV)/bin/auh evaluate --policy models/ppo_recovery --out results/eval/ppo.json
 	$(VENV)/bin/auh leaderboard results/eval/pid.json results/eval/lqr.json results/eval/ppo.json --out results/leaderboard
+	$(VENV)/bin/auh calibrate --case configs/calibration/flume_table4.yaml --data data/measured/table4_roll.csv --out results/calibration/table4
 
 # Rebuild the shipped database from its committed config (about 17 min on 2 cores).
 database: setup
@@ -37,12 +38,16 @@ test: setup lint
 test-slow: setup
 	$(PY) -m pytest -q -m slow
 
-bench: bench-sim bench-env
+bench: bench-sim bench-env bench-calibration
 	$(PY) bench/bench_database_build.py
 
 bench-sim: setup
 	$(PY) bench/bench_vehicle.py
 	$(PY) bench/bench_timedomain.py
+
+# The synthetic calibration study: every effect hidden at two sizes and two noise levels (about 10 min).
+bench-calibration: setup
+	$(PY) bench/bench_calibration.py
 
 # Env steps per second: one env, the vector env at 1, 64, 1024 envs, Pendulum-v1 as a yardstick.
 bench-env: setup

@@ -97,17 +97,30 @@ def parse_noise(items: list[str]) -> dict[str, float]:
 
 def synthesize(case_path: Path, hidden: list[tuple[str, dict[str, float]]], noise: dict[str, float],
                noise_rel: float, seed: int, progress: bool = False) -> Any:
-    """Observations of every condition of the case (each period at each wave height, each DOF), with phases."""
+    """Observations of every condition of the case file with ``hidden`` effects, and the case."""
     from hydro.calibration.case import load_case
-    from hydro.calibration.data import UNITS, Observations, default_sigma
-    from hydro.calibration.effects import get_effect
-    from hydro.calibration.fit import Problem
     from hydro.calibration.model import CaseModel
 
     case = load_case(case_path)
+    obs, _ = synthesize_with_model(CaseModel(case, progress=progress), hidden, noise, noise_rel, seed)
+    return obs, case
+
+
+def synthesize_with_model(model: Any, hidden: list[tuple[str, dict[str, float]]], noise: dict[str, float],
+                          noise_rel: float, seed: int) -> tuple[Any, np.ndarray]:
+    """Every condition of the model's case (each period at each wave height, each DOF), with phases.
+
+    Returns the noisy observations and the noise-free truth (complex, SI) per row. Noise is complex
+    Gaussian with standard deviation σ per component (so about σ on the amplitude), σ from ``noise``
+    (per unit: ``{"deg/m": 0.5, "m/m": 0.005}``) and ``noise_rel`` × |RAO| in quadrature.
+    """
+    from hydro.calibration.data import UNITS, Observations, default_sigma
+    from hydro.calibration.effects import get_effect
+    from hydro.calibration.fit import Problem
+
+    case = model.case
     effects = tuple(get_effect(i) for i, _ in hidden)
     thetas = tuple(e.check(p) for e, (_, p) in zip(effects, hidden, strict=True))
-    model = CaseModel(case, progress=progress)
     per = np.repeat(np.asarray(case.periods_s), len(case.wave_heights_m))
     hts = np.tile(np.asarray(case.wave_heights_m), len(case.periods_s))
     dofs = [DOF_NAMES.index(d) for d in case.dofs]
@@ -118,13 +131,12 @@ def synthesize(case_path: Path, hidden: list[tuple[str, dict[str, float]]], nois
     f = np.array([UNITS[u] for u in units])
     blank = Observations(w, h, dof, np.ones(len(w), dtype=complex), np.ones(len(w), dtype=bool), np.ones(len(w)),
                          units)
-    prob = Problem(model, blank)
-    clean = prob.predict(effects, thetas)
+    clean = Problem(model, blank).predict(effects, thetas)
     sig = np.sqrt(np.array([noise.get(u, 0.0) for u in units]) ** 2 * f**2 + (noise_rel * np.abs(clean)) ** 2)
     rng = np.random.default_rng(seed)
     noisy = clean + sig * (rng.standard_normal(len(w)) + 1j * rng.standard_normal(len(w)))
     reported = np.where(sig > 0, sig, default_sigma(case, dof, np.abs(clean)))
-    return Observations(w, h, dof, noisy, np.ones(len(w), dtype=bool), reported, units), case
+    return Observations(w, h, dof, noisy, np.ones(len(w), dtype=bool), reported, units), clean
 
 
 def cmd_synth(args: argparse.Namespace) -> int:

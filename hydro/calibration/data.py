@@ -161,8 +161,13 @@ def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> complex:
     return complex(c[1] - 1j * c[2])
 
 
+def _misfit(t: np.ndarray, x: np.ndarray, omega: float) -> float:
+    a = np.stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)], axis=1)
+    return float(np.linalg.lstsq(a, x, rcond=None)[1].sum())
+
+
 def _wave_omega(t: np.ndarray, eta: np.ndarray) -> float:
-    """The regular wave's frequency: the FFT peak, refined by maximising the fitted harmonic's amplitude."""
+    """The regular wave's frequency: the FFT peak, refined by least squares of one harmonic (+ mean) to η."""
     from scipy.optimize import minimize_scalar
 
     dt = float(np.median(np.diff(t)))
@@ -171,7 +176,7 @@ def _wave_omega(t: np.ndarray, eta: np.ndarray) -> float:
     k = int(np.argmax(spec[1:]) + 1)
     w0 = 2 * math.pi * f[k]
     dw = 2 * math.pi * (f[1] - f[0])
-    res = minimize_scalar(lambda w: -abs(_harmonic(t, eta, w)), bounds=(max(w0 - dw, 1e-3), w0 + dw),
+    res = minimize_scalar(lambda w: _misfit(t, eta, w), bounds=(max(w0 - dw, 1e-3), w0 + dw),
                           method="bounded", options={"xatol": 1e-7})
     return float(res.x)
 

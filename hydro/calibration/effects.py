@@ -94,12 +94,6 @@ def _linear_ratio(i: int) -> Apply:
     return apply
 
 
-def _linear_abs(i: int) -> Apply:
-    def apply(t: Terms, m: CaseModel, c: Conditions, th: np.ndarray) -> None:
-        t.b_linear[i] += th[0]
-    return apply
-
-
 def _quadratic(i: int) -> Apply:
     def apply(t: Terms, m: CaseModel, c: Conditions, th: np.ndarray) -> None:
         t.b_quadratic[i] += th[0]
@@ -160,12 +154,11 @@ def _build() -> dict[str, Effect]:
             "critical 2√((I + ΔI)K)", (Parameter("damping_ratio", "1", 0.0, 1.0),),
             f"adds ζ·2√((I+ΔI)K) to B{i + 1}{i + 1}", ("peak_height", "phase_lag"), (dof,), (0.05, 0.2),
             _linear_ratio(i)))
-    lib.append(Effect(
-        "heave_linear_damping", "linear viscous heave damping", (Parameter("coefficient", "N·s/m", 0.0, 2000.0),),
-        "adds b to B33", ("phase_lag", "high_freq_bias"), ("heave",), (150.0, 500.0), _linear_abs(2)))
+    # No translational damping: a neutrally buoyant AUH follows the water's orbits, so the relative velocity
+    # that viscous damping acts on, and with it the damping's trace in wave RAOs, vanishes (a free-decay or
+    # forced-motion test measures it; the synthetic study showed heave damping up to 1000 N·s²/m² unseen).
     for dof, unit, hi, sizes in (("roll", "N·m·s²/rad²", 500.0, (15.0, 60.0)),
-                                 ("pitch", "N·m·s²/rad²", 500.0, (15.0, 60.0)),
-                                 ("heave", "N·s²/m²", 5000.0, (300.0, 1000.0))):
+                                 ("pitch", "N·m·s²/rad²", 500.0, (15.0, 60.0))):
         i = _dof(dof)
         lib.append(Effect(
             f"{dof}_quadratic_damping", f"quadratic (drag) {dof} damping b|v|v on the velocity relative to the water",
@@ -204,7 +197,7 @@ def _build() -> dict[str, Effect]:
                "horizontal acceleration (at the sensor, a lever arm h above the CG) as tilt",
                (Parameter("gain", "1", 0.0, 1.0), Parameter("sensor_height_m", "m", -0.2, 0.25)),
                "reported roll + k (a_y − h φ̈)/g, pitch − k (a_x + h θ̈)/g", ("high_freq_bias", "phase_lag"),
-               ("roll", "pitch"), (0.05, 0.2), _accel),
+               ("roll", "pitch"), (0.15, 0.4), _accel),
         Effect("flume_side_wall", "the flume's side walls: a cross-flume standing wave at the mode ω1 of the case's "
                "width and depth amplifies the wave load near ω1",
                (Parameter("amplitude", "1", 0.0, 3.0), Parameter("mode_damping", "1", 0.02, 0.3, default=0.08)),

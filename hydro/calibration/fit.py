@@ -383,6 +383,8 @@ def calibrate(model: CaseModel, obs: Observations, progress: bool = False) -> di
                 "look_alikes": [{"effects": list(f.ids), "delta_bic": f.bic - st.accepted.bic,  # type: ignore[union-attr]
                                  "parameters": f.parameters()[-1]} for f in st.look_alikes],
                 "separating_measurement": st.separating,
+                "at_bound": [p.name for p, v in zip(e.parameters, current.thetas[k], strict=True)
+                             if min(v - p.lower, p.upper - v) <= 1e-6 * (p.upper - p.lower)],
                 "signature": list(e.signature), "signature_features": feats,
                 "signature_match": _cosine(feats, residual_features)}})
     out["effects"] = effects

@@ -151,6 +151,10 @@ def markdown(result: dict[str, Any]) -> str:
                          f"{ev['bootstrap_stability']:.2f} | {la or 'none'} |")
         lines.append("")
         for e in result["effects"]:
+            if e["evidence"]["at_bound"]:
+                lines.append(f"- `{e['id']}`: {', '.join(e['evidence']['at_bound'])} sits at its physical bound: the "
+                             "data want more of it than is plausible, a sign that the model misses something the "
+                             "library does not hold.")
             sep = e["evidence"]["separating_measurement"]
             if sep:
                 lines.append(f"- `{e['id']}` is not told apart from its look-alike by these data: {sep['why']}. "
