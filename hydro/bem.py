@@ -280,6 +280,11 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
                             mass=auh.mass, name=AUH_NAME)
 
 
+def capytaine_version() -> str:
+    """The Capytaine version (for provenance: other modules do not import Capytaine)."""
+    return str(cpt.__version__)
+
+
 def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas: np.ndarray,
                     headings_rad: np.ndarray, n_threads: int = 1, progress: bool = False) -> dict[str, np.ndarray]:
     """The AUH alone (no ship), CG at (0, 0, ``z_cg``), on its axisymmetric mesh: a small experiment's BEM.

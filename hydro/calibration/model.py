@@ -90,8 +90,6 @@ def load_coefficients(case: CaseConfig, progress: bool = True, rebuild: bool = F
     omegas = case.bem_omegas()
     d = bem.solve_auh_alone(_bem_auh(case), case.water, case.z_cg, omegas,
                             np.array([case.heading]), n_threads=2, progress=progress)
-    import capytaine
-
     exc = d["froude_krylov"][:, 0] + d["diffraction"][:, 0]
     ds = xr.Dataset(
         {"added_mass": (("omega", "dof_i", "dof_j"), d["added_mass"], {"units": "kg, kg m, kg m2"}),
@@ -100,7 +98,7 @@ def load_coefficients(case: CaseConfig, progress: bool = True, rebuild: bool = F
          "excitation_im": (("omega", "dof_i"), exc.imag, {"units": "N/m, N m/m"})},
         coords={"omega": ("omega", omegas, {"units": "rad/s"})},
         attrs={"schema": COEFFICIENT_SCHEMA, "bem_sha256": case.bem_sha256(), "case": case.name,
-               "capytaine_version": capytaine.__version__, "created": datetime.now(UTC).isoformat(),
+               "capytaine_version": bem.capytaine_version(), "created": datetime.now(UTC).isoformat(),
                "convention": "e^{+i omega t}, z up, about the AUH's CG, phase at the CG",
                "z_cg_m": case.z_cg, "heading_rad": case.heading, "water_depth_m": str(case.water.depth_m)})
     write_database(ds, path)
