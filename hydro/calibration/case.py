@@ -304,9 +304,7 @@ def load_case(path: str | Path) -> CaseConfig:
         if bp in seen or not bp.is_file():
             raise ValueError(f"{p}: base case {bp} is missing or circular")
         seen.add(bp)
-        base = yaml.safe_load(bp.read_text()) or {}
-        data = _merge({k: v for k, v in base.items() if k != "base"}, data) | (
-            {"base": base["base"]} if "base" in base else {})
+        data = _merge(yaml.safe_load(bp.read_text()) or {}, data)  # the base's own ``base`` is followed next
         p = bp
     return case_from_dict(data, source=str(path))
 

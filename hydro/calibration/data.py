@@ -12,8 +12,10 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 import pandas as pd
@@ -254,19 +256,32 @@ def read_measurements(paths: list[str | Path], case: CaseConfig) -> Observations
                         tuple(u for o in parts for u in o.unit))
 
 
+def atomic_write(path: Path, write: Callable[[IO[Any]], Any], binary: bool = False) -> None:
+    """Call ``write(file)`` on a temporary file beside ``path``, then rename it over ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb" if binary else "w") as fh:
+            write(fh)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; reports and data are meant to be shared
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
 def write_rao_table(obs: Observations, path: str | Path, header: str = "") -> Path:
     """Write observations as an RAO table CSV in their own units (atomic: temporary file, then rename)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     f = obs.to_si_factor()
     df = pd.DataFrame({"period_s": np.round(obs.period_s, 9), "wave_height_m": obs.wave_height,
                        "dof": [DOF_NAMES[i] for i in obs.dof], "rao": obs.amplitude / f, "unit": list(obs.unit),
                        "phase_deg": np.where(obs.has_phase, np.degrees(np.angle(obs.value)), np.nan),
                        "sigma": obs.sigma / f})
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
+    def write(fh: IO[Any]) -> None:
         if header:
             fh.write("".join(f"# {line}\n" for line in header.splitlines()))
         df.to_csv(fh, index=False, float_format="%.8g")
-    os.replace(tmp, path)
+
+    atomic_write(path, write)
     return path

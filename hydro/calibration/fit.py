@@ -36,6 +36,14 @@ RANK_PROBE = 0.5
 """The dose (× the effect's small synthetic size) whose change is the signature used for ranking."""
 MAX_NFEV = 200
 """Function evaluations per start of a least-squares fit."""
+PEAK_NEAR = 0.12
+"""Rows within this fraction of a DOF's natural frequency make the ``peak_height`` feature."""
+PEAK_FLANKS = ((0.6, 0.95), (1.05, 1.6))
+"""Bands below and above the natural frequency (× ωn) whose difference is the ``peak_shift`` feature."""
+SEPARATION_PERIODS = 24
+"""Periods, spread over the case's BEM band, searched for the measurement that separates look-alikes."""
+PHASE_PREFERENCE = 1.5
+"""A measurement that needs phases must separate this many times better than amplitudes alone to be proposed."""
 
 
 @dataclass
@@ -127,13 +135,12 @@ class Problem:
         def fun(u: np.ndarray) -> np.ndarray:
             return self.residual(self.predict(effects, split(u)), rows)
 
-        best: Fit | None = None
         n = self.n_obs if n_obs is None else n_obs
+        if not effects:
+            return Fit((), (), float(np.sum(fun(np.zeros(0)) ** 2)), n)
+        best: Fit | None = None
         for s in starts:
-            u0 = np.clip((np.concatenate(s) - lo) / (hi - lo), 0.0, 1.0) if effects else np.zeros(0)
-            if not effects:
-                chi = float(np.sum(fun(u0) ** 2))
-                return Fit((), (), chi, n)
+            u0 = np.clip((np.concatenate(s) - lo) / (hi - lo), 0.0, 1.0)
             res = optimize.least_squares(fun, u0, bounds=(0.0, 1.0), method="trf", max_nfev=MAX_NFEV,
                                          diff_step=1e-5, x_scale=1.0)
             f = Fit(effects, split(res.x), float(2.0 * res.cost), n)
@@ -226,9 +233,10 @@ def signature_features(problem: Problem, pred: np.ndarray, ref: np.ndarray) -> d
             continue
         x = w[o.dof == i] / wp
         idx = np.flatnonzero(o.dof == i)
-        near += list(idx[np.abs(x - 1) < 0.12])
-        below += list(idx[(x >= 0.6) & (x < 0.95)])
-        above += list(idx[(x > 1.05) & (x <= 1.6)])
+        (b0, b1), (a0, a1) = PEAK_FLANKS
+        near += list(idx[np.abs(x - 1) < PEAK_NEAR])
+        below += list(idx[(x >= b0) & (x < b1)])
+        above += list(idx[(x > a0) & (x <= a1)])
     if near:
         out["peak_height"] = float(np.mean(rr[near]))
     if below and above:
@@ -269,7 +277,8 @@ def separating_measurement(problem: Problem, a: Fit, b: Fit) -> dict[str, Any]:
     """The condition (DOF, period, wave height) at which fits ``a`` and ``b`` differ most, in σ of the case."""
     case, model = problem.case, problem.model
     lo_w, hi_w = model.omegas[0], model.omegas[-1]
-    periods = np.unique(np.concatenate([case.periods_s, np.linspace(2 * math.pi / hi_w, 2 * math.pi / lo_w, 24)]))
+    periods = np.unique(np.concatenate([case.periods_s, np.linspace(2 * math.pi / hi_w, 2 * math.pi / lo_w,
+                                                                  SEPARATION_PERIODS)]))
     heights = sorted(set(case.wave_heights_m) | {0.5 * min(case.wave_heights_m), 2.0 * max(case.wave_heights_m)})
     best: dict[str, Any] = {"separation_sigma": 0.0}
     for h in heights:
@@ -284,7 +293,7 @@ def separating_measurement(problem: Problem, a: Fit, b: Fit) -> dict[str, Any]:
                                    ("amplitude and phase", np.abs(ra[:, i] - rb[:, i]))):
                 k = int(np.argmax(diff / sig))
                 s = float(diff[k] / sig[k])
-                if s > best["separation_sigma"] * (1.0 if quantity == "amplitude" else 1.5):
+                if s > best["separation_sigma"] * (1.0 if quantity == "amplitude" else PHASE_PREFERENCE):
                     best = {"dof": DOF_NAMES[i], "period_s": float(periods[k]), "wave_height_m": float(h),
                             "quantity": quantity, "separation_sigma": s}
     best["why"] = (f"{' + '.join(a.ids)} and {' + '.join(b.ids)} predict {best.get('dof')} "
@@ -363,9 +372,9 @@ def calibrate(model: CaseModel, obs: Observations, progress: bool = False) -> di
             vals = np.array([t[k] for t in th])
             for j, p in enumerate(e.parameters):
                 cis[k][p.name] = [float(np.percentile(vals[:, j], 2.5)), float(np.percentile(vals[:, j], 97.5))]
-    residual_features = signature_features(prob, obs.value if obs.has_phase.all() else
-                                           np.where(obs.has_phase, obs.value, obs.amplitude *
-                                                    np.exp(1j * np.angle(pred0))), pred0)
+    # amplitude-only rows take the model's phase, so their features compare amplitudes only
+    measured = np.where(obs.has_phase, obs.value, obs.amplitude * np.exp(1j * np.angle(pred0)))
+    residual_features = signature_features(prob, measured, pred0)
     effects = []
     for k, (e, st) in enumerate(zip(current.effects, accepted, strict=True)):
         alone = prob.predict((e,), (current.thetas[k],))

@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-import os
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -28,11 +27,11 @@ from hydro.bodies import AUH
 from hydro.calibration.case import CaseConfig, resolve_path, wave_number
 from hydro.farfield import plane_wave_kinematics
 from hydro.rao import solve_motion_batch, viscous_damping
+from hydro.tablecache import default_cache_dir
 
 LOG = logging.getLogger(__name__)
 COEFFICIENT_SCHEMA = 1
 """Version of the case-coefficient file layout."""
-DEFAULT_CACHE = Path.home() / ".cache" / "auh-recovery" / "calibration"
 
 
 @dataclass
@@ -72,7 +71,7 @@ def coefficients_path(case: CaseConfig) -> Path:
     """Where the case's coefficients live: its ``bem.coefficients`` file, else the user cache by hash."""
     if case.bem.coefficients:
         return resolve_path(case.bem.coefficients)
-    root = Path(os.environ.get("AUH_CACHE_DIR", DEFAULT_CACHE.parent)) / "calibration"
+    root = default_cache_dir().parent / "calibration"  # beside the environments' node tables
     return root / f"{case.name}-{case.bem_sha256()[:16]}.nc"
 
 

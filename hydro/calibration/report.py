@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -16,7 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.calibration.data import Observations
+from hydro.calibration.data import atomic_write
 from hydro.calibration.fit import Fit, Problem
 from hydro.constants import DOF_NAMES
 
@@ -27,19 +25,6 @@ VERDICT_TEXT = {
     "unexplained": "the misfit exceeds the noise and no effect in the library explains it",
     "no_discrepancy": "the model agrees with the data within their uncertainty; nothing is named",
 }
-
-
-def _atomic_write(path: Path, write: Any, binary: bool = False) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb" if binary else "w") as fh:
-            write(fh)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _clean(o: Any) -> Any:
@@ -54,14 +39,10 @@ def _clean(o: Any) -> Any:
     return o
 
 
-def _units(obs: Observations) -> np.ndarray:
-    return obs.to_si_factor()
-
-
 def condition_table(prob: Problem, fit: Fit) -> list[dict[str, Any]]:
     """Per measured row: period, wave height, DOF, measured, baseline and corrected amplitude (data units)."""
     o = prob.obs
-    f = _units(o)
+    f = o.to_si_factor()
     base = np.abs(prob.predict()) / f
     final = np.abs(prob.predict(fit.effects, fit.thetas)) / f
     return [{"period_s": float(o.period_s[i]), "wave_height_m": float(o.wave_height[i]),
@@ -88,7 +69,7 @@ def plot_before_after(prob: Problem, fit: Fit, path: Path) -> None:
     o, case, model = prob.obs, prob.case, prob.model
     dofs = sorted(set(o.dof.tolist()))
     heights = np.where(np.isfinite(o.wave_height), o.wave_height, case.wave_height_nominal)
-    f_si = _units(o)
+    f_si = o.to_si_factor()
     lo = max(0.9 * o.period_s.min(), 2 * math.pi / model.omegas[-1])
     hi = min(1.1 * o.period_s.max(), 2 * math.pi / model.omegas[0])
     t_grid = np.linspace(lo, hi, 200)
@@ -119,7 +100,7 @@ def plot_before_after(prob: Problem, fit: Fit, path: Path) -> None:
     named = ", ".join(fit.ids) or "nothing"
     axes[0, 0].set_title(f"{case.name}: named {named}", fontsize=9)
     fig.tight_layout()
-    _atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=130), binary=True)
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=130), binary=True)
     plt.close(fig)
 
 
@@ -187,11 +168,11 @@ def write_report(result: dict[str, Any], out: str | Path, data_files: list[str],
     result["look_alikes"] = [x for e in amb for x in e["evidence"]["look_alikes"]]
     result["separating_measurement"] = amb[0]["evidence"]["separating_measurement"] if amb else None
     clean = _clean(result)
-    _atomic_write(out / "report.json", lambda fh: json.dump(clean, fh, indent=1, ensure_ascii=False))
-    _atomic_write(out / "report.md", lambda fh: fh.write(markdown(clean)))
+    atomic_write(out / "report.json", lambda fh: json.dump(clean, fh, indent=1, ensure_ascii=False))
+    atomic_write(out / "report.md", lambda fh: fh.write(markdown(clean)))
     header = (f"# Corrected model of case {prob.case.name}: written by `auh calibrate` on "
               f"{result['created'][:10]}\n# from {', '.join(data_files)}; verdict {result['verdict']}.\n")
-    _atomic_write(out / "corrected_case.yaml", lambda fh: (fh.write(header), yaml.safe_dump(
+    atomic_write(out / "corrected_case.yaml", lambda fh: (fh.write(header), yaml.safe_dump(
         _clean(corrected_case(prob, fit)), fh, sort_keys=False, allow_unicode=True)))
     plot_before_after(prob, fit, out / "before_after.png")
     return out
