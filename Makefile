@@ -9,7 +9,7 @@ export MPLBACKEND ?= Agg
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -c constraints.txt -e ".[dev]"
+	$(PY) -m pip install --quiet -c constraints.txt -e ".[dev,distributed]"
 	touch $@
 
 setup: $(VENV)/.installed

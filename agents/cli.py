@@ -102,12 +102,17 @@ def _report(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``auh``; user errors (bad values, missing files) print one line and exit with status 2."""
+    from hydro.distributed import BackendUnavailableError, TaskFailedError
+
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, BackendUnavailableError) as exc:
         print(f"auh: error: {exc}", file=sys.stderr)
         return 2
+    except TaskFailedError as exc:  # finished tasks are kept (cached): the same command resumes
+        print(f"auh: error: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

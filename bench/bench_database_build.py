@@ -3,7 +3,8 @@
     .venv/bin/python bench/bench_database_build.py [--config configs/hydro/default.yaml] [--jobs 2]
 
 Prints the wall time of a full build (fresh cache) against the 20-minute target, the time per kind of
-BEM task, the database size, and how fast the interpolating database answers (coefficients and RAOs).
+BEM piece (a task at one frequency), the database size, and how fast the interpolating database answers
+(coefficients and RAOs).
 """
 
 from __future__ import annotations
@@ -40,12 +41,12 @@ def main() -> None:
             path, _ = build_database(cfg, Path(tmp) / "db.nc", Path(tmp) / "cache", n_jobs=args.jobs)
             wall = time.perf_counter() - t0
             per_kind: dict[str, list[float]] = {}
-            for t in bem.plan_tasks(cfg):
-                with np.load(Path(tmp) / "cache" / f"{t.key(cfg)}.npz") as f:
-                    per_kind.setdefault(t.kind, []).append(float(f["task_seconds"]))
+            for pc in bem.plan_pieces(cfg):
+                with np.load(Path(tmp) / "cache" / f"{pc.key(cfg)}.npz") as f:
+                    per_kind.setdefault(pc.task.kind, []).append(float(f["task_seconds"]))
             print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 20 min target")
             for kind, secs in per_kind.items():
-                print(f"  {kind:5s}: {len(secs):3d} tasks, {np.mean(secs):6.1f} s each, {np.sum(secs):7.0f} s in all")
+                print(f"  {kind:10s}: {len(secs):4d} pieces, {np.mean(secs):6.1f} s each, {np.sum(secs):7.0f} s in all")
             print(f"  database size: {path.stat().st_size / 1e6:.1f} MB")
         else:
             path = args.db

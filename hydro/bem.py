@@ -2,9 +2,10 @@
 
 Work is split into tasks — the AUH alone at each depth, the ship alone at each frequency (with its
 scattered and radiated field at the far-grid points), and the AUH + ship multibody at each near-grid
-position — each cached on disk as it finishes, so an interrupted build resumes where it stopped.
-Tasks run in parallel processes (one BLAS/OpenMP thread each) with a progress bar; the database file
-is assembled from the cache and written atomically by :func:`hydro.dbfile.write_database`.
+position — and tasks into pieces, one frequency each (:class:`Piece`). Every piece is cached on disk as it
+finishes, so an interrupted build resumes where it stopped. Pieces run in local processes or as Ray tasks
+(:mod:`hydro.distributed`) with a progress bar; the database file is assembled from the cache and written
+atomically by :func:`hydro.dbfile.write_database`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import logging
 import math
 import os
 import time
-from collections.abc import Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -214,22 +215,88 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
             "diffraction": from_capytaine(dif)}
 
 
-def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
-    """Solve one task with Capytaine; return its arrays in our conventions."""
+@dataclass(frozen=True)
+class Piece:
+    """One unit of distributed work: a task at one frequency (``part``), or a whole task (``part = None``).
+
+    The multibody, AUH-alone and inflow tasks split by frequency (a position × frequency piece is one
+    Capytaine solve of all its radiation and diffraction problems); the ship-alone task is already one
+    frequency. Each piece is cached on its own, so a lost worker loses one solve at most.
+    """
+
+    task: Task
+    part: int | None
+
+    def key(self, cfg: HydroConfig) -> str:
+        """File stem of the piece's cache entry (the task's key and the frequency index)."""
+        k = self.task.key(cfg)
+        return k if self.part is None else f"{k}_w{self.part:03d}"
+
+    @property
+    def name(self) -> str:
+        """Short label: the task's and the frequency index."""
+        return self.task.name if self.part is None else f"{self.task.name}@w{self.part}"
+
+
+def pieces_of(task: Task, cfg: HydroConfig) -> list[Piece]:
+    """The pieces of ``task``, in frequency order."""
+    if task.kind == "ship":
+        return [Piece(task, None)]
+    n = cfg.inflow_frequencies.count if task.kind == "inflow" else cfg.frequencies.count
+    return [Piece(task, k) for k in range(n)]
+
+
+def plan_pieces(cfg: HydroConfig) -> list[Piece]:
+    """Every piece of a build, task by task in :func:`plan_tasks` order."""
+    return [p for t in plan_tasks(cfg) for p in pieces_of(t, cfg)]
+
+
+def merge_pieces(task: Task, parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """A task's arrays from its pieces' (stacked along frequency; ``task_seconds`` summed)."""
+    secs = float(sum(float(p.get("task_seconds", 0.0)) for p in parts))
+    if task.kind == "ship":
+        out = dict(parts[0])
+    else:
+        axis = 1 if task.kind == "inflow" else 0  # inflow arrays are (heading, ω, ...)
+        out = {k: np.stack([p[k] for p in parts], axis=axis) for k in parts[0] if k != "task_seconds"}
+    out["task_seconds"] = np.array(secs)
+    return out
+
+
+_SOLVERS: dict[str, Any] = {}
+
+
+def _solver(kind: str) -> Any:
+    """One BEM solver per formulation and process (its engine and Green-function tables are reused)."""
+    method = solver_method(kind)
+    if method not in _SOLVERS:
+        _SOLVERS[method] = cpt.BEMSolver(method=method)
+    return _SOLVERS[method]
+
+
+def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
+    """Solve one piece with Capytaine; return its arrays in our conventions (no frequency axis)."""
+    task = piece.task
     auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
     # The direct (potential) formulation is the more accurate on coarse meshes (a deep sphere's added mass on
     # 24 × 48 panels: +0.4 % against +3.5 % for the source formulation, tests/hydro/test_bem_analytic.py); the
     # ship-alone solve needs the source strengths for its field points and Capytaine solves forward speed
     # (the inflow tasks) only with sources, so these two keep the indirect one.
-    solver = cpt.BEMSolver(method=solver_method(task.kind))
-    omegas = cfg.frequencies.omegas
+    solver = _solver(task.kind)
     headings = cfg.all_headings_rad
-    out: dict[str, list[np.ndarray]] = {}
-
-    def add(d: dict[str, np.ndarray]) -> None:
-        for k, v in d.items():
-            out.setdefault(k, []).append(v)
-
+    if task.kind == "ship":
+        w = float(cfg.frequencies.omegas[task.index[0]])
+        body = _ship_body(ship)
+        pbs = _problems(body, w, headings, cfg)
+        res = _solve(solver, pbs, n_threads)
+        d = _split(res, None, None, len(headings), w, pbs)
+        d.update(_far_field(solver, res, cfg))
+        return d
+    if piece.part is None:
+        raise ValueError(f"piece.part = None for a {task.kind!r} task; allowed: a frequency index")
+    if task.kind == "inflow":
+        return _inflow(task, piece.part, cfg, solver, auh, ship, n_threads)
+    w = float(cfg.frequencies.omegas[piece.part])
     if task.kind in ("alone", "alone_near"):
         if task.kind == "alone":  # the AUH's own coefficients: the fine axisymmetric mesh
             am = cfg.alone_mesh
@@ -238,38 +305,28 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
         else:  # the reference for the ship's increment: the multibody's AUH mesh
             z = cfg.near_grid.z_m[task.index[0]]
         body = _alone_body(auh, z)
-        for w in omegas:
-            pbs = _problems(body, w, np.array([0.0]), cfg)
-            res = _solve(solver, pbs, n_threads)
-            d = _split(res, None, None, 1, w, pbs)
-            add({k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()})
-    elif task.kind == "near":
+        pbs = _problems(body, w, np.array([0.0]), cfg)
+        d = _split(_solve(solver, pbs, n_threads), None, None, 1, w, pbs)
+        return {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
+    if task.kind == "near":
         i, j, k = task.index
         ng = cfg.near_grid
         pos = (ng.x_m[i], ng.y_m[j], ng.z_m[k])
         auh.check_position(pos, ship)
         body = _auh_body(auh, pos) + _ship_body(ship)
-        for w in omegas:
-            pbs = _problems(body, w, headings, cfg)
-            res = _solve(solver, pbs, n_threads)
-            own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
-            cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
-            add({"added_mass": own["added_mass"], "damping": own["damping"],
-                 "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
-                 "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]})
-    elif task.kind == "ship":
-        w = float(omegas[task.index[0]])
-        body = _ship_body(ship)
         pbs = _problems(body, w, headings, cfg)
         res = _solve(solver, pbs, n_threads)
-        d = _split(res, None, None, len(headings), w, pbs)
-        d.update(_far_field(solver, res, cfg))
-        return d
-    elif task.kind == "inflow":
-        return _inflow(task, cfg, solver, auh, ship, n_threads)
-    else:
-        raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
-    return {k: np.stack(v) for k, v in out.items()}
+        own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
+        cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
+        return {"added_mass": own["added_mass"], "damping": own["damping"],
+                "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
+                "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]}
+    raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
+
+
+def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
+    """Solve a whole task (all its pieces, here) and return its arrays in our conventions."""
+    return merge_pieces(task, [run_piece(p, cfg, n_threads) for p in pieces_of(task, cfg)])
 
 
 def _alone_body(auh: AUH, z_cg: float) -> Any:
@@ -312,9 +369,12 @@ def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas:
     return {k: np.stack(v) for k, v in out.items()}
 
 
-def _inflow(task: Task, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_threads: int
+def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_threads: int
             ) -> dict[str, np.ndarray]:
-    """AUH + ship in a current: full 12 × 12 coefficients at the encounter frequency, per heading and ω."""
+    """AUH + ship in a current at inflow frequency ``part``: 12 × 12 coefficients at the encounter frequency.
+
+    Arrays are per heading (heading, ...); :func:`merge_pieces` stacks the frequencies as axis 1.
+    """
     from hydro.constants import kn2ms
 
     i, j = task.index
@@ -324,27 +384,23 @@ def _inflow(task: Task, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_t
     body = _auh_body(auh, pos) + _ship_body(ship)
     names = [capytaine_dof_name(d, b) for b in (AUH_NAME, SHIP_NAME) for d in DOF_NAMES]
     w_ = cfg.water
-    out: dict[str, list[Any]] = {"added_mass": [], "damping": [], "froude_krylov": [], "diffraction": [],
-                                 "encounter_omega": []}
+    w = float(cfg.inflow_frequencies.omegas[part])
+    rows: dict[str, list[Any]] = {"added_mass": [], "damping": [], "froude_krylov": [], "diffraction": [],
+                                  "encounter_omega": []}
     for hdeg in cfg.inflow_headings_deg:
-        beta = math.radians(hdeg)
-        rows: dict[str, list[Any]] = {k: [] for k in out}
-        for w in cfg.inflow_frequencies.omegas:
-            kw = dict(omega=float(w), rho=w_.rho_kg_m3, g=w_.g_m_s2, water_depth=w_.depth_m, forward_speed=speed,
-                      wave_direction=beta)
-            pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in names]
-            pbs.append(cpt.DiffractionProblem(body=body, **kw))
-            res = _solve(solver, pbs, n_threads)
-            we = float(res[0].encounter_omega)
-            rows["added_mass"].append([[res[c].forces[r].real / we**2 for c in range(12)] for r in names])
-            rows["damping"].append([[res[c].forces[r].imag / we for c in range(12)] for r in names])
-            rows["diffraction"].append(from_capytaine(np.array([res[-1].forces[r] for r in names])))
-            fk = froude_krylov_force(pbs[-1])
-            rows["froude_krylov"].append(from_capytaine(np.array([fk[r] for r in names])))
-            rows["encounter_omega"].append(we)
-        for k in out:
-            out[k].append(np.array(rows[k]))
-    return {k: np.stack(v) for k, v in out.items()}  # (heading, ω, ...)
+        kw = dict(omega=w, rho=w_.rho_kg_m3, g=w_.g_m_s2, water_depth=w_.depth_m, forward_speed=speed,
+                  wave_direction=math.radians(hdeg))
+        pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in names]
+        pbs.append(cpt.DiffractionProblem(body=body, **kw))
+        res = _solve(solver, pbs, n_threads)
+        we = float(res[0].encounter_omega)
+        rows["added_mass"].append([[res[c].forces[r].real / we**2 for c in range(12)] for r in names])
+        rows["damping"].append([[res[c].forces[r].imag / we for c in range(12)] for r in names])
+        rows["diffraction"].append(from_capytaine(np.array([res[-1].forces[r] for r in names])))
+        fk = froude_krylov_force(pbs[-1])
+        rows["froude_krylov"].append(from_capytaine(np.array([fk[r] for r in names])))
+        rows["encounter_omega"].append(we)
+    return {k: np.array(v) for k, v in rows.items()}  # (heading, ...)
 
 
 def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, np.ndarray]:
@@ -375,52 +431,83 @@ def _save_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
     os.replace(tmp, path)
 
 
-def _worker(task: Task, cfg: HydroConfig, cache: Path, n_threads: int) -> tuple[Task, float]:
-    t0 = time.perf_counter()
+def solve_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
+    """One piece with ``n_threads`` BLAS/OpenMP threads, its wall time in ``task_seconds`` (a worker's job)."""
     from threadpoolctl import threadpool_limits
 
+    t0 = time.perf_counter()
     with threadpool_limits(limits=n_threads):
-        arrays = run_task(task, cfg, n_threads=n_threads)
+        arrays = run_piece(piece, cfg, n_threads=n_threads)
     arrays["task_seconds"] = np.array(time.perf_counter() - t0)
-    _save_atomic(cache / f"{task.key(cfg)}.npz", arrays)
-    return task, time.perf_counter() - t0
+    return arrays
 
 
-def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: bool = True
+def _solve_item(item: tuple[Piece, HydroConfig, int]) -> dict[str, np.ndarray]:
+    return solve_piece(*item)
+
+
+def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: bool = True, backend: str = "local",
+              address: str | None = None, max_retries: int = 2,
+              solve: Callable[[tuple[Piece, HydroConfig, int]], dict[str, np.ndarray]] | None = None,
               ) -> tuple[Path, dict[str, float]]:
-    """Run every task of ``cfg`` not yet in the cache; return the cache folder and per-task seconds.
+    """Solve every piece of ``cfg`` not yet in the cache; return the cache folder and per-piece seconds.
 
-    A task's cache entry is named by the hash of its own inputs (:meth:`Task.inputs`), so changing one
-    part of a configuration recomputes only the tasks that depend on it.
+    A piece's cache entry is named by the hash of its task's inputs (:meth:`Task.inputs`) and its frequency
+    index, so changing one part of a configuration recomputes only what depends on it, and a stopped build
+    resumes. Workers only solve; this process writes each result into the cache (atomically) as it arrives,
+    so a cluster needs no shared file system.
+
+    Parameters
+    ----------
+    cfg : HydroConfig
+        The build.
+    cache_root : Path
+        The cache folder (created if missing).
+    n_jobs : int
+        Local worker processes (``backend="local"``).
+    progress : bool
+        Show a progress bar.
+    backend : {"local", "ray"}
+        ``ray``: one Ray task per piece (1 CPU each); see :mod:`hydro.distributed`.
+    address : str, optional
+        The Ray cluster (default ``RAY_ADDRESS``, else a private local instance).
+    max_retries : int
+        Retries of a failed piece (on Ray, also of one whose worker died).
+    solve : callable, optional
+        Solves one ``(piece, cfg, n_threads)`` item (default :func:`solve_piece`; tests inject faults here).
     """
-    from joblib import Parallel, delayed
     from tqdm.auto import tqdm
 
+    from hydro.distributed import check_backend, map_unordered
+
+    check_backend(backend)
     cache = cache_root
     cache.mkdir(parents=True, exist_ok=True)
-    tasks = plan_tasks(cfg)
-    todo = [t for t in tasks if not (cache / f"{t.key(cfg)}.npz").exists()]
+    pieces = plan_pieces(cfg)
+    todo = [p for p in pieces if not (cache / f"{p.key(cfg)}.npz").exists()]
     timings: dict[str, float] = {}
-    n_threads = max(1, (os.cpu_count() or 2) // max(1, n_jobs))
-    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="BEM tasks", unit="task",
+    n_threads = 1 if backend == "ray" else max(1, (os.cpu_count() or 2) // max(1, n_jobs))
+    bar = tqdm(total=len(pieces), initial=len(pieces) - len(todo), desc=f"BEM pieces ({backend})", unit="piece",
                disable=not progress)
-    if n_jobs == 1:
-        gen: Iterator[tuple[Task, float]] = (_worker(t, cfg, cache, n_threads) for t in todo)
-    else:
-        gen = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
-            delayed(_worker)(t, cfg, cache, n_threads) for t in todo)
-    for task, secs in gen:
-        timings[task.name] = secs
+    results = map_unordered(solve or _solve_item, [(p, cfg, n_threads) for p in todo], backend=backend,
+                            jobs=n_jobs, address=address, max_retries=max_retries, labels=[p.name for p in todo])
+    for i, arrays in results:
+        piece = todo[i]
+        _save_atomic(cache / f"{piece.key(cfg)}.npz", arrays)
+        timings[piece.name] = float(arrays.get("task_seconds", 0.0))
         bar.update(1)
-        bar.set_postfix_str(task.name)
+        bar.set_postfix_str(piece.name)
     bar.close()
     return cache, timings
 
 
 def load_task(cache: Path, task: Task, cfg: HydroConfig) -> dict[str, np.ndarray]:
-    """Arrays of one finished task."""
-    with np.load(cache / f"{task.key(cfg)}.npz") as f:
-        return {k: f[k] for k in f.files}
+    """Arrays of one finished task (its pieces merged)."""
+    parts = []
+    for piece in pieces_of(task, cfg):
+        with np.load(cache / f"{piece.key(cfg)}.npz") as f:
+            parts.append({k: f[k] for k in f.files})
+    return merge_pieces(task, parts)
 
 
 def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:

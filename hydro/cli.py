@@ -32,7 +32,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
     b.add_argument("--out", type=Path, default=None, help="default: data/hydro/<config name>.nc")
     b.add_argument("--cache", type=Path, default=Path(".cache/hydro"), help="per-task cache folder")
-    b.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    b.add_argument("--jobs", type=int, default=2, help="local worker processes (default 2)")
+    add_backend_arguments(b)
     b.add_argument("--no-progress", action="store_true")
     b.set_defaults(func=cmd_build)
 
@@ -219,6 +220,18 @@ def cmd_waves(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_backend_arguments(p: argparse.ArgumentParser) -> None:
+    """``--backend``, ``--address`` and ``--max-retries``, the same on every command that can scale out."""
+    from hydro.distributed import BACKENDS, DEFAULT_MAX_RETRIES
+
+    p.add_argument("--backend", choices=BACKENDS, default="local",
+                   help="local processes (default) or a Ray cluster (needs pip install 'auh-recovery[distributed]')")
+    p.add_argument("--address", default=None,
+                   help="Ray cluster address (default: $RAY_ADDRESS, else a private local Ray instance)")
+    p.add_argument("--max-retries", type=int, default=DEFAULT_MAX_RETRIES,
+                   help=f"retries of a failed task (default {DEFAULT_MAX_RETRIES})")
+
+
 def cmd_build(args: argparse.Namespace) -> int:
     """Run ``auh hydro build``."""
     from hydro.build import build_database
@@ -226,8 +239,9 @@ def cmd_build(args: argparse.Namespace) -> int:
 
     cfg = load_hydro_config(args.config)
     out = args.out or Path("data/hydro") / f"{cfg.name}.nc"
-    path, secs = build_database(cfg, out, args.cache, n_jobs=args.jobs, progress=not args.no_progress)
-    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB) in {secs:.0f} s")
+    path, secs = build_database(cfg, out, args.cache, n_jobs=args.jobs, progress=not args.no_progress,
+                                backend=args.backend, address=args.address, max_retries=args.max_retries)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB) in {secs:.0f} s ({args.backend} backend)")
     return 0
 
 

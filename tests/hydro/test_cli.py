@@ -71,14 +71,21 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
     assert main(["hydro", "build", "--config", str(cfg_path), "--out", str(out), "--cache", str(cache),
                  "--no-progress"]) == 0
     assert out.exists()
-    n_tasks = len(bem.plan_tasks(tiny_cfg))
-    assert len(list(cache.glob("*.npz"))) == n_tasks
-    # an interrupted build: one task's result lost; the rebuild redoes only that one
+    pieces = bem.plan_pieces(tiny_cfg)
+    # one piece per (position, frequency) of the multibody and of the AUH alone, per ship frequency, and per
+    # (speed, position, frequency) in a current
+    c = tiny_cfg
+    nw, ng = c.frequencies.count, c.near_grid
+    n_near = len(ng.x_m) * len(ng.y_m) * len(ng.z_m)
+    n_inflow = len(c.inflow_speeds_kn) * len(c.inflow_positions_m) * c.inflow_frequencies.count
+    assert len(pieces) == n_near * nw + nw + (len(c.alone_z_m) + len(ng.z_m)) * nw + n_inflow == 161
+    assert len(list(cache.glob("*.npz"))) == len(pieces)
+    # an interrupted build: one piece's result lost; the rebuild redoes only that one
     victim = sorted(cache.glob("near_*.npz"))[3]
     victim.unlink()
-    lost = [t.name for t in bem.plan_tasks(tiny_cfg) if t.key(tiny_cfg) == victim.stem]
+    lost = [p.name for p in pieces if p.key(tiny_cfg) == victim.stem]
     _, timings = bem.run_tasks(tiny_cfg, cache, n_jobs=1, progress=False)
-    assert list(timings) == lost and len(lost) == 1
+    assert list(timings) == lost and len(lost) == 1 and "@w" in lost[0]
 
 
 def test_waves_csv_contract(tmp_path):
