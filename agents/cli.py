@@ -26,6 +26,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int, default=None, help="per scenario (default: the scenario file's)")
     ev.add_argument("--seed", type=int, default=None, help="episode k uses seed + k (default: the file's)")
     ev.add_argument("--out", type=Path, required=True)
+    hydro_cli.add_backend_arguments(ev)
+    ev.add_argument("--chunk-episodes", type=int, default=None,
+                    help="split each scenario into units of this many episodes (default: one unit per scenario)")
     ev.add_argument("--no-progress", action="store_true")
     ev.set_defaults(func=_evaluate)
     tr = sub.add_parser("train", help="train a policy with Stable-Baselines3 from an RL-Zoo-style config")
@@ -42,6 +45,27 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--checkpoint-every", type=int, default=200_000)
     tr.add_argument("--no-progress", action="store_true")
     tr.set_defaults(func=_train)
+    sw = sub.add_parser("sweep", help="train every grid point × seed, evaluate each, rank them in one leaderboard")
+    sw.add_argument("--algo", required=True, choices=["ppo", "sac", "td3"])
+    sw.add_argument("--config", default=None, help="hyperparameter YAML (default configs/agents/ALGO.yml)")
+    sw.add_argument("--seeds", type=int, nargs="+", required=True, help="training seeds, e.g. --seeds 0 1 2")
+    sw.add_argument("--grid", nargs="*", default=[], metavar="KEY=V1,V2",
+                    help="hyperparameters to sweep over the config's, e.g. learning_rate=3e-4,1e-3 "
+                         "policy_kwargs.net_arch=[[64,64],[128,128]] (all combinations)")
+    sw.add_argument("--env-id", default="auh_gym/AUHRecovery-v0")
+    sw.add_argument("--timesteps", type=int, default=None, help="per trial (default: the config's n_timesteps)")
+    sw.add_argument("--n-envs", type=int, default=None)
+    sw.add_argument("--eval-every", type=int, default=50_000, help="steps between a trial's periodic evaluations")
+    sw.add_argument("--eval-episodes", type=int, default=16, help="episodes of a periodic evaluation")
+    sw.add_argument("--scenarios", type=Path, default=Path("configs/eval/ci.yaml"),
+                    help="the scenario set every trial's policy is evaluated on")
+    sw.add_argument("--episodes", type=int, default=None, help="per scenario (default: the scenario file's)")
+    sw.add_argument("--torch-threads", type=int, default=1, help="torch threads (and Ray CPUs) per trial")
+    sw.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    sw.add_argument("--out", type=Path, default=None, help="sweep folder (default runs/sweeps/ALGO_TIME)")
+    hydro_cli.add_backend_arguments(sw)
+    sw.add_argument("--no-progress", action="store_true")
+    sw.set_defaults(func=_sweep)
     lb = sub.add_parser("leaderboard", help="several `auh evaluate` results as a Markdown table and plots")
     lb.add_argument("results", type=Path, nargs="+")
     lb.add_argument("--out", type=Path, default=Path("results/leaderboard"))
@@ -55,7 +79,9 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     scen = load_scenarios(args.scenarios)
     name, make = policy_factory(args.policy)
-    doc = evaluate(name, make, scen, episodes=args.episodes, seed=args.seed, progress=not args.no_progress)
+    doc = evaluate(name, make, scen, episodes=args.episodes, seed=args.seed, progress=not args.no_progress,
+                   backend=args.backend, address=args.address, chunk_episodes=args.chunk_episodes,
+                   max_retries=args.max_retries)
     out = write_json(doc, args.out)
     o = doc["overall"]
     print(f"{name}: success {100 * o['success_rate']:.0f} %, RMS position "
@@ -72,6 +98,29 @@ def _train(args: argparse.Namespace) -> int:
                           eval_every=args.eval_every, eval_episodes=args.eval_episodes,
                           checkpoint_every=args.checkpoint_every, progress=not args.no_progress))
     print(f"wrote {run}")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    import time
+
+    from agents.evaluate import load_scenarios
+    from agents.sweep import parse_grid, plan_trials, sweep
+    from hydro.distributed import check_backend
+
+    check_backend(args.backend)
+    trials = plan_trials(args.algo, args.seeds, parse_grid(args.grid), env_id=args.env_id, config=args.config,
+                         timesteps=args.timesteps, n_envs=args.n_envs, eval_every=args.eval_every,
+                         eval_episodes=args.eval_episodes, torch_threads=args.torch_threads)
+    scen = load_scenarios(args.scenarios)
+    out = args.out or Path("runs/sweeps") / f"{args.algo}_{time.strftime('%Y%m%d-%H%M%S')}"
+    doc = sweep(trials, scen, out, episodes=args.episodes, backend=args.backend, jobs=args.jobs,
+                address=args.address, max_retries=args.max_retries, progress=not args.no_progress)
+    best = doc["by_params"][0]
+    point = ", ".join(f"{k}={v}" for k, v in best["params"].items()) or "the config's"
+    print(f"{len(trials)} trials in {doc['wall_time_s']} s ({args.backend}); best grid point: {point} "
+          f"(success {100 * (best['metrics']['success_rate']['mean'] or 0):.0f} % over seeds {best['seeds']}) "
+          f"-> {out / 'sweep.md'}")
     return 0
 
 

@@ -108,9 +108,19 @@ def _mean(x: Sequence[float | None]) -> float | None:
     return float(np.mean(v)) if v else None
 
 
-def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
+def run_episodes(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
                  deterministic: bool = True) -> dict[str, Any]:
-    """The metrics (and per-episode records) of one scenario: ``episodes`` seeded episodes at once."""
+    """Per-episode records of ``episodes`` seeded episodes of one scenario, run at once in one vector env.
+
+    Episode k has seed ``seed + k``; each episode's record depends only on its own seed (the vector env's
+    episodes are independent, and the baselines and SB3 policies act on each row alone), so a scenario's
+    episodes may be run in chunks — ``run_episodes(..., n, seed + first)`` — anywhere, with the same records.
+
+    Returns
+    -------
+    dict
+        ``per_episode`` (list of records) and ``track`` (the first episode's trajectory points).
+    """
     import gymnasium as gym
 
     import auh_gym  # noqa: F401
@@ -167,6 +177,16 @@ def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
                     "time_to_station_s": None if np.isnan(arrived[k]) else float(arrived[k]),
                     "rms_position_m": _rms(h["d"]), "rms_heave_m": _rms(h["z"]), "rms_roll_deg": _rms(h["roll"]),
                     "rms_pitch_deg": _rms(h["pitch"]), "energy_used": float(energy[k])})
+    return {"per_episode": per, "track": tracks[0]}
+
+
+def summarize(scenario: Scenario, per: Sequence[Mapping[str, Any]], trajectory: list[list[float]]
+              ) -> dict[str, Any]:
+    """A scenario's results entry: its metrics from the per-episode records, and the first episode's track."""
+    episodes = len(per)
+    success = np.array([bool(e["success"]) for e in per])
+    energy = np.array([float(e["energy_used"]) for e in per])
+    outcome = [str(e["outcome"]) for e in per]
     counts: dict[str, int] = {}
     for o in outcome:
         counts[o] = counts.get(o, 0) + 1
@@ -180,8 +200,15 @@ def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
         "rms_pitch_deg": _mean([e["rms_pitch_deg"] for e in per]),
         "energy_used": float(np.mean(energy)),
         "collisions": counts.get("hull_collision", 0), "breaches": counts.get("surface_breach", 0),
-        "outcomes": counts, "per_episode": per, "trajectory": tracks[0],
+        "outcomes": counts, "per_episode": list(per), "trajectory": trajectory,
     }
+
+
+def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
+                 deterministic: bool = True) -> dict[str, Any]:
+    """The metrics (and per-episode records) of one scenario: ``episodes`` seeded episodes at once."""
+    r = run_episodes(make_policy, env_id, scenario, episodes, seed, deterministic)
+    return summarize(scenario, r["per_episode"], r["track"])
 
 
 def _git_revision() -> str | None:
@@ -193,28 +220,90 @@ def _git_revision() -> str | None:
         return None
 
 
+@dataclasses.dataclass(frozen=True)
+class Rollouts:
+    """One unit of evaluation work: episodes ``first … first + count − 1`` of one scenario."""
+
+    scenario: Scenario
+    env_id: str
+    first: int
+    count: int
+    seed: int  # the scenario set's base seed: episode k has seed + k
+
+
+def plan_rollouts(scenarios: ScenarioSet, episodes: int, seed: int, chunk_episodes: int | None = None
+                  ) -> list[Rollouts]:
+    """The units of an evaluation: each scenario whole, or in chunks of ``chunk_episodes`` episodes."""
+    if chunk_episodes is not None and chunk_episodes < 1:
+        raise ValueError(f"chunk_episodes = {chunk_episodes}; allowed: ≥ 1 (or None: whole scenarios)")
+    size = episodes if chunk_episodes is None else chunk_episodes
+    return [Rollouts(sc, scenarios.env_id, first, min(size, episodes - first), seed)
+            for sc in scenarios.scenarios for first in range(0, episodes, size)]
+
+
+def run_rollouts(make_policy: Callable[[Any], Any], unit: Rollouts) -> dict[str, Any]:
+    """The records of one unit (a worker's job; see :func:`run_episodes`)."""
+    return run_episodes(make_policy, unit.env_id, unit.scenario, unit.count, unit.seed + unit.first)
+
+
 def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: ScenarioSet, episodes: int | None = None,
-             seed: int | None = None, progress: bool = True) -> dict[str, Any]:
-    """Run every scenario; the results document (JSON-ready)."""
+             seed: int | None = None, progress: bool = True, backend: str = "local", address: str | None = None,
+             chunk_episodes: int | None = None, max_retries: int = 2) -> dict[str, Any]:
+    """Run every scenario; the results document (JSON-ready).
+
+    Parameters
+    ----------
+    policy_name : str
+        The results' ``policy``.
+    make_policy : callable
+        ``make_policy(vec_env)`` → a policy with SB3's ``predict``; picklable for ``backend="ray"`` (the makers
+        of :func:`agents.policies.policy_factory` are).
+    scenarios : ScenarioSet
+        The scenario file's contents.
+    episodes, seed : int, optional
+        Episodes per scenario and base seed (default: the scenario file's).
+    progress : bool
+        Show a progress bar.
+    backend : {"local", "ray"}
+        ``local``: here, one unit after another (each vector env uses both cores); ``ray``: one Ray task per
+        unit. The document is the same (but for ``wall_time_s``) for the same seeds.
+    address : str, optional
+        The Ray cluster (see :func:`hydro.distributed.ray_session`).
+    chunk_episodes : int, optional
+        Split each scenario's episodes into units of this many (default: one unit per scenario).
+    max_retries : int
+        Retries of a failed unit.
+    """
+    import functools
+
+    from hydro.distributed import check_backend, map_unordered
+
+    check_backend(backend)
     n = episodes if episodes is not None else scenarios.episodes
     s = seed if seed is not None else scenarios.seed
     if n < 1:
         raise ValueError(f"episodes = {n}; allowed: ≥ 1")
     t0 = time.perf_counter()
-    results: dict[str, Any] = {}
-    items = scenarios.scenarios
+    units = plan_rollouts(scenarios, n, s, chunk_episodes)
+    done: dict[tuple[str, int], dict[str, Any]] = {}
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(items), desc=f"evaluate {policy_name}", unit="scenario")
-    for sc in items:
-        results[sc.name] = run_scenario(make_policy, scenarios.env_id, sc, n, s)
+        bar = tqdm(total=len(units), desc=f"evaluate {policy_name} ({backend})", unit="unit")
+    labels = [f"{u.scenario.name}[{u.first}:{u.first + u.count}]" for u in units]
+    for i, rec in map_unordered(functools.partial(run_rollouts, make_policy), units, backend=backend,
+                                address=address, max_retries=max_retries, labels=labels):
+        done[(units[i].scenario.name, units[i].first)] = rec
         if bar is not None:
-            bar.set_postfix_str(f"{sc.name}: success {results[sc.name]['success_rate']:.2f}")
+            bar.set_postfix_str(labels[i])
             bar.update(1)
     if bar is not None:
         bar.close()
+    results: dict[str, Any] = {}
+    for sc in scenarios.scenarios:  # assembled in the scenario file's and the episodes' order
+        parts = [done[(u.scenario.name, u.first)] for u in units if u.scenario.name == sc.name]
+        results[sc.name] = summarize(sc, [e for r in parts for e in r["per_episode"]], parts[0]["track"])
     overall = {k: _mean([r[k] for r in results.values()]) for k in METRICS}
     overall["collisions"] = sum(r["collisions"] for r in results.values())
     overall["breaches"] = sum(r["breaches"] for r in results.values())

@@ -10,21 +10,91 @@ BASELINES = ("pid", "lqr", "random")
 
 
 def policy_factory(spec: str) -> tuple[str, Callable[[Any], Any]]:
-    """(name, make) where ``make(env)`` builds the policy for that (vector) env."""
-    from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
+    """(name, make) where ``make(env)`` builds the policy for that (vector) env.
 
-    if spec == "pid":
-        return "pid", lambda env: PIDPolicy(EnvFacts.of(env))
-    if spec == "random":
-        return "random", lambda env: RandomPolicy(seed=0, n_act=5 if EnvFacts.of(env).action_mode == "wrench" else 9)
-    if spec == "lqr":
-        return "lqr", lambda env: LQRPolicy(EnvFacts.of(env))
+    ``make`` is a :class:`PolicyMaker`: picklable, so that Ray workers can build the same policy (a trained
+    one travels with its files).
+    """
+    if spec in BASELINES:
+        return spec, PolicyMaker(spec)
     path = Path(spec)
     if not path.exists():
         raise FileNotFoundError(f"policy {spec!r} is neither one of {list(BASELINES)} nor an existing file or folder")
     policy = TrainedPolicy(path)
     label = path.parent.name if path.suffix == ".zip" else path.name
-    return f"{policy.algo}:{label}", lambda env: policy.bind(env)
+    return f"{policy.algo}:{label}", PolicyMaker(spec, policy)
+
+
+_LOADED: dict[str, TrainedPolicy] = {}
+"""Trained policies unpacked in this (worker) process, by the hash of their files."""
+
+
+class PolicyMaker:
+    """``make(env)`` for a baseline name or a trained policy; pickled, a trained policy carries its files.
+
+    The files (model, VecNormalize statistics, run config) are read when the maker is pickled, and unpacked
+    into a temporary folder — once per process — where it is unpickled, so workers need no shared disk.
+    """
+
+    def __init__(self, spec: str, policy: TrainedPolicy | None = None) -> None:
+        if spec not in BASELINES and policy is None:
+            policy = TrainedPolicy(spec)
+        self.spec = spec
+        self.policy = policy
+        self.files: dict[str, bytes] | None = None
+        self.model_rel: str | None = None
+        self.algo = policy.algo if policy is not None else None
+
+    def __call__(self, env: Any) -> Any:
+        """The policy for ``env``."""
+        from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
+
+        if self.spec == "pid":
+            return PIDPolicy(EnvFacts.of(env))
+        if self.spec == "random":
+            return RandomPolicy(seed=0, n_act=5 if EnvFacts.of(env).action_mode == "wrench" else 9)
+        if self.spec == "lqr":
+            return LQRPolicy(EnvFacts.of(env))
+        return self._trained().bind(env)
+
+    def _trained(self) -> TrainedPolicy:
+        if self.policy is not None:
+            return self.policy
+        import hashlib
+        import tempfile
+
+        if self.files is None or self.model_rel is None:
+            raise RuntimeError(f"policy maker of {self.spec!r} has neither a loaded policy nor its files")
+        h = hashlib.sha256()
+        for rel in sorted(self.files):
+            h.update(rel.encode() + b"\0" + self.files[rel])
+        key = h.hexdigest()
+        if key not in _LOADED:
+            root = Path(tempfile.mkdtemp(prefix="auh-policy-"))
+            for rel, data in self.files.items():
+                (root / rel).parent.mkdir(parents=True, exist_ok=True)
+                (root / rel).write_bytes(data)
+            _LOADED[key] = TrainedPolicy(root / self.model_rel, algo=self.algo)
+        self.policy = _LOADED[key]
+        return self.policy
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        if self.policy is not None:
+            state["files"], state["model_rel"] = _policy_files(self.policy.path)
+        state["policy"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+
+def _policy_files(model: Path) -> tuple[dict[str, bytes], str]:
+    """The files a :class:`TrainedPolicy` of ``model`` reads, relative to the model's grandparent folder."""
+    root = model.parent.parent
+    cands = [model] + [d / n for d in (model.parent, model.parent.parent) for n in ("vecnormalize.pkl", "config.yml")]
+    files = {str(c.relative_to(root)): c.read_bytes() for c in cands if c.is_file()}
+    return files, str(model.relative_to(root))
 
 
 class TrainedPolicy:

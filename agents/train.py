@@ -49,11 +49,40 @@ def algo_class(algo: str) -> Any:
     return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
 
 
+def allowed_keys(algo: str) -> set[str]:
+    """The hyperparameter keys of ``algo``: the trainer's own and its SB3 constructor's."""
+    cls = algo_class(algo)
+    return set(RUN_KEYS) | (set(inspect.signature(cls.__init__).parameters) - {"self", "env", "policy"})
+
+
+def apply_overrides(algo: str, hp: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    """``hp`` with ``overrides`` applied (a copy); a dotted key sets a nested one (``policy_kwargs.net_arch``).
+
+    An unknown top-level key → ``ValueError`` naming it and the allowed ones.
+    """
+    import copy
+
+    out = copy.deepcopy(hp)
+    allowed = allowed_keys(algo)
+    for key, value in overrides.items():
+        parts = str(key).split(".")
+        if parts[0] not in allowed:
+            raise ValueError(f"hyperparameter {key!r}: unknown key {parts[0]!r} for {algo}; allowed: {sorted(allowed)}")
+        d = out
+        for k in parts[:-1]:
+            d.setdefault(k, {})
+            if not isinstance(d[k], dict):
+                raise ValueError(f"hyperparameter {key!r}: {k!r} is {d[k]!r}, not a mapping")
+            d = d[k]
+        d[parts[-1]] = copy.deepcopy(value)
+    out["n_timesteps"] = int(float(out.get("n_timesteps", 1e5)))
+    return out
+
+
 def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
     """The hyperparameters of ``env_id`` in ``path`` (default ``configs/agents/<algo>.yml``), checked."""
     from auh_gym.config import resolve
 
-    cls = algo_class(algo)
     p = resolve(path or f"configs/agents/{algo}.yml")
     if not p.is_file():
         raise FileNotFoundError(f"hyperparameter file {p} not found")
@@ -61,11 +90,10 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     if env_id not in data:
         raise ValueError(f"{p} has no hyperparameters for env id {env_id!r}; it has {sorted(data)}")
     hp = dict(data[env_id])
-    accepted = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "policy"}
-    unknown = sorted(set(hp) - set(RUN_KEYS) - accepted)
+    allowed = allowed_keys(algo)
+    unknown = sorted(set(hp) - allowed)
     if unknown:
-        raise ValueError(f"{p}, {env_id}: unknown key(s) {unknown} for {algo}; allowed: "
-                         f"{sorted(set(RUN_KEYS) | accepted)}")
+        raise ValueError(f"{p}, {env_id}: unknown key(s) {unknown} for {algo}; allowed: {sorted(allowed)}")
     if isinstance(hp.get("policy_kwargs"), str):
         raise ValueError(f"{p}, {env_id}: write policy_kwargs as a YAML mapping, not a string")
     hp.setdefault("policy", "MlpPolicy")
@@ -90,6 +118,8 @@ class TrainArgs:
     eval_episodes: int = 16
     checkpoint_every: int = 200_000
     progress: bool = True
+    hyperparams: dict[str, Any] | None = None  # overrides of the config's (dotted keys for nested ones)
+    torch_threads: int | None = None  # None: torch's default
 
 
 def _versions() -> dict[str, Any]:
@@ -105,7 +135,8 @@ def _versions() -> dict[str, Any]:
             "numba": numba.__version__, "git_revision": _git_revision(), "platform": platform.platform()}
 
 
-def _atomic_text(path: Path, text: str) -> None:
+def atomic_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temp file beside it, then rename)."""
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -132,6 +163,10 @@ def train(args: TrainArgs) -> Path:
     from stable_baselines3.common.vec_env import VecNormalize
 
     cls = algo_class(args.algo)
+    if args.torch_threads is not None:
+        import torch
+
+        torch.set_num_threads(args.torch_threads)
     if args.resume:
         run = Path(args.resume)
         cfg_path = run / "config.yml"
@@ -144,6 +179,8 @@ def train(args: TrainArgs) -> Path:
     else:
         env_id, seed = args.env_id, args.seed
         hp = load_hyperparams(args.algo, env_id, args.config)
+        if args.hyperparams:
+            hp = apply_overrides(args.algo, hp, args.hyperparams)
         if args.n_envs is not None:
             if args.n_envs < 1:
                 raise ValueError(f"n_envs = {args.n_envs}; allowed: ≥ 1")
@@ -156,12 +193,12 @@ def train(args: TrainArgs) -> Path:
         run = Path(args.out or f"runs/{args.algo}/{env_id.split('/')[-1]}_seed{seed}_{stamp}")
         run.mkdir(parents=True, exist_ok=True)
         conf_file = args.config or f"configs/agents/{args.algo}.yml"
-        _atomic_text(run / "config.yml", yaml.safe_dump({"algo": args.algo, "env_id": env_id, "seed": seed,
+        atomic_text(run / "config.yml", yaml.safe_dump({"algo": args.algo, "env_id": env_id, "seed": seed,
                                                           "config_file": conf_file, "hyperparams": hp},
                                                          sort_keys=False))
     with open(run / "command.txt", "a") as fh:
         fh.write(" ".join(shlex.quote(a) for a in sys.argv) + "\n")
-    _atomic_text(run / "versions.json", json.dumps(_versions(), indent=1))
+    atomic_text(run / "versions.json", json.dumps(_versions(), indent=1))
     env_kwargs = dict(hp.get("env_kwargs") or {})
     n_envs, total = int(hp["n_envs"]), int(args.timesteps if (args.resume and args.timesteps) else hp["n_timesteps"])
     normalize = bool(hp.get("normalize", False))
