@@ -67,3 +67,17 @@ def default_db():  # type: ignore[no-untyped-def]
     if not path.exists():
         pytest.fail(f"the shipped database {path} is missing; build it with `make database`")
     return HydroDatabase(path)
+
+
+@pytest.fixture(scope="session")
+def ray_local():  # type: ignore[no-untyped-def]
+    """A local Ray instance with 2 CPUs for the whole session (the code under test reuses a connected session).
+
+    Ray is part of the test install (``make setup`` installs the ``distributed`` extra): without it these
+    tests fail rather than skip.
+    """
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, object_store_memory=256 * 2**20, log_to_driver=False)
+    yield ray
+    ray.shutdown()
