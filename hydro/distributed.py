@@ -7,7 +7,9 @@ every node only needs the same ``auh-recovery`` install.
 
 Failures: a task that raises is retried up to ``max_retries`` times on either backend; on Ray a task whose
 worker process or node dies is retried as well (Ray's own ``max_retries`` for system failures). Whatever had
-finished before an unrecoverable failure has already been handed to the caller, so a rerun resumes.
+finished before an unrecoverable failure has already been handed to the caller, so a rerun resumes. Bad input
+(``ValueError``, ``TypeError``, ``FileNotFoundError`` from the task) is not retried: the same input fails the
+same way, so the error reaches the caller at once, unchanged, as if the task had run here.
 
 This module is infrastructure shared by :mod:`hydro` and :mod:`agents`; it imports Ray only when asked for it.
 """
@@ -27,6 +29,8 @@ INSTALL_HINT = ("Ray is not installed; `--backend ray` needs the optional extra:
 DEFAULT_MAX_RETRIES = 2
 """Retries of a failed task before the run stops with its error."""
 RAY_ADDRESS_ENV = "RAY_ADDRESS"
+INPUT_ERRORS = (ValueError, TypeError, FileNotFoundError)
+"""Exceptions that say the task's input is wrong: raised to the caller as they are, never retried."""
 
 
 class BackendUnavailableError(RuntimeError):
@@ -88,15 +92,27 @@ def _attempt(fn: Callable[[Any], Any], item: Any, label: str, max_retries: int) 
     for k in range(max_retries + 1):
         try:
             return fn(item)
-        except Exception as exc:  # noqa: BLE001 - any task error is retried, then reported with its label
+        except INPUT_ERRORS:
+            raise
+        except Exception as exc:  # noqa: BLE001 - any other task error is retried, then reported with its label
             if k == max_retries:
                 raise TaskFailedError(label, k + 1, exc) from exc
     raise AssertionError("unreachable")
 
 
+class _InputError:
+    """An input error carried back from a Ray task as a value (so that Ray does not retry it)."""
+
+    def __init__(self, exc: BaseException) -> None:
+        self.exc = exc
+
+
 def _call(fn: Callable[[Any], Any], item: Any) -> Any:
-    """The Ray task: one item through ``fn`` (``fn`` arrives once per worker through the object store)."""
-    return fn(item)
+    """The Ray task: one item through ``fn`` (``fn`` arrives through the object store)."""
+    try:
+        return fn(item)
+    except INPUT_ERRORS as exc:
+        return _InputError(exc)
 
 
 def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], backend: str = "local", jobs: int = 1,
@@ -161,6 +177,8 @@ def _map_ray(fn: Callable[[Any], Any], items: Sequence[Any], address: str | None
                 except Exception as exc:  # noqa: BLE001 - RayTaskError wraps the task's own exception
                     cause = getattr(exc, "cause", None) or exc
                     raise TaskFailedError(names[i], max_retries + 1, cause) from exc
+                if isinstance(result, _InputError):
+                    raise result.exc
                 yield i, result
         finally:
             for ref in pending:  # a stopped run (error, Ctrl-C) cancels what has not finished

@@ -52,6 +52,20 @@ def test_a_task_that_keeps_failing_stops_the_run_naming_it(backend, tmp_path, ra
     assert fault.attempts() == 3
 
 
+def _bad_input(log: str, x: int) -> int:
+    with open(log, "a") as fh:
+        fh.write("attempt\n")
+    raise ValueError(f"x = {x}; allowed: none")
+
+
+@pytest.mark.parametrize("backend", ["local", "ray"])
+def test_bad_input_is_raised_as_it_is_and_not_retried(backend, tmp_path, ray_local):
+    log = tmp_path / "attempts"
+    with pytest.raises(ValueError, match=r"^x = 3; allowed: none$"):
+        list(map_unordered(functools.partial(_bad_input, str(log)), [3], backend=backend, max_retries=2))
+    assert log.read_text().count("attempt") == 1
+
+
 def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match=r"backend = 'dask'; allowed: \['local', 'ray'\]"):
         check_backend("dask")
