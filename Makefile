@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-slow lint bench bench-sim bench-env bench-calibration database
+.PHONY: setup demo test test-slow lint bench bench-sim bench-env bench-calibration bench-distributed database
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -38,7 +38,7 @@ test: setup lint
 test-slow: setup
 	$(PY) -m pytest -q -m slow
 
-bench: bench-sim bench-env bench-calibration
+bench: bench-sim bench-env bench-calibration bench-distributed
 	$(PY) bench/bench_database_build.py
 
 bench-sim: setup
@@ -48,6 +48,10 @@ bench-sim: setup
 # The synthetic calibration study: every effect hidden at two sizes and two noise levels (about 10 min).
 bench-calibration: setup
 	$(PY) bench/bench_calibration.py
+
+# Local processes against a private 2-CPU Ray instance: a small sweep, a small BEM build, an evaluation (2 min).
+bench-distributed: setup
+	$(PY) bench/bench_distributed.py
 
 # Env steps per second: one env, the vector env at 1, 64, 1024 envs, Pendulum-v1 as a yardstick.
 bench-env: setup

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import tempfile
 import time
@@ -109,9 +108,9 @@ def main() -> None:
         fa = f"{a:8.1f}s" if a == a else f"{'—':>9s}"
         fb = f"{b:8.1f}s" if b == b else f"{'—':>9s}"
         print(f"{label:58s} {fa} {fb} {c:8.1f}s {c / best:14.2f}×  {same}")
-    per_trial = statistics.mean([t_r / args.trials, t_l2 / args.trials])
-    print(f"(sweep per trial: {t_l1 / args.trials:.1f} s in one process, {t_l2 / args.trials:.1f} s with 2 local "
-          f"processes, {t_r / args.trials:.1f} s on Ray; mean of the last two {per_trial:.1f} s)")
+    print(f"sweep per trial: {t_l1 / args.trials:.1f} s in one process, {t_l2 / args.trials:.1f} s with 2 local "
+          f"processes, {t_r / args.trials:.1f} s on Ray; Ray's extra {(t_r - t_l2) / args.trials:.1f} s per trial "
+          "(fresh workers importing torch, SB3 and the env, and pickling the run folders back)")
 
 
 if __name__ == "__main__":

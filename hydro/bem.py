@@ -11,6 +11,7 @@ atomically by :func:`hydro.dbfile.write_database`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import logging
 import math
@@ -28,7 +29,7 @@ import capytaine as cpt  # noqa: E402
 from capytaine.bem.airy_waves import froude_krylov_force  # noqa: E402
 
 from hydro.bodies import AUH, Ship  # noqa: E402
-from hydro.config import AUHConfig, HydroConfig, WaterConfig  # noqa: E402
+from hydro.config import AUHConfig, HydroConfig, ShipConfig, WaterConfig  # noqa: E402
 from hydro.constants import DOF_NAMES  # noqa: E402
 from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
 
@@ -88,6 +89,18 @@ def _auh_body(auh: AUH, pos_s: tuple[float, float, float]) -> Any:
     mesh = auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.cfg.bg_m])))
     return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
                             mass=auh.mass, name=AUH_NAME)
+
+
+@functools.lru_cache(maxsize=4)
+def _multibody(auh_cfg: AUHConfig, ship_cfg: ShipConfig, water: WaterConfig, pos_s: tuple[float, float, float]
+               ) -> Any:
+    """AUH at ``pos_s`` + ship, built once per process and position (meshing costs ~ a quarter of a piece's solve).
+
+    A position's frequency pieces share it; Capytaine does not modify a body it solves.
+    """
+    auh, ship = AUH(auh_cfg, water), Ship(ship_cfg, water)
+    auh.check_position(pos_s, ship)
+    return _auh_body(auh, pos_s) + _ship_body(ship)
 
 
 def _ship_body(ship: Ship) -> Any:
@@ -312,8 +325,7 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
         i, j, k = task.index
         ng = cfg.near_grid
         pos = (ng.x_m[i], ng.y_m[j], ng.z_m[k])
-        auh.check_position(pos, ship)
-        body = _auh_body(auh, pos) + _ship_body(ship)
+        body = _multibody(cfg.auh, cfg.ship, cfg.water, pos)
         pbs = _problems(body, w, headings, cfg)
         res = _solve(solver, pbs, n_threads)
         own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
@@ -380,8 +392,7 @@ def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, auh: AUH, ship
     i, j = task.index
     speed = kn2ms(cfg.inflow_speeds_kn[i])
     pos = cfg.inflow_positions_m[j]
-    auh.check_position(pos, ship)
-    body = _auh_body(auh, pos) + _ship_body(ship)
+    body = _multibody(cfg.auh, cfg.ship, cfg.water, tuple(pos))
     names = [capytaine_dof_name(d, b) for b in (AUH_NAME, SHIP_NAME) for d in DOF_NAMES]
     w_ = cfg.water
     w = float(cfg.inflow_frequencies.omegas[part])
