@@ -17,6 +17,8 @@ This module is infrastructure shared by :mod:`hydro` and :mod:`agents`; it impor
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import math
 import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
@@ -107,6 +109,31 @@ class _InputError:
         self.exc = exc
 
 
+def limit_threads(n: int) -> None:
+    """Keep this worker process's numba and BLAS/OpenMP thread pools to ``n`` threads (its share of the CPUs).
+
+    Without it every worker runs a pool as wide as the machine: two Ray workers stepping environments
+    each ran 2 numba threads on 2 CPUs and spent their time spinning in the kernel (trainings 4× slower).
+    """
+    import numba
+    from threadpoolctl import threadpool_limits
+
+    numba.set_num_threads(max(1, min(int(n), int(numba.config.NUMBA_NUM_THREADS))))  # type: ignore[attr-defined]
+    threadpool_limits(limits=max(1, int(n)))
+
+
+@dataclasses.dataclass(frozen=True)
+class _Limited:
+    """``fn`` run with :func:`limit_threads` (the worker-side wrapper of every task)."""
+
+    fn: Callable[[Any], Any]
+    threads: int
+
+    def __call__(self, item: Any) -> Any:
+        limit_threads(self.threads)
+        return self.fn(item)
+
+
 def _call(fn: Callable[[Any], Any], item: Any) -> Any:
     """The Ray task: one item through ``fn`` (``fn`` arrives through the object store)."""
     try:
@@ -127,7 +154,8 @@ def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], backend: str =
     items : sequence
         The tasks' inputs (picklable).
     backend : {"local", "ray"}
-        ``local``: ``jobs`` processes on this machine; ``ray``: one Ray task per item.
+        ``local``: ``jobs`` processes on this machine; ``ray``: one Ray task per item. Workers keep their thread
+        pools to their share of the CPUs (:func:`limit_threads`); ``jobs = 1`` runs here and leaves them be.
     jobs : int
         Local processes (``jobs = 1``: in this process, one item after another).
     address : str, optional
@@ -148,7 +176,8 @@ def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], backend: str =
     if not items:
         return
     if backend == "ray":
-        yield from _map_ray(fn, items, address, cpus_per_task, max_retries, names)
+        yield from _map_ray(_Limited(fn, max(1, math.ceil(cpus_per_task))), items, address, cpus_per_task,
+                            max_retries, names)
         return
     if jobs == 1:
         for i, it in enumerate(items):
@@ -156,8 +185,10 @@ def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], backend: str =
         return
     from joblib import Parallel, delayed
 
+    limited = _Limited(fn, max(1, (os.cpu_count() or 1) // jobs))
+
     def indexed(i: int) -> tuple[int, Any]:
-        return i, _attempt(fn, items[i], names[i], max_retries)
+        return i, _attempt(limited, items[i], names[i], max_retries)
 
     yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(delayed(indexed)(i) for i in range(len(items)))
 
