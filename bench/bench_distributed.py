@@ -109,8 +109,8 @@ def main() -> None:
         fb = f"{b:8.1f}s" if b == b else f"{'—':>9s}"
         print(f"{label:58s} {fa} {fb} {c:8.1f}s {c / best:14.2f}×  {same}")
     print(f"sweep per trial: {t_l1 / args.trials:.1f} s in one process, {t_l2 / args.trials:.1f} s with 2 local "
-          f"processes, {t_r / args.trials:.1f} s on Ray; Ray's extra {(t_r - t_l2) / args.trials:.1f} s per trial "
-          "(fresh workers importing torch, SB3 and the env, and pickling the run folders back)")
+          f"processes, {t_r / args.trials:.1f} s on Ray (Ray − 2 local processes: {(t_r - t_l2) / args.trials:+.1f} s "
+          "per trial: worker start-up and imports, run folders pickled back)")
 
 
 if __name__ == "__main__":
