@@ -217,6 +217,10 @@ def sweep(trials: Sequence[Trial], scenarios: ScenarioSet, out: str | Path, epis
     from hydro.distributed import check_backend, map_unordered
 
     check_backend(backend)
+    other = sorted({t.env_id for t in trials} - {scenarios.env_id})
+    if other:
+        raise ValueError(f"the trials train on {other} but the scenario file {scenarios.path} evaluates "
+                         f"{scenarios.env_id!r}; give --scenarios a file of the same env id")
     out = Path(out)
     (out / "trials").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -116,3 +116,11 @@ def test_trials_are_checked_before_anything_runs(files):
         plan_trials("ppo", [0, 0], {}, env_id=ENV, config=conf)
     with pytest.raises(ValueError, match="torch_threads = 0"):
         plan_trials("ppo", [0], {}, env_id=ENV, config=conf, torch_threads=0)
+
+
+def test_a_scenario_file_of_another_env_is_refused_before_training(files, tmp_path, capsys):
+    args = _args(files, tmp_path / "sw")
+    args[args.index(str(files / "scen.yaml"))] = "configs/eval/ci.yaml"  # AUHRecovery-v0 scenarios
+    assert main(args) == 2
+    assert "evaluates 'auh_gym/AUHRecovery-v0'" in capsys.readouterr().err
+    assert not (tmp_path / "sw" / "trials").exists()
