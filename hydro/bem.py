@@ -313,11 +313,11 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
     if task.kind in ("alone", "alone_near"):
         if task.kind == "alone":  # the AUH's own coefficients: the fine axisymmetric mesh
             am = cfg.alone_mesh
-            auh = AUH(dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta), cfg.water)
+            auh_cfg = dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta)
             z = cfg.alone_z_m[task.index[0]]
         else:  # the reference for the ship's increment: the multibody's AUH mesh
-            z = cfg.near_grid.z_m[task.index[0]]
-        body = _alone_body(auh, z)
+            auh_cfg, z = cfg.auh, cfg.near_grid.z_m[task.index[0]]
+        body = _alone_body_cached(auh_cfg, cfg.water, z)
         pbs = _problems(body, w, np.array([0.0]), cfg)
         d = _split(_solve(solver, pbs, n_threads), None, None, 1, w, pbs)
         return {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
@@ -339,6 +339,12 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
 def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
     """Solve a whole task (all its pieces, here) and return its arrays in our conventions."""
     return merge_pieces(task, [run_piece(p, cfg, n_threads) for p in pieces_of(task, cfg)])
+
+
+@functools.lru_cache(maxsize=4)
+def _alone_body_cached(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float) -> Any:
+    """:func:`_alone_body`, built once per process and depth (the fine mesh's meshing outweighs its solve)."""
+    return _alone_body(AUH(auh_cfg, water), z_cg)
 
 
 def _alone_body(auh: AUH, z_cg: float) -> Any:
