@@ -31,7 +31,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b = hs.add_parser("build", help="solve the BEM problems and write the database (resumable)")
     b.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
     b.add_argument("--out", type=Path, default=None, help="default: data/hydro/<config name>.nc")
-    b.add_argument("--cache", type=Path, default=Path(".cache/hydro"), help="per-piece cache folder (a stopped build resumes from it)")
+    b.add_argument("--cache", type=Path, default=Path(".cache/hydro"),
+                   help="per-piece cache folder (a stopped build resumes from it)")
     b.add_argument("--jobs", type=int, default=2, help="local worker processes (default 2)")
     add_backend_arguments(b)
     b.add_argument("--no-progress", action="store_true")
