@@ -290,7 +290,6 @@ def _solver(kind: str) -> Any:
 def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
     """Solve one piece with Capytaine; return its arrays in our conventions (no frequency axis)."""
     task = piece.task
-    auh, ship = AUH(cfg.auh, cfg.water), Ship(cfg.ship, cfg.water)
     # The direct (potential) formulation is the more accurate on coarse meshes (a deep sphere's added mass on
     # 24 × 48 panels: +0.4 % against +3.5 % for the source formulation, tests/hydro/test_bem_analytic.py); the
     # ship-alone solve needs the source strengths for its field points and Capytaine solves forward speed
@@ -299,7 +298,7 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
     headings = cfg.all_headings_rad
     if task.kind == "ship":
         w = float(cfg.frequencies.omegas[task.index[0]])
-        body = _ship_body(ship)
+        body = _ship_body(Ship(cfg.ship, cfg.water))
         pbs = _problems(body, w, headings, cfg)
         res = _solve(solver, pbs, n_threads)
         d = _split(res, None, None, len(headings), w, pbs)
@@ -308,7 +307,7 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
     if piece.part is None:
         raise ValueError(f"piece.part = None for a {task.kind!r} task; allowed: a frequency index")
     if task.kind == "inflow":
-        return _inflow(task, piece.part, cfg, solver, auh, ship, n_threads)
+        return _inflow(task, piece.part, cfg, solver, n_threads)
     w = float(cfg.frequencies.omegas[piece.part])
     if task.kind in ("alone", "alone_near"):
         if task.kind == "alone":  # the AUH's own coefficients: the fine axisymmetric mesh
@@ -387,8 +386,7 @@ def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas:
     return {k: np.stack(v) for k, v in out.items()}
 
 
-def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, auh: AUH, ship: Ship, n_threads: int
-            ) -> dict[str, np.ndarray]:
+def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int) -> dict[str, np.ndarray]:
     """AUH + ship in a current at inflow frequency ``part``: 12 × 12 coefficients at the encounter frequency.
 
     Arrays are per heading (heading, ...); :func:`merge_pieces` stacks the frequencies as axis 1.
