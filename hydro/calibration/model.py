@@ -4,7 +4,7 @@ At each tested (ω, wave height), in our e^{+iωt} convention and SI units, abou
 
     [−ω²(M + A(ω) + ΔM) + iω(B(ω) + B_lin + B_eq) + K + ΔK] ξ = g_F(ω) X(ω),
 
-B_eq the equivalent linearisation of quadratic damping at the true wave amplitude (:func:`hydro.rao.
+B_eq the equivalent linearisation of quadratic damping at the true wave amplitude (:func:`hydro.motion.
 solve_motion_batch`), A, B, X the case's own BEM solve (the AUH alone in the case's water). What the
 instruments report is then ξ_meas = g_out(ω) (ξ + contamination) per m of *stated* wave amplitude. The
 effects (:mod:`hydro.calibration.effects`) only fill in the :class:`Terms`; this module owns the equations.
@@ -26,7 +26,7 @@ import xarray as xr
 from hydro.bodies import AUH
 from hydro.calibration.case import CaseConfig, resolve_path, wave_number
 from hydro.farfield import plane_wave_kinematics
-from hydro.rao import solve_motion_batch, viscous_damping
+from hydro.motion import solve_motion_batch, viscous_damping
 from hydro.tablecache import default_cache_dir
 
 LOG = logging.getLogger(__name__)

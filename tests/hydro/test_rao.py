@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from hydro.rao import ExtraDamping, auh_rao, rao_rows, ship_rao, significant_response, solve_motion
+from hydro.motion import solve_motion
+from hydro.rao import ExtraDamping, auh_rao, rao_rows, ship_rao, significant_response
 
 
 def test_long_waves_neutral_body_follows_the_water(default_db):

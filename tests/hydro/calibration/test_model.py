@@ -7,7 +7,7 @@ import pytest
 
 from hydro.calibration.effects import LIBRARY, get_effect, library_json
 from hydro.calibration.model import Terms
-from hydro.rao import solve_motion_batch
+from hydro.motion import solve_motion_batch
 
 
 def _direct(model, cond, amp, terms):
