@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_database_build.py [--config configs/hydro/default.yaml] [--jobs 2]
 
-Prints the wall time of a full build (fresh cache) against the 20-minute target, the time per kind of
+Prints the wall time of a full build (fresh cache) against the 25-minute budget, the time per kind of
 BEM piece (a task at one frequency), the database size, and how fast the interpolating database answers
 (coefficients and RAOs).
 """
@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-TARGET_S = 20 * 60
+TARGET_S = 25 * 60
+"""The build budget (issue 14: ≤ 25 min on 2 cores)."""
 
 
 def main() -> None:
@@ -25,6 +26,7 @@ def main() -> None:
     ap.add_argument("--config", type=Path, default=Path("configs/hydro/default.yaml"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--db", type=Path, default=None, help="skip the build and time this database only")
+    ap.add_argument("--keep", type=Path, default=None, help="copy the freshly built database here")
     args = ap.parse_args()
 
     from hydro.config import load_hydro_config
@@ -44,10 +46,15 @@ def main() -> None:
             for pc in bem.plan_pieces(cfg):
                 with np.load(Path(tmp) / "cache" / f"{pc.key(cfg)}.npz") as f:
                     per_kind.setdefault(pc.task.kind, []).append(float(f["task_seconds"]))
-            print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 20 min target")
+            print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 25 min budget")
             for kind, secs in per_kind.items():
                 print(f"  {kind:10s}: {len(secs):4d} pieces, {np.mean(secs):6.1f} s each, {np.sum(secs):7.0f} s in all")
             print(f"  database size: {path.stat().st_size / 1e6:.1f} MB")
+            if args.keep is not None:
+                import shutil
+
+                shutil.copyfile(path, args.keep)
+                print(f"  kept a copy at {args.keep}")
         else:
             path = args.db
         db = HydroDatabase(path)

@@ -17,21 +17,29 @@ import logging
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(Path.cwd() / ".cache" / "capytaine"))
 import capytaine as cpt  # noqa: E402
-from capytaine.bem.airy_waves import froude_krylov_force  # noqa: E402
+from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity, froude_krylov_force  # noqa: E402
 
 from hydro.bodies import AUH, Ship  # noqa: E402
 from hydro.config import AUHConfig, HydroConfig, ShipConfig, WaterConfig  # noqa: E402
 from hydro.constants import DOF_NAMES  # noqa: E402
 from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
+from hydro.drift import (  # noqa: E402
+    MOTIONS,
+    ControlSurface,
+    auh_control_surface,
+    near_field_qtf,
+    rotated_fields,
+    surface_qtf,
+)
 
 LOG = logging.getLogger(__name__)
 cpt.set_logging(level="ERROR")
@@ -69,10 +77,26 @@ def ship_meshes(ship: Ship) -> tuple[Any, Any]:
     hull = cpt.mesh_parallelepiped(size=(length, beam, draft), center=(0.0, 0.0, -0.5 * draft),
                                    resolution=(nx, ny, nz), missing_sides={"top"}, name="ship")
     lp = ship.cfg.lid_panel_size_m
-    lid = cpt.mesh_rectangle(size=(length, beam), center=(0.0, 0.0, -LID_DEPTH_FRACTION * draft),
-                             resolution=(max(1, math.ceil(length / lp)), max(1, math.ceil(beam / lp))),
-                             normal=(0.0, 0.0, 1.0), name="ship_lid")
+    lid = horizontal_rectangle_mesh((-0.5 * length, 0.5 * length), (-0.5 * beam, 0.5 * beam),
+                                    -LID_DEPTH_FRACTION * draft, max(1, math.ceil(length / lp)),
+                                    max(1, math.ceil(beam / lp)), name="ship_lid")
     return hull, lid
+
+
+def horizontal_rectangle_mesh(x_m: tuple[float, float], y_m: tuple[float, float], z_m: float, nx: int, ny: int,
+                              name: str) -> Any:
+    """Horizontal rectangle x ∈ ``x_m``, y ∈ ``y_m`` at height ``z_m`` (m), nx × ny panels, normals up (+z).
+
+    Built from its vertices rather than with ``cpt.mesh_rectangle``, which lays its first size along y: a ship
+    lid of ``size=(length, beam)`` came out turned 90° (x ∈ [−2, 2], y ∈ [−10, 10] for the 20 × 4 m ship), two
+    plates sticking out from midship under the free surface.
+    """
+    xs, ys = np.linspace(*x_m, nx + 1), np.linspace(*y_m, ny + 1)
+    xx, yy = np.meshgrid(xs, ys, indexing="ij")
+    vertices = np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, float(z_m))], axis=1)
+    idx = np.arange(xx.size).reshape(xx.shape)
+    faces = np.stack([idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()], axis=1)
+    return cpt.Mesh(vertices=vertices, faces=faces, name=name)
 
 
 def mesh_sha256(mesh: Any) -> str:
@@ -100,7 +124,13 @@ def _multibody(auh_cfg: AUHConfig, ship_cfg: ShipConfig, water: WaterConfig, pos
     """
     auh, ship = AUH(auh_cfg, water), Ship(ship_cfg, water)
     auh.check_position(pos_s, ship)
-    return _auh_body(auh, pos_s) + _ship_body(ship)
+    return _auh_body(auh, pos_s) + _ship_body_cached(ship_cfg, water)
+
+
+@functools.lru_cache(maxsize=2)
+def _ship_body_cached(ship_cfg: ShipConfig, water: WaterConfig) -> Any:
+    """:func:`_ship_body`, built once per process (every multibody position reuses the ship's meshes)."""
+    return _ship_body(Ship(ship_cfg, water))
 
 
 def _ship_body(ship: Ship) -> Any:
@@ -114,7 +144,7 @@ def _ship_body(ship: Ship) -> Any:
 FIELD_STEP_M = 0.25
 """Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
 
-TASK_VERSIONS = {"alone": 3, "alone_near": 1, "near": 3, "ship": 2, "inflow": 1}
+TASK_VERSIONS = {"alone": 4, "alone_near": 2, "near": 4, "ship": 4, "inflow": 2}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
 
@@ -130,18 +160,22 @@ class Task:
         d = cfg.to_dict()
         common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
                   "frequencies": d["frequencies"], "method": solver_method(self.kind),
+                  "green_function": GREEN_FUNCTION_PRECISION[solver_method(self.kind)],
                   "field_step_m": FIELD_STEP_M, "capytaine": cpt.__version__}
         if self.kind == "alone":
-            return {**common, "auh": d["auh"], "alone_mesh": d["alone_mesh"], "z_m": cfg.alone_z_m[self.index[0]]}
+            return {**common, "auh": d["auh"], "alone_mesh": d["alone_mesh"], "z_m": cfg.alone_z_m[self.index[0]],
+                    "alone_high_frequencies": d["alone_high_frequencies"], "drift": d["drift"],
+                    "drift_method": f"{DRIFT_METHOD}/{GREEN_FUNCTION_PRECISION[DRIFT_METHOD]}"}
         if self.kind == "alone_near":
-            return {**common, "auh": d["auh"], "z_m": cfg.near_grid.z_m[self.index[0]]}
+            return {**common, "auh": d["auh"], "z_m": cfg.near_grid.z_m[self.index[0]], "drift": d["drift"]}
         if self.kind == "near":
             ng = cfg.near_grid
             i, j, k = self.index
             return {**common, "auh": d["auh"], "ship": d["ship"], "headings_deg": d["headings_deg"],
-                    "position_m": [ng.x_m[i], ng.y_m[j], ng.z_m[k]]}
+                    "position_m": [ng.x_m[i], ng.y_m[j], ng.z_m[k]], "drift": d["drift"]}
         if self.kind == "ship":
             return {**common, "ship": d["ship"], "headings_deg": d["headings_deg"], "far_grid": d["far_grid"],
+                    "near_flow": [*cfg.near_flow_axes, list(cfg.near_grid.z_m)],
                     "omega_index": self.index[0]}
         if self.kind == "inflow":
             i, j = self.index
@@ -167,8 +201,20 @@ class Task:
 
 
 def solver_method(kind: str) -> str:
-    """Capytaine formulation of a kind of task (part of its cache key)."""
-    return "indirect" if kind in ("ship", "inflow") else "direct"
+    """Capytaine formulation of a kind of task (part of its cache key).
+
+    The AUH's own coefficients (``alone``) come from the direct (potential) formulation, the more accurate on
+    coarse meshes (a deep sphere's added mass on 24 × 48 panels: +0.4 % against +3.5 % for the source one,
+    tests/hydro/test_bem_analytic.py). Every other kind needs the source strengths: the ship-alone solve for its
+    field points, the forward-speed (inflow) solves because Capytaine solves them only so, and the multibody and
+    its AUH-alone reference for the flow on the drift loads' control surface; the ship's increment is the
+    difference of those two, taken in one formulation on one AUH mesh.
+    """
+    return "direct" if kind == "alone" else "indirect"
+
+
+DRIFT_METHOD = "indirect"
+"""Formulation of the AUH-alone solve that gives the drift loads' flow (a second solve; the first is direct)."""
 
 
 def plan_tasks(cfg: HydroConfig) -> list[Task]:
@@ -184,6 +230,13 @@ def plan_tasks(cfg: HydroConfig) -> list[Task]:
     return near + inflow + ships + alone
 
 
+def near_flow_points(cfg: HydroConfig) -> np.ndarray:
+    """The fine flow grid's points (x, y, z) in m, shape (nx·ny·nz, 3), x slowest, z fastest."""
+    ax, ay = cfg.near_flow_axes
+    xx, yy, zz = np.meshgrid(ax, ay, np.asarray(cfg.near_grid.z_m), indexing="ij")
+    return np.stack([xx.ravel(), yy.ravel(), zz.ravel()], axis=1)
+
+
 def far_points_half(cfg: HydroConfig) -> np.ndarray:
     """Far-grid field points with y ≤ 0 (the rest follows by symmetry), shape (nx·ny_half, 3), m."""
     ax = cfg.far_grid.axis_m
@@ -192,8 +245,13 @@ def far_points_half(cfg: HydroConfig) -> np.ndarray:
     return np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, cfg.far_grid.z_m)], axis=1)
 
 
-def _solve(solver: Any, problems: list[Any], n_threads: int) -> list[Any]:
-    """Solve ``problems``; raise ``RuntimeError`` with Capytaine's reason if any of them failed."""
+def _solve(solver: Any, problems: list[Any], n_threads: int | None) -> list[Any]:
+    """Solve ``problems``; raise ``RuntimeError`` with Capytaine's reason if any of them failed.
+
+    ``n_threads`` limits Capytaine's thread pools for these problems; ``None`` leaves them as the caller set them
+    (:func:`solve_piece` limits them once per piece: Capytaine's own limit rescans the process's libraries for
+    every problem, 35 ms of a 0.6 s multibody piece).
+    """
     results = solver.solve_all(problems, n_threads=n_threads, progress_bar=False)
     failed = [r for r in results if type(r).__name__.startswith("Failed")]
     if failed:
@@ -255,6 +313,10 @@ def pieces_of(task: Task, cfg: HydroConfig) -> list[Piece]:
     """The pieces of ``task``, in frequency order."""
     if task.kind == "ship":
         return [Piece(task, None)]
+    if task.kind == "alone":  # the database's band, the high band above it, and A∞ (part = their count)
+        return [Piece(task, k) for k in range(len(cfg.alone_omegas) + 1)]
+    if task.kind in ("near", "alone_near"):  # the multibody and its reference, at the strided frequencies
+        return [Piece(task, k) for k in cfg.near_frequency_indices]
     n = cfg.inflow_frequencies.count if task.kind == "inflow" else cfg.frequencies.count
     return [Piece(task, k) for k in range(n)]
 
@@ -267,11 +329,17 @@ def plan_pieces(cfg: HydroConfig) -> list[Piece]:
 def merge_pieces(task: Task, parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """A task's arrays from its pieces' (stacked along frequency; ``task_seconds`` summed)."""
     secs = float(sum(float(p.get("task_seconds", 0.0)) for p in parts))
+    extra: dict[str, np.ndarray] = {}
+    if task.kind == "alone":  # the last piece is the infinite frequency
+        extra, parts = {k: v for k, v in parts[-1].items() if k != "task_seconds"}, parts[:-1]
     if task.kind == "ship":
         out = dict(parts[0])
     else:
         axis = 1 if task.kind == "inflow" else 0  # inflow arrays are (heading, ω, ...)
-        out = {k: np.stack([p[k] for p in parts], axis=axis) for k in parts[0] if k != "task_seconds"}
+        keys = dict.fromkeys(k for p in parts for k in p if k != "task_seconds")
+        # drift forms exist in the database's band only: stacked over the pieces that have them (the first ones)
+        out = {k: np.stack([p[k] for p in parts if k in p], axis=axis) for k in keys}
+    out.update(extra)
     out["task_seconds"] = np.array(secs)
     return out
 
@@ -279,22 +347,31 @@ def merge_pieces(task: Task, parts: list[dict[str, np.ndarray]]) -> dict[str, np
 _SOLVERS: dict[str, Any] = {}
 
 
-def _solver(kind: str) -> Any:
+GREEN_FUNCTION_PRECISION = {"direct": "float64", "indirect": "float32"}
+"""Arithmetic of Capytaine's Green function per formulation (part of every piece's cache key).
+
+The source formulation solves the multibody, ship and current pieces, nine in ten of a build's time; in single
+precision a multibody piece takes 0.44 s against 0.53 s, and its coefficients, loads and drift forms move by at
+most 1.3e-5 of their largest value (the database stores float32 anyway). The AUH alone's own coefficients, cheap,
+stay in double precision.
+"""
+
+
+def _solver(method: str) -> Any:
     """One BEM solver per formulation and process (its engine and Green-function tables are reused)."""
-    method = solver_method(kind)
     if method not in _SOLVERS:
-        _SOLVERS[method] = cpt.BEMSolver(method=method)
+        gf = cpt.Delhommeau(floating_point_precision=GREEN_FUNCTION_PRECISION[method])
+        _SOLVERS[method] = cpt.BEMSolver(method=method, green_function=gf)
     return _SOLVERS[method]
 
 
-def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
-    """Solve one piece with Capytaine; return its arrays in our conventions (no frequency axis)."""
+def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int | None = 1) -> dict[str, np.ndarray]:
+    """Solve one piece with Capytaine; return its arrays in our conventions (no frequency axis).
+
+    ``n_threads``: Capytaine's threads per problem (``None``: as the caller set them, see :func:`_solve`).
+    """
     task = piece.task
-    # The direct (potential) formulation is the more accurate on coarse meshes (a deep sphere's added mass on
-    # 24 × 48 panels: +0.4 % against +3.5 % for the source formulation, tests/hydro/test_bem_analytic.py); the
-    # ship-alone solve needs the source strengths for its field points and Capytaine solves forward speed
-    # (the inflow tasks) only with sources, so these two keep the indirect one.
-    solver = _solver(task.kind)
+    solver = _solver(solver_method(task.kind))
     headings = cfg.all_headings_rad
     if task.kind == "ship":
         w = float(cfg.frequencies.omegas[task.index[0]])
@@ -308,18 +385,19 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
         raise ValueError(f"piece.part = None for a {task.kind!r} task; allowed: a frequency index")
     if task.kind == "inflow":
         return _inflow(task, piece.part, cfg, solver, n_threads)
+    if task.kind == "alone":
+        return _alone_piece(task, piece.part, cfg, n_threads)
     w = float(cfg.frequencies.omegas[piece.part])
-    if task.kind in ("alone", "alone_near"):
-        if task.kind == "alone":  # the AUH's own coefficients: the fine axisymmetric mesh
-            am = cfg.alone_mesh
-            auh_cfg = dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta)
-            z = cfg.alone_z_m[task.index[0]]
-        else:  # the reference for the ship's increment: the multibody's AUH mesh
-            auh_cfg, z = cfg.auh, cfg.near_grid.z_m[task.index[0]]
-        body = _alone_body_cached(auh_cfg, cfg.water, z)
+    if task.kind == "alone_near":  # the reference for the ship's increment: the multibody's AUH mesh
+        z = cfg.near_grid.z_m[task.index[0]]
+        body = _alone_body_cached(cfg.auh, cfg.water, z)
         pbs = _problems(body, w, np.array([0.0]), cfg)
-        d = _split(_solve(solver, pbs, n_threads), None, None, 1, w, pbs)
-        return {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
+        res = _solve(solver, pbs, n_threads)
+        d = _split(res, None, None, 1, w, pbs)
+        out = {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
+        q = _drift_forms(solver, res, pbs, None, cfg, (0.0, 0.0, z))  # (6, 6, 6): wave, then the AUH's motions
+        out.update(drift_ww=np.real(q[:, 0, 0]), drift_wr=q[:, 0, 1:], drift_rr=q[:, 1:, 1:])
+        return out
     if task.kind == "near":
         i, j, k = task.index
         ng = cfg.near_grid
@@ -329,10 +407,145 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, n
         res = _solve(solver, pbs, n_threads)
         own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
         cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
-        return {"added_mass": own["added_mass"], "damping": own["damping"],
-                "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
-                "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]}
+        out = {"added_mass": own["added_mass"], "damping": own["damping"],
+               "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
+               "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]}
+        out.update(_near_drift(solver, res, pbs, cfg, pos))
+        return out
     raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
+
+
+def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None) -> dict[str, np.ndarray]:
+    """The AUH alone on its fine axisymmetric mesh at one frequency of :attr:`HydroConfig.alone_omegas`, or A∞.
+
+    In the database's band it also gives the drift forms for two wave directions, from a second (source)
+    solve: the wave from heading 0 against waves from every Δ = m·2π/n_azimuth (the turned heading-0 flow).
+    """
+    am = cfg.alone_mesh
+    auh_cfg = dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta)
+    z = cfg.alone_z_m[task.index[0]]
+    body = _alone_body_cached(auh_cfg, cfg.water, z)
+    omegas = cfg.alone_omegas
+    w_ = cfg.water
+    if part == len(omegas):  # infinite frequency: the free surface acts as φ = 0
+        pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=np.inf, rho=w_.rho_kg_m3, g=w_.g_m_s2,
+                                    water_depth=w_.depth_m) for d in body.dofs]
+        res = _solve(_solver("direct"), pbs, n_threads)
+        names = [capytaine_dof_name(d) for d in DOF_NAMES]
+        rad = {r.radiating_dof: r for r in res}
+        return {"added_mass_inf": np.array([[rad[c].added_mass[r] for c in names] for r in names])}
+    w = float(omegas[part])
+    pbs = _problems(body, w, np.array([0.0]), cfg)
+    d = _split(_solve(_solver("direct"), pbs, n_threads), None, None, 1, w, pbs)
+    out = {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
+    if part < cfg.frequencies.count:
+        src_solver = _solver(DRIFT_METHOD)
+        res = _solve(src_solver, pbs, n_threads)
+        cs = _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+        vel = _surface_velocity(src_solver, res, pbs, cs.points)
+        wave, motions = vel[-1], _auh_motion_fields(vel, res, None)
+        dr = cfg.drift
+        turned = np.stack([rotated_fields(wave, dr.n_polar, dr.n_azimuth, m) for m in range(dr.n_azimuth)])
+        rho, cg = w_.rho_kg_m3, np.array([0.0, 0.0, z])
+        out["drift_ww_delta"] = surface_qtf(wave[None], cs, cg, rho, right=turned)[:, 0, :].T  # (Δ, 6)
+        out["drift_wr"] = surface_qtf(wave[None], cs, cg, rho, right=motions)[:, 0, :]  # (6, 5)
+        out["drift_rr"] = surface_qtf(motions, cs, cg, rho)  # (6, 5, 5)
+    return out
+
+
+def _control_surface(cfg: HydroConfig, cg_s: tuple[float, float, float], near_ship: bool) -> ControlSurface:
+    """The drift loads' control surface about the AUH with its CG at ``cg_s`` (m, ship frame), checked."""
+    auh, dr = AUH(cfg.auh, cfg.water), cfg.drift
+    hull = (0.5 * cfg.ship.length_m, 0.5 * cfg.ship.beam_m, cfg.ship.draft_m) if near_ship else None
+    center = np.asarray(cg_s, dtype=float) + np.array([0.0, 0.0, cfg.auh.bg_m])
+    return auh_control_surface(center, dr.radius_m, dr.half_height_m, dr.n_polar, dr.n_azimuth, auh.radius,
+                               auh.half_height, dr.clearance_m, cfg.water.depth_m, hull)
+
+
+def check_control_surfaces(cfg: HydroConfig) -> None:
+    """Raise ``ValueError`` (naming it) if a drift control surface of ``cfg`` would leave the water."""
+    for z in cfg.alone_z_m:
+        _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+    for z in cfg.near_grid.z_m:
+        _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+        for x in cfg.near_grid.x_m:
+            for y in cfg.near_grid.y_m:
+                _control_surface(cfg, (x, y, z), near_ship=True)
+
+
+def _surface_velocity(solver: Any, results: list[Any], problems: list[Any], points: np.ndarray) -> np.ndarray:
+    """Total first-order velocity (results, points, 3) at ``points``, ours.
+
+    The source distribution's field, plus the incident wave's for a diffraction problem.
+    """
+    grad = _velocity_matrix(solver, results[0], points)
+    sources = np.stack([r.sources for r in results], axis=1)  # (panels, results)
+    vel = np.stack([grad[c] @ sources for c in range(3)], axis=-1)  # (points, results, 3)
+    for j, pb in enumerate(problems):
+        if isinstance(pb, cpt.DiffractionProblem):
+            vel[:, j] += airy_waves_velocity(points, pb)
+    return from_capytaine(np.transpose(vel, (1, 0, 2)))
+
+
+_MERGED: dict[int, Any] = {}
+
+
+def _velocity_matrix(solver: Any, result: Any, points: np.ndarray) -> Any:
+    """∇G (3, points, panels) of the solved body's sources at field points (Capytaine's ``build_fullK_matrix``).
+
+    Called on the Green function directly with the body's mesh merged once per process: the engine merges it
+    into a fresh copy on every call, whose panel geometry Capytaine 3.0 then recomputes face by face in Python
+    (0.39 s of the 0.57 s a multibody piece's call took).
+    """
+    mesh = result.body.mesh_including_lid
+    merged = _MERGED.get(id(mesh))
+    if merged is None or merged[0] is not mesh:
+        merged = (mesh, mesh if isinstance(mesh, cpt.Mesh) else mesh.merged())
+        if len(_MERGED) > 64:
+            _MERGED.clear()
+        _MERGED[id(mesh)] = merged
+    _, grad = solver.engine.green_function.evaluate(
+        points, merged[1], free_surface=result.free_surface, water_depth=result.water_depth,
+        wavenumber=result.encounter_wavenumber, adjoint_double_layer=True, early_dot_product=False,
+        diagonal_term_in_double_layer=True)
+    return grad
+
+
+def _auh_motion_fields(vel: np.ndarray, results: list[Any], body_name: str | None) -> np.ndarray:
+    """The AUH's radiation flows (surge … pitch) among the rows of ``vel`` (per unit motion), shape (5, n, 3)."""
+    index = {r.radiating_dof: i for i, r in enumerate(results) if hasattr(r, "radiating_dof")}
+    return np.stack([vel[index[capytaine_dof_name(d, body_name)]] for d in DOF_NAMES[:MOTIONS]])
+
+
+def _drift_forms(solver: Any, results: list[Any], problems: list[Any], body_name: str | None, cfg: HydroConfig,
+                 cg_s: tuple[float, float, float]) -> np.ndarray:
+    """Drift form (6, 6, 6) of an AUH-alone solve at heading 0 over (wave, surge … pitch)."""
+    cs = _control_surface(cfg, cg_s, near_ship=False)
+    vel = _surface_velocity(solver, results, problems, cs.points)
+    basis = np.concatenate([vel[-1:], _auh_motion_fields(vel, results, body_name)])
+    return surface_qtf(basis, cs, np.asarray(cg_s, dtype=float), cfg.water.rho_kg_m3)
+
+
+def _near_drift(solver: Any, results: list[Any], problems: list[Any], cfg: HydroConfig,
+                pos: tuple[float, float, float]) -> dict[str, np.ndarray]:
+    """Drift-form blocks of a multibody piece over its waves, the ship's radiation and the AUH's.
+
+    The basis: W_h, the incident plus scattered (by both bodies) wave per heading with its phase at the ship
+    frame's origin; S, the ship's radiation per unit ship motion; A, the AUH's (surge … pitch). The ship's RAO,
+    known only once the ship pieces are done, combines W and S when the database is assembled.
+    """
+    cs = _control_surface(cfg, pos, near_ship=True)
+    vel = _surface_velocity(solver, results, problems, cs.points)
+    nh = len(cfg.all_headings_rad)
+    index = {r.radiating_dof: i for i, r in enumerate(results) if hasattr(r, "radiating_dof")}
+    ship = np.stack([vel[index[capytaine_dof_name(d, SHIP_NAME)]] for d in DOF_NAMES])
+    basis = np.concatenate([vel[-nh:], ship, _auh_motion_fields(vel, results, AUH_NAME)])
+    q = surface_qtf(basis, cs, np.asarray(pos, dtype=float), cfg.water.rho_kg_m3)  # (6, nh + 11, nh + 11)
+    hs, ss, aa = slice(0, nh), slice(nh, nh + 6), slice(nh + 6, nh + 6 + MOTIONS)
+    diag = np.arange(nh)
+    return {"drift_ww": np.real(q[:, diag, diag]).T, "drift_ws": np.transpose(q[:, hs, ss], (1, 0, 2)),
+            "drift_wa": np.transpose(q[:, hs, aa], (1, 0, 2)), "drift_ss": q[:, ss, ss], "drift_sa": q[:, ss, aa],
+            "drift_aa": q[:, aa, aa]}
 
 
 def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
@@ -357,6 +570,128 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
 def capytaine_version() -> str:
     """The Capytaine version (for provenance: other modules do not import Capytaine)."""
     return str(cpt.__version__)
+
+
+class AloneDrift(NamedTuple):
+    """One AUH-alone solve at one frequency, for checking the drift loads (see :func:`alone_drift`)."""
+
+    added_mass: np.ndarray
+    """(6, 6) about the CG, kg, kg·m, kg·m²."""
+    damping: np.ndarray
+    """(6, 6) radiation damping."""
+    excitation: np.ndarray
+    """(h, 6) complex, per m of wave amplitude of each heading, phase at the CG (ours)."""
+    surface: np.ndarray
+    """(6, h + 5, h + 5) control-surface form over (the waves, surge … pitch): earth axes about the mean CG."""
+    near_body: np.ndarray
+    """(6, h + 5, h + 5) Pinkster's pressure integral on the panels, body axes."""
+    near_earth: np.ndarray
+    """(6, h + 5, h + 5) the same in earth axes."""
+
+
+def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[float] = (0.0,),
+                surface: ControlSurface | None = None) -> AloneDrift:
+    """The AUH of ``cfg.auh`` (its own mesh) alone, CG at (0, 0, z_cg) m, one source solve at ``omega`` (rad/s).
+
+    Gives its first-order coefficients and its drift form over the waves from ``headings`` (rad) and its motions,
+    twice over: on the control surface (``surface`` or the configured one) and by Pinkster's pressure integral
+    with Capytaine's velocities on the panels. A check of the database's method; :func:`far_field_drift` is a
+    third, independent route.
+    """
+    auh = AUH(cfg.auh, cfg.water)
+    cg = np.array([0.0, 0.0, z_cg])
+    mesh = auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + cfg.auh.bg_m), name="auh")
+    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
+                            mass=auh.mass, name=AUH_NAME)
+    solver = _solver("indirect")
+    nh = len(headings)
+    pbs = _problems(body, omega, np.asarray(headings, dtype=float), cfg)
+    res = _solve(solver, pbs, 1)
+    d = _split(res, None, None, nh, omega, pbs)
+    cs = surface if surface is not None else _control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
+    vel = _surface_velocity(solver, res, pbs, cs.points)
+    index = {r.radiating_dof: i for i, r in enumerate(res) if hasattr(r, "radiating_dof")}
+    rows = list(range(len(res) - nh, len(res))) + [index[capytaine_dof_name(dd)] for dd in DOF_NAMES[:MOTIONS]]
+    rho = cfg.water.rho_kg_m3
+    form = surface_qtf(vel[rows], cs, cg, rho)
+    centers = np.asarray(mesh.faces_centers)
+    on_body = from_capytaine(np.stack([solver.compute_velocity(mesh, r) for r in res]))  # panels, with the jump
+    pot = from_capytaine(np.stack([r.potential for r in res]))
+    for j in range(len(res) - nh, len(res)):  # a diffraction result holds the scattered part only
+        on_body[j] = on_body[j] + from_capytaine(airy_waves_velocity(centers, pbs[j]))
+        pot[j] = pot[j] + from_capytaine(airy_waves_potential(centers, pbs[j]))
+    nb, ne = near_field_qtf(centers, np.asarray(mesh.faces_normals), np.asarray(mesh.faces_areas), pot[rows],
+                            on_body[rows], omega, cg, rho, n_waves=nh)
+    return AloneDrift(d["added_mass"], d["damping"], d["froude_krylov"] + d["diffraction"], form, nb, ne)
+
+
+def direct_solve(cfg: HydroConfig, pos_s: tuple[float, float, float], omega: float) -> dict[str, np.ndarray]:
+    """Everything the database would give at an arbitrary position and frequency, solved there directly.
+
+    The multibody at ``pos_s`` (m, ship frame) exactly as a near piece (its coefficients, its coupling to the ship's
+    motion, its excitation for every heading with the phase at the ship frame's origin, its drift blocks); the AUH
+    alone on the multibody's AUH mesh and on the fine mesh at the same depth; the ship alone. What checks the
+    database's interpolation and its far-field models against the truth (tests/hydro/test_database_direct.py).
+    """
+    headings = cfg.all_headings_rad
+    solver = _solver("indirect")
+    body = _multibody(cfg.auh, cfg.ship, cfg.water, tuple(float(v) for v in pos_s))
+    pbs = _problems(body, omega, headings, cfg)
+    res = _solve(solver, pbs, 1)
+    own = _split(res, AUH_NAME, AUH_NAME, len(headings), omega, pbs)
+    cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), omega, pbs, loads=False)
+    out = {"added_mass": own["added_mass"], "damping": own["damping"], "coupling_added_mass": cross["added_mass"],
+           "coupling_damping": cross["damping"], "excitation": own["froude_krylov"] + own["diffraction"]}
+    out.update(_near_drift(solver, res, pbs, cfg, (float(pos_s[0]), float(pos_s[1]), float(pos_s[2]))))
+    z = float(pos_s[2])
+    coarse = _alone_body_cached(cfg.auh, cfg.water, z)
+    pbc = _problems(coarse, omega, np.array([0.0]), cfg)
+    rc = _solve(_solver(solver_method("alone_near")), pbc, 1)
+    dc = _split(rc, None, None, 1, omega, pbc)
+    out.update(coarse_added_mass=dc["added_mass"], coarse_damping=dc["damping"],
+               coarse_excitation=(dc["froude_krylov"] + dc["diffraction"])[0])
+    fine_cfg = dataclasses.replace(cfg.auh, n_profile=cfg.alone_mesh.n_profile, n_theta=cfg.alone_mesh.n_theta)
+    fine = _alone_body_cached(fine_cfg, cfg.water, z)
+    pbf = _problems(fine, omega, np.array([0.0]), cfg)
+    df = _split(_solve(_solver("direct"), pbf, 1), None, None, 1, omega, pbf)
+    out.update(fine_added_mass=df["added_mass"], fine_damping=df["damping"],
+               fine_excitation=(df["froude_krylov"] + df["diffraction"])[0])
+    ship = _ship_body(Ship(cfg.ship, cfg.water))
+    pbs_s = _problems(ship, omega, headings, cfg)
+    ds_ = _split(_solve(_solver(solver_method("ship")), pbs_s, 1), None, None, len(headings), omega, pbs_s)
+    out.update(ship_added_mass=ds_["added_mass"], ship_damping=ds_["damping"],
+               ship_excitation=ds_["froude_krylov"] + ds_["diffraction"])
+    return out
+
+
+def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float, rao: np.ndarray) -> np.ndarray:
+    """Capytaine's far-field (Maruo–Newman, Kochin-function) mean drift: (F_x, F_y, M_z) per m² of wave amplitude.
+
+    The AUH of ``cfg.auh`` alone, CG at (0, 0, z_cg) m, moving on ``rao`` ((6,) ours, phase at the CG; zero for a
+    fixed AUH); M_z about its vertical axis. An independent implementation (Capytaine's), from the momentum flux at
+    infinity, against which the control surface is checked.
+    """
+    import xarray as xr
+    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
+
+    auh = AUH(cfg.auh, cfg.water)
+    cg = np.array([0.0, 0.0, z_cg])
+    mesh = auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + cfg.auh.bg_m), name="auh")
+    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
+                            mass=auh.mass, name=AUH_NAME)
+    names = [capytaine_dof_name(dd) for dd in DOF_NAMES]
+    w = cfg.water
+    theta = np.linspace(-0.5, 2 * np.pi + 0.5, 721)  # Capytaine asks the headings strictly inside the range
+    beta = float(np.mod(heading, 2 * np.pi))
+    ds = xr.Dataset(coords={"omega": [omega], "wave_direction": [beta], "theta": theta, "radiating_dof": names,
+                            "rho": w.rho_kg_m3, "g": w.g_m_s2, "water_depth": w.depth_m})
+    data = _solver("indirect").fill_dataset(ds, body, hydrostatics=False, progress_bar=False)
+    x = xr.DataArray(np.asarray(from_capytaine(rao), dtype=complex).reshape(1, 1, 6),
+                     dims=["omega", "wave_direction", "radiating_dof"],
+                     coords={"omega": [omega], "wave_direction": [beta], "radiating_dof": names})
+    ff = far_field_mean_drift_force(x, data)
+    return np.array([float(np.real(ff[v].values.ravel()[0]))
+                     for v in ("drift_force_surge", "drift_force_sway", "drift_force_yaw")])
 
 
 def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas: np.ndarray,
@@ -386,7 +721,7 @@ def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas:
     return {k: np.stack(v) for k, v in out.items()}
 
 
-def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int) -> dict[str, np.ndarray]:
+def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int | None) -> dict[str, np.ndarray]:
     """AUH + ship in a current at inflow frequency ``part``: 12 × 12 coefficients at the encounter frequency.
 
     Arrays are per heading (heading, ...); :func:`merge_pieces` stacks the frequencies as axis 1.
@@ -419,24 +754,24 @@ def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int
 
 
 def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, np.ndarray]:
-    """Local flow of the ship's radiated (per DOF) and scattered (per heading) waves at the far-grid points.
+    """Local flow of the ship's radiated (per DOF) and scattered (per heading) waves at the field points.
 
-    Returns ``far_velocity`` (points, 6 + headings, 3) and ``far_strain`` (points, 6 + headings, 2): the
+    Returns ``far_velocity`` (points, 6 + headings, 3) and ``far_strain`` (points, 6 + headings, 2) on the far grid
+    (its y ≤ 0 half), and ``near_velocity``, ``near_strain`` on the fine flow grid over the multibody grid: the
     velocity u and ∂u_z/∂x, ∂u_z/∂y (= φ_xz, φ_yz), per unit ship motion or wave amplitude, ours.
     """
-    pts = far_points_half(cfg)
-    n = len(pts)
-    dx, dy = np.array([FIELD_STEP_M, 0.0, 0.0]), np.array([0.0, FIELD_STEP_M, 0.0])
-    allpts = np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy])
-    r0 = results[0]
-    gf = dict(free_surface=r0.free_surface, water_depth=r0.water_depth, wavenumber=r0.encounter_wavenumber)
-    grad = solver.engine.build_fullK_matrix(allpts, r0.body.mesh_including_lid, **gf)
+    out = {}
     sources = np.stack([r.sources for r in results], axis=1)  # (panels, 6 radiation + headings)
-    vel = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))  # (5n, src, 3)
-    u = vel[:n]
-    strain = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
-                       (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
-    return {"far_velocity": u, "far_strain": strain}
+    for name, pts in (("far", far_points_half(cfg)), ("near", near_flow_points(cfg))):
+        n = len(pts)
+        dx, dy = np.array([FIELD_STEP_M, 0.0, 0.0]), np.array([0.0, FIELD_STEP_M, 0.0])
+        allpts = np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy])
+        grad = _velocity_matrix(solver, results[0], allpts)
+        vel = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))  # (5n, src, 3)
+        out[f"{name}_velocity"] = vel[:n]
+        out[f"{name}_strain"] = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
+                                          (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
+    return out
 
 
 # ------------------------------------------------------------------------------------------------ cache
@@ -452,7 +787,7 @@ def solve_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str,
 
     t0 = time.perf_counter()
     with threadpool_limits(limits=n_threads):
-        arrays = run_piece(piece, cfg, n_threads=n_threads)
+        arrays = run_piece(piece, cfg, n_threads=None)
     arrays["task_seconds"] = np.array(time.perf_counter() - t0)
     return arrays
 
@@ -496,6 +831,7 @@ def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: boo
     from hydro.distributed import check_backend, map_unordered
 
     check_backend(backend)
+    check_control_surfaces(cfg)
     cache = cache_root
     cache.mkdir(parents=True, exist_ok=True)
     pieces = plan_pieces(cfg)

@@ -58,6 +58,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="viscous roll/pitch damping as a fraction of critical (default 0: inviscid BEM)")
     r.set_defaults(func=cmd_rao)
 
+    d = hs.add_parser("drift", help="mean (drift) wave loads on the AUH at one position, as CSV + plot")
+    d.add_argument("--position", nargs=3, type=float, metavar=("X", "Y", "Z"), required=True,
+                   help="AUH CG in the ship frame, m (z up)")
+    d.add_argument("--heading-deg", type=float, required=True, help="wave heading, deg (0 = following sea)")
+    d.add_argument("--alone", action="store_true", help="the AUH alone, without the ship")
+    d.add_argument("--fixed", action="store_true", help="the AUH held still (default: moving on its RAO)")
+    d.add_argument("--db", type=Path, default=None, help=f"database (default: the --config's, else {DEFAULT_DB})")
+    d.add_argument("--config", type=Path, default=None,
+                   help="simulation config: the RAO's damping, as for `auh hydro rao --config`")
+    d.add_argument("--roll-pitch-damping-ratio", type=float, default=None,
+                   help=f"roll/pitch damping of the RAO, fraction of critical (default {STATION_MAP_DAMPING_RATIO})")
+    d.add_argument("--hs-m", type=float, default=None, help="also print the mean load in this sea: Hs, m")
+    d.add_argument("--tp-s", type=float, default=None, help="… and Tp, s")
+    d.add_argument("--spectrum", choices=("pm", "jonswap"), default="pm")
+    d.add_argument("--out", type=Path, required=True, help="CSV file; a PNG plot is written beside it")
+    d.set_defaults(func=cmd_drift, linear_damping=None, quadratic_damping=None, wave_amplitude_m=None)
+
     m = hs.add_parser("station-map", help="rank recovery positions by the AUH's significant motion")
     m.add_argument("--db", type=Path, default=DEFAULT_DB)
     m.add_argument("--hs-m", type=float, default=1.0, help="significant wave height, m")
@@ -308,6 +325,60 @@ def cmd_rao(args: argparse.Namespace) -> int:
     title = f"{label} at ({', '.join(f'{v:g}' for v in args.position)}) m, heading {args.heading_deg:g}°"
     png = plot_raos(db.omegas, {label: raos}, title, csv_path.with_suffix(".png"))
     print(f"wrote {csv_path} and {png}")
+    return 0
+
+
+DRIFT_COLUMNS = ("omega_rad_s", "dof", "drift_earth", "drift_body", "unit")
+
+
+def write_drift_csv(path: Path, omegas: np.ndarray, earth: np.ndarray, body: np.ndarray) -> Path:
+    """Write the long-format drift CSV (columns of :data:`DRIFT_COLUMNS`) atomically."""
+    from hydro.constants import DOF_NAMES
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(DRIFT_COLUMNS)
+        for n, om in enumerate(omegas):
+            for i, dof in enumerate(DOF_NAMES):
+                w.writerow([f"{om:.6g}", dof, f"{earth[n, i]:.6g}", f"{body[n, i]:.6g}", "N m/m2" if i > 2 else "N/m2"])
+    tmp.replace(path)
+    return path
+
+
+def cmd_drift(args: argparse.Namespace) -> int:
+    """Run ``auh hydro drift``."""
+    from hydro.database import HydroDatabase
+    from hydro.drift import spectral_mean
+    from hydro.drift_model import auh_drift
+    from hydro.plots import plot_drift
+    from hydro.waves import spectrum
+
+    if args.roll_pitch_damping_ratio is None and args.config is None:
+        args.roll_pitch_damping_ratio = STATION_MAP_DAMPING_RATIO
+    if (args.hs_m is None) != (args.tp_s is None):
+        raise ValueError("--hs-m and --tp-s go together (the sea of the mean load); give both or neither")
+    damping = _extra_damping(args)
+    db = HydroDatabase(_database_path(args))
+    h = math.radians(args.heading_deg)
+    db.check_position(args.position)
+    db.check_heading(h)
+    res = auh_drift(db, args.position, db.omegas, h, damping=damping, fixed=args.fixed,
+                    model="alone" if args.alone else "blend")
+    csv_path = write_drift_csv(args.out, res.omegas, res.earth, res.body)
+    label = ("AUH alone" if args.alone else "AUH beside ship") + (", held" if args.fixed else ", free")
+    where = ", ".join(f"{v:g}" for v in args.position)
+    title = f"Mean drift load, {label}, at ({where}) m, heading {args.heading_deg:g}°"
+    png = plot_drift(res.omegas, {"earth axes": res.earth, "body axes": res.body}, title, csv_path.with_suffix(".png"))
+    print(f"wrote {csv_path} and {png}")
+    if args.hs_m is not None:
+        s = spectrum(args.spectrum, res.omegas, args.hs_m, args.tp_s)
+        for frame, loads in (("earth", res.earth), ("body", res.body)):
+            mean = spectral_mean(res.omegas, loads, s)
+            print(f"mean load in {args.spectrum} Hs {args.hs_m:g} m, Tp {args.tp_s:g} s ({frame} axes): "
+                  f"F = ({mean[0]:.3g}, {mean[1]:.3g}, {mean[2]:.3g}) N, M = ({mean[3]:.3g}, {mean[4]:.3g}, "
+                  f"{mean[5]:.3g}) N m (components within {res.omegas[0]:g}–{res.omegas[-1]:g} rad/s)")
     return 0
 
 

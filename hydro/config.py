@@ -173,12 +173,19 @@ class NearGridConfig:
     x_m: tuple[float, ...] = (-16.0, -13.0, -11.5, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 3.0, 5.0, 7.0, 8.5,
                               10.0, 11.5, 13.0, 16.0)
     """Longitudinal positions in m (ascending)."""
-    y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -2.4, -1.2, 0.0)
+    y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -3.0, -2.4, -1.8, -1.2, 0.0)
     """Transverse positions in m (ascending, all ≤ 0; the side y > 0 follows by mirror symmetry)."""
     z_m: tuple[float, ...] = (-2.0,)
     """Depths of the AUH's CG in m (z up, so negative; ascending)."""
+    frequency_stride: int = 2
+    """The multibody is solved at every ``frequency_stride``-th frequency of the database (and its last): what it
+    adds to the small-body model on the fine flow grid is smooth in ω (its ω-interpolation errs by 0.7 % of the
+    ship's part of the load at the 95th percentile, against 22 % for the ship's part itself), and the multibody
+    pieces are nine in ten of a build's time."""
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "frequency_stride",
+                           int(check_range("near_grid.frequency_stride", self.frequency_stride, 1, 20)))
         for name in ("x_m", "y_m", "z_m"):
             vals = tuple(float(v) for v in getattr(self, name))
             object.__setattr__(self, name, vals)
@@ -246,6 +253,34 @@ class AloneMeshConfig:
 
 
 @dataclass(frozen=True)
+class DriftConfig:
+    """Control surface on which the mean (drift) loads are integrated (:mod:`hydro.drift`).
+
+    A spheroid about the AUH's centre of buoyancy, in the water all round: the mean momentum flux through it
+    is the mean load on the AUH whatever its shape, so it is kept clear of the knife-edge rim, where the body
+    velocity is singular. Near the surface its half-height shrinks to keep ``clearance_m`` below z = 0.
+    """
+
+    radius_m: float = 0.75
+    """Horizontal semi-axis in m (the AUH's radius is 0.5 m)."""
+    half_height_m: float = 0.5
+    """Vertical semi-axis in m (largest; see above)."""
+    n_polar: int = 12
+    """Gauss–Legendre points from pole to pole (12 × 24 agree with 24 × 48 within 0.1 % of the largest load)."""
+    n_azimuth: int = 24
+    """Equally spaced azimuths (the AUH-alone form for two wave directions is tabulated every 2π/n_azimuth)."""
+    clearance_m: float = 0.05
+    """Least distance in m between the surface and the AUH, the free surface, the hull or the sea floor."""
+
+    def __post_init__(self) -> None:
+        check_range("drift.radius_m", self.radius_m, 0.0, 20.0, lo_open=True)
+        check_range("drift.half_height_m", self.half_height_m, 0.0, 20.0, lo_open=True)
+        object.__setattr__(self, "n_polar", int(check_range("drift.n_polar", self.n_polar, 4, 200)))
+        object.__setattr__(self, "n_azimuth", int(check_range("drift.n_azimuth", self.n_azimuth, 8, 400)))
+        check_range("drift.clearance_m", self.clearance_m, 0.0, 1.0, lo_open=True)
+
+
+@dataclass(frozen=True)
 class HydroConfig:
     """Everything that determines the hydrodynamic database."""
 
@@ -258,11 +293,20 @@ class HydroConfig:
     """Wave headings in degrees (direction the waves travel toward, from the ship's x axis toward y);
     their mirror images (−β) are solved too, so the database holds both."""
     near_grid: NearGridConfig = field(default_factory=NearGridConfig)
+    near_flow_spacing_m: float = 0.5
+    """Spacing in m of the fine grid of field points over the multibody grid's area (y ≤ 0, its depths) where the
+    ship's scattered and radiated flow is tabulated: near the hull the flow (the bilge's above all) changes faster
+    than the multibody grid samples it, so the ship's part of the AUH's load is carried by the small-body model on
+    this flow, and the multibody grid only corrects it (:mod:`hydro.database`)."""
     far_grid: FarGridConfig = field(default_factory=FarGridConfig)
     alone_mesh: AloneMeshConfig = field(default_factory=AloneMeshConfig)
     blend: BlendConfig = field(default_factory=BlendConfig)
     alone_z_m: tuple[float, ...] = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.5, -1.0, -0.6)
     """Depths in m at which the AUH alone is solved (ascending, < -height/2)."""
+    alone_high_frequencies: FrequencyConfig = field(default_factory=lambda: FrequencyConfig(3.75, 12.0, 34))
+    """Frequencies above ``frequencies`` at which the AUH alone is solved too (its radiation to beyond the damping
+    peak, for the radiation-memory fit); its infinite-frequency added mass A∞ is solved besides."""
+    drift: DriftConfig = field(default_factory=DriftConfig)
     inflow_speeds_kn: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
     """Inflow (current) speeds in kn of extra multibody solves (the study's Fig. 7): both bodies advance at
     this speed along +x through the water, i.e. a current toward −x (Capytaine's forward-speed,
@@ -289,6 +333,10 @@ class HydroConfig:
         if max(az) >= z_top:
             raise ValueError(f"alone_z_m: max {max(az)} m leaves the AUH above the free surface; "
                              f"allowed < {z_top:.3f} m")
+        check_range("near_flow_spacing_m", self.near_flow_spacing_m, 0.05, 5.0)
+        if max(self.near_grid.z_m) >= -self.ship.draft_m:
+            raise ValueError(f"near_grid.z_m: max {max(self.near_grid.z_m)} m; the ship's flow tabulated at these "
+                             f"depths would cross the hull: allowed < {-self.ship.draft_m} m (below the keel)")
         if self.far_grid.z_m > -self.ship.draft_m:
             raise ValueError(f"far_grid.z_m = {self.far_grid.z_m} m would put field points inside the hull; "
                              f"allowed < {-self.ship.draft_m} m (below the keel)")
@@ -296,6 +344,9 @@ class HydroConfig:
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(f"far_grid.half_width_m = {self.far_grid.half_width_m} must be a multiple of "
                              f"far_grid.spacing_m = {self.far_grid.spacing_m}")
+        if self.alone_high_frequencies.min_rad_s <= self.frequencies.max_rad_s:
+            raise ValueError(f"alone_high_frequencies.min_rad_s = {self.alone_high_frequencies.min_rad_s:g} rad/s "
+                             f"must lie above frequencies.max_rad_s = {self.frequencies.max_rad_s:g} rad/s")
         sp = tuple(float(s) for s in self.inflow_speeds_kn)
         object.__setattr__(self, "inflow_speeds_kn", sp)
         for s in sp:
@@ -315,6 +366,26 @@ class HydroConfig:
         hd = np.radians(np.asarray(self.headings_deg))
         allh = np.mod(np.concatenate([hd, -hd]), 2 * np.pi)
         return np.unique(np.round(allh, 12))
+
+    @property
+    def near_flow_axes(self) -> tuple[list[float], list[float]]:
+        """The fine flow grid's x and y (≤ 0) axes in m: the multibody grid's area, ``near_flow_spacing_m`` apart."""
+        h = self.near_flow_spacing_m
+        ng = self.near_grid
+        nx0, nx1 = math.floor(min(ng.x_m) / h + 1e-9), math.ceil(max(ng.x_m) / h - 1e-9)
+        ny0 = math.floor(min(ng.y_m) / h + 1e-9)
+        return [float(i * h) for i in range(nx0, nx1 + 1)], [float(j * h) for j in range(ny0, 1)]
+
+    @property
+    def near_frequency_indices(self) -> list[int]:
+        """Indices into ``frequencies.omegas`` at which the multibody is solved (every stride-th, and the last)."""
+        n = self.frequencies.count
+        return sorted(set(range(0, n, self.near_grid.frequency_stride)) | {n - 1})
+
+    @property
+    def alone_omegas(self) -> np.ndarray:
+        """Frequencies of the AUH-alone solves in rad/s: the database's band, then the high band above it."""
+        return np.concatenate([self.frequencies.omegas, self.alone_high_frequencies.omegas])
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (lists, floats) used for hashing and provenance."""
@@ -345,7 +416,8 @@ class HydroConfig:
         if unknown:
             raise ValueError(f"hydro config: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
         sub = {"water": WaterConfig, "auh": AUHConfig, "ship": ShipConfig, "frequencies": FrequencyConfig,
-               "inflow_frequencies": FrequencyConfig, "alone_mesh": AloneMeshConfig,
+               "inflow_frequencies": FrequencyConfig, "alone_high_frequencies": FrequencyConfig,
+               "drift": DriftConfig, "alone_mesh": AloneMeshConfig,
                "near_grid": NearGridConfig, "far_grid": FarGridConfig, "blend": BlendConfig}
         kwargs: dict[str, Any] = {}
         for k, v in data.items():

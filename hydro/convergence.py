@@ -19,7 +19,7 @@ import numpy as np
 from hydro.bodies import AUH, Ship
 from hydro.config import FarGridConfig, FrequencyConfig, HydroConfig, NearGridConfig, load_hydro_config
 from hydro.constants import DOF_NAMES
-from hydro.rao import solve_motion, viscous_damping
+from hydro.motion import solve_motion, viscous_damping
 
 LEVELS: tuple[tuple[str, int, int, float], ...] = (
     ("coarse", 6, 12, 1.0),
@@ -39,10 +39,16 @@ def _level_config(base: HydroConfig, n_profile: int, n_theta: int, panel_m: floa
         auh=dataclasses.replace(base.auh, n_profile=n_profile, n_theta=n_theta),
         ship=dataclasses.replace(base.ship, panel_size_m=panel_m),
         frequencies=OMEGAS,
-        near_grid=NearGridConfig(x_m=(POSITION[0],), y_m=(POSITION[1],), z_m=(POSITION[2],)),
+        near_grid=NearGridConfig(x_m=(POSITION[0],), y_m=(POSITION[1],), z_m=(POSITION[2],), frequency_stride=1),
         far_grid=FarGridConfig(half_width_m=5.0, spacing_m=5.0, z_m=POSITION[2]),
         alone_z_m=(POSITION[2],),
+        alone_high_frequencies=_high_band(OMEGAS.max_rad_s),
     )
+
+
+def _high_band(w_max: float) -> FrequencyConfig:
+    """The smallest high band the AUH-alone task takes (the study looks at the database's band only)."""
+    return FrequencyConfig(w_max + 0.25, w_max + 0.5, 2)
 
 
 def level_raos(cfg: HydroConfig, zeta: float = 0.0) -> dict[str, np.ndarray]:
@@ -61,6 +67,8 @@ def level_raos(cfg: HydroConfig, zeta: float = 0.0) -> dict[str, np.ndarray]:
     h = float(cfg.all_headings_rad[ih])
     near = bem.run_task(bem.Task("near", (0, 0, 0)), cfg, n_threads=2)
     alone = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)  # the fine alone mesh (cfg.alone_mesh)
+    alone = {k: v[:len(omegas)] for k, v in alone.items()  # its band (the high band and A∞ follow it)
+             if k in ("added_mass", "damping", "froude_krylov", "diffraction")}
     ref = bem.run_task(bem.Task("alone_near", (0,)), cfg, n_threads=2)  # alone on this level's multibody mesh
     ships = [bem.run_task(bem.Task("ship", (i,)), cfg, n_threads=2) for i in range(len(omegas))]
     a_ship = np.stack([s["added_mass"] for s in ships])
@@ -110,7 +118,8 @@ def alone_convergence(base: HydroConfig, omega: float = 1.7) -> list[tuple[int, 
     rows = []
     for npf, nth in ALONE_LEVELS:
         cfg = dataclasses.replace(base, alone_mesh=dataclasses.replace(base.alone_mesh, n_profile=npf, n_theta=nth),
-                                  frequencies=FrequencyConfig(omega, omega + 0.1, 2), alone_z_m=(POSITION[2],))
+                                  frequencies=FrequencyConfig(omega, omega + 0.1, 2), alone_z_m=(POSITION[2],),
+                                  alone_high_frequencies=_high_band(omega + 0.1))
         d = bem.run_task(bem.Task("alone", (0,)), cfg, n_threads=2)
         auh = AUH(cfg.auh, cfg.water)
         a44 = float(d["added_mass"][0, 3, 3])

@@ -32,7 +32,7 @@ from hydro.bodies import AUH, Ship
 from hydro.config import HydroConfig, check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
-from hydro.dbfile import complex_var, read_database
+from hydro.dbfile import complex_var, full_axis, mirror_heading_map, mirrored_flow, read_database
 from hydro.farfield import (
     SmallBodyModel,
     depth_factor,
@@ -41,6 +41,7 @@ from hydro.farfield import (
     small_body_load,
     small_body_model,
 )
+from hydro.interp import bicubic, bracket, cubic_weights, interp_axis, multilinear
 
 LONG_WAVE_KR = 0.1
 """Below this kR (R: AUH radius) the small-body strain coefficient is held at its value just above."""
@@ -60,44 +61,6 @@ class AUHCoefficients(NamedTuple):
     ship frame's origin."""
     coupling: np.ndarray
     """(6, 6) complex force on the AUH per unit ship motion (m or rad) in each ship DOF: ω²A_as − iωB_as."""
-
-
-def _bracket(axis: np.ndarray, value: float) -> tuple[int, int, float]:
-    """Indices and weight for linear interpolation on an ascending axis (value inside it)."""
-    if len(axis) == 1:
-        return 0, 0, 0.0
-    i = int(np.clip(np.searchsorted(axis, value) - 1, 0, len(axis) - 2))
-    t = (value - axis[i]) / (axis[i + 1] - axis[i])
-    return i, i + 1, float(np.clip(t, 0.0, 1.0))
-
-
-def _multilinear(values: np.ndarray, brackets: list[tuple[int, int, float]]) -> np.ndarray:
-    """Interpolate the leading ``len(brackets)`` axes of ``values``."""
-    out = values
-    for i0, i1, t in brackets:
-        out = (1.0 - t) * out[i0] + t * out[i1] if t > 0.0 else out[i0]
-    return out
-
-
-def _cubic(axis: np.ndarray, value: float) -> tuple[np.ndarray, np.ndarray]:
-    """Indices (4,) and Catmull–Rom weights (4,) for cubic interpolation on a uniform axis (edges clamped)."""
-    n = len(axis)
-    h = (axis[-1] - axis[0]) / (n - 1)
-    u = (value - axis[0]) / h
-    i = int(np.clip(np.floor(u), 0, n - 2))
-    t = float(np.clip(u - i, 0.0, 1.0))
-    w = np.array([(-t + 2 * t * t - t**3) / 2, (2 - 5 * t * t + 3 * t**3) / 2, (t + 4 * t * t - 3 * t**3) / 2,
-                  (-t * t + t**3) / 2])
-    idx = np.clip(np.arange(i - 1, i + 3), 0, n - 1)
-    return idx, w
-
-
-def _bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np.ndarray, np.ndarray]
-             ) -> np.ndarray:
-    """Cubic interpolation of the two leading axes of ``values`` (separable Catmull–Rom)."""
-    (ix, wx), (iy, wy) = cx, cy
-    block = values[np.ix_(ix, iy)]
-    return np.tensordot(wx, np.tensordot(wy, block, axes=(0, 1)), axes=(0, 0))
 
 
 def nearest_passive(damping: np.ndarray) -> np.ndarray:
@@ -133,10 +96,14 @@ class HydroDatabase:
         self.headings = self.ds["heading"].values.astype(float)
         self.k = np.array([wavenumber(w, self.cfg.water.depth_m, self.cfg.water.g_m_s2) for w in self.omegas])
         self.alone_z = self.ds["alone_z"].values.astype(float)
+        self.alone_omegas = self.ds["alone_omega"].values.astype(float)
+        if not np.allclose(self.alone_omegas[: len(self.omegas)], self.omegas):
+            raise ValueError(f"{self.path}: alone_omega does not start with the database's omega axis")
         self._alone_cache: dict[tuple[int, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._sb_cache: dict[tuple[int, float], SmallBodyModel] = {}
         self.near_axes = [self.ds[a].values.astype(float) for a in ("near_x", "near_y", "near_z")]
-        self.far_axes = [self.ds[a].values.astype(float) for a in ("far_x", "far_y")]
+        self._heading_map = mirror_heading_map(self.headings)
+        self.far_axes = [self.ds["far_x"].values.astype(float), full_axis(self.ds["far_y"].values.astype(float))[0]]
         b = self.cfg.blend
         nx, ny = self.near_axes[0], self.near_axes[1]
         lim_x, lim_y = 0.5 * self.cfg.ship.length_m + b.outer_m, 0.5 * self.cfg.ship.beam_m + b.outer_m
@@ -162,7 +129,7 @@ class HydroDatabase:
         diffs = np.abs(np.angle(np.exp(1j * (self.headings - h))))
         if diffs.min() < 1e-6:
             return h
-        j0, j1, _ = self._heading_bracket(h)
+        j0, j1, _ = self.heading_bracket(h)
         gap = float(np.mod(self.headings[j1] - self.headings[j0], 2 * np.pi))
         if gap > _HEADING_GAP_MAX:
             raise ValueError(f"heading = {math.degrees(h):.2f}° lies between stored headings "
@@ -181,7 +148,8 @@ class HydroDatabase:
         check_range("position z (m)", p[2], float(self.alone_z[0]), float(self.alone_z[-1]))
         return p
 
-    def _heading_bracket(self, h: float) -> tuple[int, int, float]:
+    def heading_bracket(self, h: float) -> tuple[int, int, float]:
+        """Indices of the stored headings on either side of ``h`` (rad) and the weight of the second."""
         order = np.argsort(self.headings)
         hs = self.headings[order]
         ext = np.concatenate([hs, [hs[0] + 2 * np.pi]])
@@ -193,11 +161,25 @@ class HydroDatabase:
     # --------------------------------------------------------------------------------------- envelopes
     @cached_property
     def _alone(self) -> dict[str, np.ndarray]:
-        ds = self.ds
-        x0 = complex_var(ds, "alone_froude_krylov") + complex_var(ds, "alone_diffraction")  # (z, ω, 6)
+        ds, nw = self.ds, len(self.omegas)  # the AUH-alone axis starts with the database's band
+        x0 = (complex_var(ds, "alone_froude_krylov") + complex_var(ds, "alone_diffraction"))[:, :nw]  # (z, ω, 6)
         f = np.stack([depth_factor(k, self.alone_z, self.cfg.water.depth_m) for k in self.k], axis=1)
-        return {"x0_env": x0 / f[..., None], "A": ds["alone_added_mass"].values.astype(float),
-                "B": ds["alone_radiation_damping"].values.astype(float)}
+        return {"x0_env": x0 / f[..., None], "A": ds["alone_added_mass"].values[:, :nw].astype(float),
+                "B": ds["alone_radiation_damping"].values[:, :nw].astype(float)}
+
+    def alone_radiation(self, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The AUH alone's radiation at CG depth z (m) over its whole solved band, and its solved A∞.
+
+        Returns ``(omegas (n,) rad/s, added_mass (n, 6, 6), damping (n, 6, 6), added_mass_inf (6, 6))``, linear
+        in depth between the stored depths: the data of a radiation-memory fit (to ≥ 8 rad/s, past the damping's
+        peak even just under the surface).
+        """
+        check_range("z (m)", z, float(self.alone_z[0]), float(self.alone_z[-1]))
+        br = [bracket(self.alone_z, z)]
+        ds = self.ds
+        return (self.alone_omegas, multilinear(ds["alone_added_mass"].values.astype(float), br),
+                multilinear(ds["alone_radiation_damping"].values.astype(float), br),
+                multilinear(ds["alone_added_mass_inf"].values.astype(float), br))
 
     def scatter_phase(self, k: float, heading: float, x_s: np.ndarray | float, y_s: np.ndarray | float
                       ) -> np.ndarray:
@@ -221,11 +203,11 @@ class HydroDatabase:
         hit = self._alone_cache.get(key)
         if hit is not None:
             return hit
-        br = [_bracket(self.alone_z, z)]
+        br = [bracket(self.alone_z, z)]
         al = self._alone
         f = float(depth_factor(self.k[iw], z, self.cfg.water.depth_m))
-        out = (_multilinear(al["A"][:, iw], br), _multilinear(al["B"][:, iw], br),
-               _multilinear(al["x0_env"][:, iw], br) * f)
+        out = (multilinear(al["A"][:, iw], br), multilinear(al["B"][:, iw], br),
+               multilinear(al["x0_env"][:, iw], br) * f)
         if len(self._alone_cache) > 4096:
             self._alone_cache.clear()
         self._alone_cache[key] = out
@@ -233,12 +215,18 @@ class HydroDatabase:
 
     @cached_property
     def _near(self) -> dict[str, np.ndarray]:
-        """Near-grid envelopes: ship-induced load and coupling with incident and outgoing phases removed."""
+        """Near-grid envelopes on the database's ω axis, phases removed.
+
+        The ship's increment to the AUH's coefficients, and what the multibody adds to the small-body load of the
+        ship's flow (scattered and radiated). The multibody is solved at every ``near_grid.frequency_stride``-th
+        frequency; in between its envelopes are interpolated linearly in ω (the small-body part, from the fine flow
+        grid, is at every frequency).
+        """
         ds = self.ds
         xg, yg, zg = self.near_axes
         X, Y = np.meshgrid(xg, yg, indexing="ij")
         d = self.ship.horizontal_distance(X, Y)  # (x, y)
-        exc = complex_var(ds, "near_froude_krylov") + complex_var(ds, "near_diffraction")  # (x,y,z,ω,h,6)
+        exc = complex_var(ds, "near_froude_krylov") + complex_var(ds, "near_diffraction")  # (x,y,z,ω_near,h,6)
         A = ds["near_added_mass"].values.astype(float)
         B = ds["near_radiation_damping"].values.astype(float)
         Ac = ds["near_coupling_added_mass"].values.astype(float)
@@ -248,21 +236,32 @@ class HydroDatabase:
         cpl = np.empty(Ac.shape, dtype=complex)
         # The ship's increment: multibody minus the AUH alone on the same (multibody) AUH mesh, so that mesh
         # errors of the AUH's own coefficients cancel; the fine AUH-alone solution is added back on use.
-        a_ref = ds["near_alone_added_mass"].values.astype(float)  # (z, ω, 6, 6)
+        a_ref = ds["near_alone_added_mass"].values.astype(float)  # (z, ω_near, 6, 6)
         b_ref = ds["near_alone_radiation_damping"].values.astype(float)
-        x_ref = complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction")  # (z, ω, 6)
-        for iw, (w, k) in enumerate(zip(self.omegas, self.k, strict=True)):
+        x_ref = complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction")
+        near_iw = [int(np.argmin(np.abs(self.omegas - w))) for w in ds["near_omega"].values]
+        for jn, iw in enumerate(near_iw):
+            w, k = float(self.omegas[iw]), float(self.k[iw])
             back = 1.0 / outgoing_phase(k, d)[:, :, None]
             sback = [1.0 / self.scatter_phase(k, h, X, Y)[..., None] for h in self.headings]
             for iz, z in enumerate(zg):
                 f = float(depth_factor(k, z, self.cfg.water.depth_m))
-                dA[:, :, iz, iw] = A[:, :, iz, iw] - a_ref[iz, iw]
-                dB[:, :, iz, iw] = B[:, :, iz, iw] - b_ref[iz, iw]
+                dA[:, :, iz, jn] = A[:, :, iz, jn] - a_ref[iz, jn]
+                dB[:, :, iz, jn] = B[:, :, iz, jn] - b_ref[iz, jn]
                 for ih, h in enumerate(self.headings):
-                    inc = rotate_axisymmetric(x_ref[iz, iw], h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
-                    res[:, :, iz, iw, ih] = (exc[:, :, iz, iw, ih] - inc) * sback[ih] / f
-                cpl[:, :, iz, iw] = (w * w * Ac[:, :, iz, iw] - 1j * w * Bc[:, :, iz, iw]) * back[..., None] / f
-        return {"residual_env": res, "dA": dA, "dB": dB, "coupling_env": cpl}
+                    inc = rotate_axisymmetric(x_ref[iz, jn], h)[None, None, :] * incident_phase(k, h, X, Y)[..., None]
+                    res[:, :, iz, jn, ih] = (exc[:, :, iz, jn, ih] - inc) * sback[ih] / f
+                cpl[:, :, iz, jn] = (w * w * Ac[:, :, iz, jn] - 1j * w * Bc[:, :, iz, jn]) * back[..., None] / f
+                # what the small-body model makes of the ship's flow there is carried by the fine flow grid; the
+                # multibody grid keeps only the rest (the AUH's own interaction with the hull, finite-size terms)
+                for i, x in enumerate(xg):
+                    for j, y in enumerate(yg):
+                        sca, rad = self._flow_loads(iw, float(x), float(y), iz)
+                        res[i, j, iz, jn] -= sca
+                        cpl[i, j, iz, jn] -= rad
+        wn = ds["near_omega"].values.astype(float)
+        return {name: interp_axis(arr, wn, self.omegas, axis=3) for name, arr in
+                (("residual_env", res), ("dA", dA), ("dB", dB), ("coupling_env", cpl))}
 
     @cached_property
     def _far(self) -> dict[str, np.ndarray]:
@@ -273,8 +272,54 @@ class HydroDatabase:
         # Out here the scattered waves spread from the whole hull, and e^{−ikd} alone leaves the smoother
         # envelope (median midpoint error 4.6 % against 7.6 % with the near grid's side-locked phase at 3 rad/s).
         back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)[..., None, None]  # (x, y, ω, 1, 1)
-        return {name: complex_var(ds, f"far_{name}") * back for name in
-                ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+        y_half = ds["far_y"].values.astype(float)
+        return {name: mirrored_flow(complex_var(ds, f"far_{name}"), y_half, name, self._heading_map)[0] * back
+                for name in ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+
+    @cached_property
+    def _flow(self) -> dict[str, np.ndarray]:
+        """Fine-grid envelopes of the ship's flow over the multibody grid (full y).
+
+        Phases are divided out as on the multibody grid (the scattered wave's, e^{−ikd} for the radiated), and
+        each depth level's wave decay.
+        """
+        ds = self.ds
+        y_half = ds["flow_y"].values.astype(float)
+        flow = {name: mirrored_flow(complex_var(ds, f"near_flow_{name}"), y_half, name, self._heading_map)
+                for name in ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+        fx, fy = ds["flow_x"].values.astype(float), flow["scattered_velocity"][1]
+        X, Y = np.meshgrid(fx, fy, indexing="ij")
+        d = self.ship.horizontal_distance(X, Y)
+        zg = self.near_axes[2]
+        out = {k: v[0].copy() for k, v in flow.items()}  # (x, y, z, ω, h or ship dof, component)
+        for iw, k in enumerate(self.k):
+            f = depth_factor(k, zg, self.cfg.water.depth_m)[None, None, :, None, None]
+            back = (1.0 / outgoing_phase(k, d))[:, :, None, None, None]
+            sback = np.stack([1.0 / self.scatter_phase(k, h, X, Y) for h in self.headings], axis=-1)
+            sback = sback[:, :, None, :, None]
+            for name in ("scattered_velocity", "scattered_strain"):
+                out[name][:, :, :, iw] = out[name][:, :, :, iw] * sback / f
+            for name in ("radiated_velocity", "radiated_strain"):
+                out[name][:, :, :, iw] = out[name][:, :, :, iw] * back / f
+        self._flow_axes = (fx, fy)
+        return out
+
+    def _flow_loads(self, iw: int, x: float, y: float, iz: int) -> tuple[np.ndarray, np.ndarray]:
+        """Small-body loads of the ship's flow envelopes (fine grid, bicubic) at (x, y) on depth level ``iz``.
+
+        Returns the scattered-wave load per heading (h, 6) and the coupling per ship DOF (6 AUH, 6 ship), both as
+        envelopes (phases and the level's decay divided out, as :attr:`_near` holds them).
+        """
+        fl = self._flow
+        fx, fy = self._flow_axes
+        cx, cy = cubic_weights(fx, x), cubic_weights(fy, y)
+        sb = self._small_body(iw, float(self.near_axes[2][iz]))
+        w = float(self.omegas[iw])
+        sca = small_body_load(sb, w, bicubic(fl["scattered_velocity"][:, :, iz, iw], cx, cy),
+                              bicubic(fl["scattered_strain"][:, :, iz, iw], cx, cy))
+        rad = small_body_load(sb, w, bicubic(fl["radiated_velocity"][:, :, iz, iw], cx, cy),
+                              bicubic(fl["radiated_strain"][:, :, iz, iw], cx, cy))
+        return sca, rad.T
 
     def _small_body(self, iw: int, z: float) -> SmallBodyModel:
         """Small-body model at stored frequency ``iw`` and depth z.
@@ -300,6 +345,24 @@ class HydroDatabase:
         return sb
 
     # ---------------------------------------------------------------------------------------- models
+    def ship_wave_velocity(self, iw: int, pos_s: np.ndarray, heading: float, ship_xi: np.ndarray) -> np.ndarray:
+        """Velocity (3,) at ``pos_s`` of the waves the ship scatters and radiates (moving by ``ship_xi``, (6,)).
+
+        Per m of incident wave amplitude at stored frequency index ``iw``, phase at the ship frame's origin; from
+        the far grid (beyond the multibody grid's reach), carried to the AUH's depth by the waves' decay.
+        """
+        p = np.asarray(pos_s, dtype=float)
+        k = float(self.k[iw])
+        fr = self._far
+        cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
+        scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
+                      / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
+        j0, j1, th = self.heading_bracket(float(np.mod(heading, 2 * np.pi)))
+        sca = bicubic(fr["scattered_velocity"][:, :, iw], cx, cy)  # (h, 3)
+        rad = bicubic(fr["radiated_velocity"][:, :, iw], cx, cy)  # (ship dof, 3)
+        env = (1 - th) * sca[j0] + th * sca[j1] + np.asarray(ship_xi, dtype=complex) @ rad
+        return np.asarray(env * scale * outgoing_phase(k, float(self.ship.horizontal_distance(p[0], p[1]))))
+
     def blend_weight(self, x_s: float, y_s: float) -> float:
         """Weight of the multibody (near) model at (x, y): 1 up to ``inner_m`` from the hull, 0 past ``outer_m``."""
         b = self.cfg.blend
@@ -311,27 +374,50 @@ class HydroDatabase:
         """(A, B, ship-induced excitation envelope, coupling envelope) of ``model`` at stored ω index."""
         a_al, b_al, x0 = self._alone_at(iw, p[2])
         k = self.k[iw]
-        j0, j1, th = self._heading_bracket(h)
+        j0, j1, th = self.heading_bracket(h)
         if model == "near":
             nr = self._near
             xg, yg, zg = self.near_axes
-            br = [_bracket(xg, p[0]), _bracket(yg, p[1]), _bracket(zg, p[2])]
+            br = [bracket(xg, p[0]), bracket(yg, p[1]), bracket(zg, p[2])]
             f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
-            res = _multilinear(nr["residual_env"][:, :, :, iw], br) * f  # (h, 6)
+            z0, z1, tz = br[2]
+            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz) for iz in (z0, z1)]
+            sca = (1 - tz) * loads[0][0] + tz * loads[1][0]
+            rad = (1 - tz) * loads[0][1] + tz * loads[1][1]
+            res = (multilinear(nr["residual_env"][:, :, :, iw], br) + sca) * f  # (h, 6)
             res_h = (1 - th) * res[j0] + th * res[j1]
-            return (a_al + _multilinear(nr["dA"][:, :, :, iw], br), b_al + _multilinear(nr["dB"][:, :, :, iw], br),
-                    res_h, _multilinear(nr["coupling_env"][:, :, :, iw], br) * f)
+            return (a_al + multilinear(nr["dA"][:, :, :, iw], br), b_al + multilinear(nr["dB"][:, :, :, iw], br),
+                    res_h, (multilinear(nr["coupling_env"][:, :, :, iw], br) + rad) * f)
         fr = self._far
-        cx, cy = _cubic(self.far_axes[0], p[0]), _cubic(self.far_axes[1], p[1])
+        cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
                       / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
         sb = self._small_body(iw, p[2])
         w = float(self.omegas[iw])
-        sca = small_body_load(sb, w, _bicubic(fr["scattered_velocity"][:, :, iw], cx, cy) * scale,
-                              _bicubic(fr["scattered_strain"][:, :, iw], cx, cy) * scale)  # (h, 6)
-        rad = small_body_load(sb, w, _bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale,
-                              _bicubic(fr["radiated_strain"][:, :, iw], cx, cy) * scale)  # (ship dof, 6)
+        sca = small_body_load(sb, w, bicubic(fr["scattered_velocity"][:, :, iw], cx, cy) * scale,
+                              bicubic(fr["scattered_strain"][:, :, iw], cx, cy) * scale)  # (h, 6)
+        rad = small_body_load(sb, w, bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale,
+                              bicubic(fr["radiated_strain"][:, :, iw], cx, cy) * scale)  # (ship dof, 6)
         return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad.T
+
+    def check_query(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float, model: str
+                    ) -> tuple[np.ndarray, float, float, float]:
+        """Checked (position, ω, heading in [0, 2π)) of a query, and the weight of the near model for ``model``.
+
+        ``model`` is one of ``blend``, ``near`` (then the position must lie on the multibody grid), ``far`` and
+        ``alone``; anything else, or a position, frequency or heading outside the database, is a ValueError.
+        """
+        if model not in ("blend", "near", "far", "alone"):
+            raise ValueError(f"model = {model!r}; allowed: 'blend', 'near', 'far', 'alone'")
+        p = self.check_position(pos_s)
+        omega = self.check_omega(omega)
+        h = self.check_heading(heading)
+        if model == "near":
+            xg, yg, _ = self.near_axes
+            check_range("position x (m) for the near model", p[0], float(xg[0]), float(xg[-1]))
+            check_range("position y (m) for the near model", p[1], float(yg[0]), float(yg[-1]))
+        w_near = {"near": 1.0, "far": 0.0, "alone": 0.0, "blend": self.blend_weight(p[0], p[1])}[model]
+        return p, omega, h, w_near
 
     def coefficients(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float,
                      model: str = "blend") -> AUHCoefficients:
@@ -349,18 +435,9 @@ class HydroDatabase:
             ``blend`` (default) hands over from the multibody to the far-field model with distance;
             ``near`` and ``far`` force one of them (for comparisons); ``alone`` ignores the ship.
         """
-        if model not in ("blend", "near", "far", "alone"):
-            raise ValueError(f"model = {model!r}; allowed: 'blend', 'near', 'far', 'alone'")
-        p = self.check_position(pos_s)
-        omega = self.check_omega(omega)
-        h = self.check_heading(heading)
-        if model == "near":
-            xg, yg, _ = self.near_axes
-            check_range("position x (m) for the near model", p[0], float(xg[0]), float(xg[-1]))
-            check_range("position y (m) for the near model", p[1], float(yg[0]), float(yg[-1]))
+        p, omega, h, w_near = self.check_query(pos_s, omega, heading, model)
         k = wavenumber(omega, self.cfg.water.depth_m, self.cfg.water.g_m_s2)
-        w_near = {"near": 1.0, "far": 0.0, "alone": 0.0, "blend": self.blend_weight(p[0], p[1])}[model]
-        i0, i1, t = _bracket(self.omegas, omega)
+        i0, i1, t = bracket(self.omegas, omega)
         a, b = np.zeros((6, 6)), np.zeros((6, 6))
         r = {"near": np.zeros(6, dtype=complex), "far": np.zeros(6, dtype=complex)}
         c, x0 = np.zeros((6, 6), dtype=complex), np.zeros(6, dtype=complex)
@@ -388,8 +465,8 @@ class HydroDatabase:
         omega = self.check_omega(omega)
         h = self.check_heading(heading)
         ds = self.ds
-        i0, i1, t = _bracket(self.omegas, omega)
-        j0, j1, th = self._heading_bracket(h)
+        i0, i1, t = bracket(self.omegas, omega)
+        j0, j1, th = self.heading_bracket(h)
         A = ds["ship_added_mass"].values.astype(float)
         B = ds["ship_radiation_damping"].values.astype(float)
         X = complex_var(ds, "ship_froude_krylov") + complex_var(ds, "ship_diffraction")

@@ -31,31 +31,87 @@ import xarray as xr
 from hydro import __version__
 from hydro.bodies import AUH, Ship
 from hydro.config import HydroConfig
-from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS
+from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS, wavenumber
+from hydro.conventions import incident_phase
+from hydro.drift import MOTIONS, with_ship_motion
+from hydro.motion import solve_motion, viscous_damping
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version of the file layout; bumped whenever a variable is added, renamed or changes meaning."""
 
 COMPLEX_VARS = ("alone_froude_krylov", "alone_diffraction", "ship_froude_krylov", "ship_diffraction",
                 "near_froude_krylov", "near_diffraction", "near_alone_froude_krylov",
                 "near_alone_diffraction", "far_scattered_velocity",
-                "far_scattered_strain", "far_radiated_velocity", "far_radiated_strain")
+                "far_scattered_strain", "far_radiated_velocity", "far_radiated_strain",
+                "near_flow_scattered_velocity", "near_flow_scattered_strain", "near_flow_radiated_velocity",
+                "near_flow_radiated_strain", "alone_drift_ww",
+                "alone_drift_wr", "alone_drift_rr", "near_alone_drift_wr", "near_alone_drift_rr", "near_drift_wr",
+                "near_drift_rr")
 REQUIRED_VARS = ("auh_mass_matrix", "auh_hydrostatic_stiffness", "ship_mass_matrix",
                  "ship_hydrostatic_stiffness", "alone_added_mass", "alone_radiation_damping",
                  "ship_added_mass", "ship_radiation_damping", "near_added_mass", "near_radiation_damping",
                  "near_coupling_added_mass", "near_coupling_damping", "near_alone_added_mass",
-                 "near_alone_radiation_damping") + COMPLEX_VARS
+                 "near_alone_radiation_damping", "alone_added_mass_inf", "near_alone_drift_ww",
+                 "near_drift_ww") + COMPLEX_VARS
 UNITS = {
     "added_mass": "kg, kg m, kg m2 (by DOF pair)", "radiation_damping": "kg/s, kg m/s, kg m2/s (by DOF pair)",
     "froude_krylov": "N/m, N m/m (per metre of wave amplitude)", "diffraction": "N/m, N m/m",
     "mass_matrix": "kg, kg m2", "hydrostatic_stiffness": "N/m, N m/rad",
     "velocity": "m/s/m (per metre of incident wave amplitude)", "strain": "1/s/m",
     "velocity_rad": "m/s/m or m/s/rad (per unit ship motion)", "strain_rad": "1/s/m or 1/s/rad",
+    "drift": "N/m2, N m/m2 (per square metre of wave amplitude)",
+    "drift_motion": "N/m2 per m/m or rad/m of motion (force, moment by load DOF)",
+    "drift_motion2": "N/m2 per (m/m or rad/m)^2 of motion",
 }
+MOTION_NAMES = DOF_NAMES[:MOTIONS]
+"""The AUH motions of the drift forms (a body of revolution's yaw moves no water)."""
 
 
 # ------------------------------------------------------------------------------------------- assembly
-def _full_axis(y_half: np.ndarray) -> tuple[np.ndarray, slice]:
+def mirrored_drift(half: np.ndarray, y_half: np.ndarray, block: str, heading_map: np.ndarray) -> np.ndarray:
+    """A multibody drift block (x, y, z, ω, …) on the full y axis from its y ≤ 0 half.
+
+    ``block`` "ww" (…, heading, load), "wr" (…, heading, load, motion) or "rr" (…, load, motion, motion): loads
+    and motions take the mirror signs of their DOFs, headings map β → −β.
+    """
+    s = np.asarray(Y_MIRROR_SIGNS)
+    sm = s[:MOTIONS]
+    sig = {"ww": s, "wr": s[:, None] * sm[None, :], "rr": s[:, None, None] * sm[None, :, None] * sm[None, None, :]}
+    mir = np.flip(half, axis=1)
+    if block != "rr":
+        mir = np.take(mir, heading_map, axis=4)
+    _, sl = full_axis(y_half)
+    return np.concatenate([half, (mir * sig[block])[:, sl]], axis=1)
+
+
+def mirror_heading_map(headings: np.ndarray) -> np.ndarray:
+    """Index of the heading −β for each stored heading β (rad): the mirror image y → −y of a wave."""
+    return np.array([int(np.argmin(np.abs(np.angle(np.exp(1j * (-h - headings)))))) for h in headings])
+
+
+def mirrored_flow(half: np.ndarray, y_half: np.ndarray, kind: str, heading_map: np.ndarray | None = None,
+                  y_axis: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The ship's flow on the full y axis from its y ≤ 0 half (``y_axis`` of ``half``), with the full axis.
+
+    ``kind`` "scattered_velocity", "scattered_strain", "radiated_velocity" or "radiated_strain": the last axis
+    holds vector components (u_x, u_y, u_z; or φ_xz, φ_yz), whose y parts change sign; the axis before it holds
+    the headings (scattered: mapped β → −β) or the ship's DOFs (radiated: their mirror signs).
+    """
+    y_full, sl = full_axis(y_half)
+    comp = np.array([1.0, -1.0, 1.0]) if kind.endswith("velocity") else np.array([1.0, -1.0])
+    mir = np.flip(half, axis=y_axis) * comp
+    if kind.startswith("scattered"):
+        if heading_map is None:
+            raise ValueError("mirrored_flow of a scattered flow needs the heading_map")
+        mir = np.take(mir, heading_map, axis=-2)
+    else:
+        mir = mir * np.asarray(Y_MIRROR_SIGNS)[:, None]
+    index: list[Any] = [slice(None)] * mir.ndim
+    index[y_axis] = sl
+    return np.concatenate([half, mir[tuple(index)]], axis=y_axis), y_full
+
+
+def full_axis(y_half: np.ndarray) -> tuple[np.ndarray, slice]:
     """Full axis from its y ≤ 0 half; the slice picks the mirrored part without a duplicated 0."""
     y_half = np.asarray(y_half)
     skip = 1 if np.isclose(y_half[-1], 0.0) else 0
@@ -69,7 +125,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     omegas = cfg.frequencies.omegas
     headings = cfg.all_headings_rad
     nh = len(headings)
-    heading_map = np.array([int(np.argmin(np.abs(np.angle(np.exp(1j * (-h - headings)))))) for h in headings])
+    heading_map = mirror_heading_map(headings)
     s = np.asarray(Y_MIRROR_SIGNS)
     ng, nw = cfg.near_grid, len(omegas)
 
@@ -81,7 +137,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         return np.stack([np.stack([np.stack([tasks[f"near_{i}_{j}_{k}"][key] for k in range(nz)])
                                    for j in range(nyh)]) for i in range(nx)])
 
-    y_full, msl = _full_axis(np.asarray(ng.y_m))
+    y_full, msl = full_axis(np.asarray(ng.y_m))
     near: dict[str, np.ndarray] = {}
     for key, sig in (("added_mass", np.outer(s, s)), ("damping", np.outer(s, s)),
                      ("coupling_added_mass", np.outer(s, s)), ("coupling_damping", np.outer(s, s)),
@@ -93,36 +149,50 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         mir = mir * sig
         near[key] = np.concatenate([half, mir[:, msl]], axis=1)
 
+    near.update(_near_drift_half(cfg, near_stack, ships))
+
     far_axis = cfg.far_grid.axis_m
     fy_half = far_axis[far_axis <= 0.0]
-    fy_full, fsl = _full_axis(fy_half)
-    far: dict[str, np.ndarray] = {}
-    comp_signs = {"far_velocity": np.array([1.0, -1.0, 1.0]), "far_strain": np.array([1.0, -1.0])}
-    for key, csign in comp_signs.items():
+    far: dict[str, np.ndarray] = {}  # the ship's flow on y ≤ 0 only: HydroDatabase mirrors it (half the file)
+    for key in ("far_velocity", "far_strain"):
         arr = np.stack([t[key] for t in ships])  # (ω, points, 6 rad + nh, components)
         nc = arr.shape[-1]
         arr = arr.reshape(nw, len(far_axis), len(fy_half), 6 + nh, nc).transpose(1, 2, 0, 3, 4)  # (x,y,ω,src,c)
-        rad, sca = arr[..., :6, :], arr[..., 6:, :]
-        rad_m = np.flip(rad, axis=1) * csign * s[:, None]
-        sca_m = np.take(np.flip(sca, axis=1), heading_map, axis=3) * csign
-        far["rad" + key[3:]] = np.concatenate([rad, rad_m[:, fsl]], axis=1)
-        far["sca" + key[3:]] = np.concatenate([sca, sca_m[:, fsl]], axis=1)
+        far["rad" + key[3:]], far["sca" + key[3:]] = arr[..., :6, :], arr[..., 6:, :]
+    fx_n, fy_n = (np.asarray(a) for a in cfg.near_flow_axes)
+    for key in ("near_velocity", "near_strain"):
+        arr = np.stack([t[key] for t in ships])  # (ω, points, src, components), points x slowest then y then z
+        arr = arr.reshape(nw, len(fx_n), len(fy_n), len(ng.z_m), 6 + nh, arr.shape[-1]).transpose(1, 2, 3, 0, 4, 5)
+        far["flow_rad" + key[4:]], far["flow_sca" + key[4:]] = arr[..., :6, :], arr[..., 6:, :]
 
     dof6 = ("dof", "dof_j")
     ds = xr.Dataset(
         coords={
             "omega": ("omega", omegas, {"units": "rad/s", "long_name": "wave angular frequency"}),
+            "near_omega": ("near_omega", omegas[cfg.near_frequency_indices], {"units": "rad/s", "long_name":
+                           "wave angular frequency of the multibody solves (every near_grid.frequency_stride-th)"}),
             "heading": ("heading", headings, {"units": "rad", "long_name":
                         "direction the waves travel toward, from the ship's x axis toward y"}),
             "dof": ("dof", list(DOF_NAMES), {"long_name": "influenced degree of freedom"}),
             "dof_j": ("dof_j", list(DOF_NAMES), {"long_name": "radiating degree of freedom"}),
             "ship_dof": ("ship_dof", list(DOF_NAMES), {"long_name": "ship degree of freedom"}),
             "alone_z": ("alone_z", np.asarray(cfg.alone_z_m), {"units": "m", "long_name": "AUH CG depth, alone"}),
+            "alone_omega": ("alone_omega", cfg.alone_omegas, {"units": "rad/s", "long_name":
+                            "wave angular frequency of the AUH-alone solves: omega, then a higher band"}),
+            "delta": ("delta", 2 * np.pi * np.arange(cfg.drift.n_azimuth) / cfg.drift.n_azimuth,
+                      {"units": "rad", "long_name": "heading of a second wave relative to the first"}),
+            "motion": ("motion", list(MOTION_NAMES), {"long_name": "AUH motion of the drift forms"}),
+            "motion_j": ("motion_j", list(MOTION_NAMES), {"long_name": "AUH motion of the drift forms"}),
             "near_x": ("near_x", np.asarray(ng.x_m), {"units": "m", "long_name": "AUH CG x, ship frame"}),
             "near_y": ("near_y", y_full, {"units": "m", "long_name": "AUH CG y, ship frame"}),
+            "near_y_half": ("near_y_half", np.asarray(ng.y_m), {"units": "m", "long_name":
+                            "AUH CG y, ship frame, y <= 0 (drift forms: the side y > 0 follows by mirror symmetry)"}),
             "near_z": ("near_z", np.asarray(ng.z_m), {"units": "m", "long_name": "AUH CG z, ship frame"}),
             "far_x": ("far_x", far_axis, {"units": "m", "long_name": "field point x, ship frame"}),
-            "far_y": ("far_y", fy_full, {"units": "m", "long_name": "field point y, ship frame"}),
+            "far_y": ("far_y", fy_half, {"units": "m", "long_name": "field point y, ship frame (y <= 0; the side "
+                      "y > 0 follows by mirror symmetry)"}),
+            "flow_x": ("flow_x", fx_n, {"units": "m", "long_name": "fine flow grid x, ship frame"}),
+            "flow_y": ("flow_y", fy_n, {"units": "m", "long_name": "fine flow grid y, ship frame (y <= 0; mirrored)"}),
             "component": ("component", ["x", "y", "z"], {"long_name": "vector component, ship frame"}),
             "strain": ("strain", ["dxz", "dyz"], {"long_name": "d(u_z)/dx, d(u_z)/dy"}),
         })
@@ -144,7 +214,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     put("ship_mass_matrix", dof6, ship.mass_matrix, UNITS["mass_matrix"], "ship mass matrix about its CG")
     put("ship_hydrostatic_stiffness", dof6, ship.hydrostatic_stiffness, UNITS["hydrostatic_stiffness"],
         "ship restoring matrix about its CG")
-    az = ("alone_z", "omega")
+    az = ("alone_z", "alone_omega")
     put("alone_added_mass", (*az, *dof6), np.stack([t["added_mass"] for t in alone]), UNITS["added_mass"],
         "AUH-alone added mass")
     put("alone_radiation_damping", (*az, *dof6), np.stack([t["damping"] for t in alone]),
@@ -153,6 +223,9 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         UNITS["froude_krylov"], "AUH-alone Froude-Krylov force, heading 0, phase at the AUH CG")
     put("alone_diffraction", (*az, "dof"), np.stack([t["diffraction"] for t in alone]), UNITS["diffraction"],
         "AUH-alone diffraction force, heading 0, phase at the AUH CG")
+    put("alone_added_mass_inf", ("alone_z", *dof6), np.stack([t["added_mass_inf"] for t in alone]),
+        UNITS["added_mass"], "AUH-alone added mass at infinite frequency (Capytaine's omega = inf problem)")
+    _put_drift(ds, cfg, tasks, near, put)
     put("ship_added_mass", ("omega", *dof6), np.stack([t["added_mass"] for t in ships]), UNITS["added_mass"],
         "ship added mass")
     put("ship_radiation_damping", ("omega", *dof6), np.stack([t["damping"] for t in ships]),
@@ -162,7 +235,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     put("ship_diffraction", ("omega", "heading", "dof"), np.stack([t["diffraction"] for t in ships]),
         UNITS["diffraction"], "ship diffraction force")
     alone_near = [tasks[f"alone_near_{i}"] for i in range(len(ng.z_m))]
-    zn = ("near_z", "omega")
+    zn = ("near_z", "near_omega")
     put("near_alone_added_mass", (*zn, *dof6), np.stack([t["added_mass"] for t in alone_near]), UNITS["added_mass"],
         "AUH-alone added mass on the multibody's AUH mesh (reference of the ship's increment)")
     put("near_alone_radiation_damping", (*zn, *dof6), np.stack([t["damping"] for t in alone_near]),
@@ -171,7 +244,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         UNITS["froude_krylov"], "AUH-alone Froude-Krylov force on the multibody's AUH mesh, heading 0, at its CG")
     put("near_alone_diffraction", (*zn, "dof"), np.stack([t["diffraction"] for t in alone_near]),
         UNITS["diffraction"], "AUH-alone diffraction force on the multibody's AUH mesh, heading 0, at its CG")
-    nd = ("near_x", "near_y", "near_z", "omega")
+    nd = ("near_x", "near_y", "near_z", "near_omega")
     put("near_added_mass", (*nd, *dof6), near["added_mass"], UNITS["added_mass"], "AUH added mass beside the ship")
     put("near_radiation_damping", (*nd, *dof6), near["damping"], UNITS["radiation_damping"],
         "AUH radiation damping beside the ship")
@@ -183,6 +256,15 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         "AUH Froude-Krylov force beside the fixed ship, phase at the ship frame origin")
     put("near_diffraction", (*nd, "heading", "dof"), near["diffraction"], UNITS["diffraction"],
         "AUH diffraction force beside the fixed ship, phase at the ship frame origin")
+    nf = ("flow_x", "flow_y", "near_z", "omega")
+    put("near_flow_scattered_velocity", (*nf, "heading", "component"), far["flow_sca_velocity"], UNITS["velocity"],
+        "fluid velocity of the ship's scattered wave on the fine grid over the multibody grid (y <= 0)")
+    put("near_flow_scattered_strain", (*nf, "heading", "strain"), far["flow_sca_strain"], UNITS["strain"],
+        "d(u_z)/dx and d(u_z)/dy of the ship's scattered wave on the fine grid (y <= 0)")
+    put("near_flow_radiated_velocity", (*nf, "ship_dof", "component"), far["flow_rad_velocity"],
+        UNITS["velocity_rad"], "fluid velocity of the ship's radiated wave on the fine grid (y <= 0)")
+    put("near_flow_radiated_strain", (*nf, "ship_dof", "strain"), far["flow_rad_strain"], UNITS["strain_rad"],
+        "d(u_z)/dx and d(u_z)/dy of the ship's radiated wave on the fine grid (y <= 0)")
     fd = ("far_x", "far_y", "omega")
     put("far_scattered_velocity", (*fd, "heading", "component"), far["sca_velocity"], UNITS["velocity"],
         "fluid velocity of the ship's scattered wave (diffraction, ship fixed) per m of incident amplitude")
@@ -210,6 +292,65 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     })
     ds.attrs.update({k: v for k, v in provenance.items()})
     return ds
+
+
+def ship_raos(cfg: HydroConfig, ships: list[dict[str, np.ndarray]]) -> np.ndarray:
+    """The ship's RAO (ω, heading, 6), phase at the ship frame's origin, from its pieces.
+
+    The same solve as :func:`hydro.rao.ship_rao` makes from the file.
+    """
+    ship = Ship(cfg.ship, cfg.water)
+    a = np.stack([t["added_mass"] for t in ships])
+    b_visc = viscous_damping(ship.mass_matrix, ship.hydrostatic_stiffness, cfg.frequencies.omegas, a,
+                             {3: cfg.ship.roll_damping_ratio, 4: cfg.ship.pitch_damping_ratio})
+    return np.array([[solve_motion(float(w), ship.mass_matrix, ship.hydrostatic_stiffness, t["added_mass"],
+                                   t["damping"] + b_visc, t["froude_krylov"][ih] + t["diffraction"][ih])
+                      for ih in range(len(cfg.all_headings_rad))] for w, t in zip(cfg.frequencies.omegas, ships,
+                                                                                  strict=True)])
+
+
+def _near_drift_half(cfg: HydroConfig, near_stack: Any, ships: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The multibody drift forms (y ≤ 0): the ship moving on its RAO, the wave's phase at the AUH's CG."""
+    ng, headings, sel = cfg.near_grid, cfg.all_headings_rad, cfg.near_frequency_indices
+    xi = ship_raos(cfg, ships)[sel]  # (near ω, h, 6)
+    k = np.array([wavenumber(w, cfg.water.depth_m, cfg.water.g_m_s2) for w in cfg.frequencies.omegas[sel]])
+    xx, yy = np.meshgrid(np.asarray(ng.x_m), np.asarray(ng.y_m), indexing="ij")
+    phase = np.stack([np.stack([incident_phase(kk, h, xx, yy) for h in headings], axis=-1) for kk in k], axis=-2)
+    blocks = {key: near_stack(key) for key in ("drift_ww", "drift_ws", "drift_wa", "drift_ss", "drift_sa")}
+    # blocks (x, y, z, ω, …); the ship's RAO and the phase broadcast over x, y, z
+    ww, wr = with_ship_motion(blocks, xi[None, None, None], phase[:, :, None])
+    rr = near_stack("drift_aa")
+    return {"drift_ww": ww, "drift_wr": wr, "drift_rr": rr}  # y ≤ 0: :func:`mirrored_drift` gives the rest
+
+
+def _put_drift(ds: xr.Dataset, cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]],
+               near: dict[str, np.ndarray], put: Any) -> None:
+    """The mean drift forms (:mod:`hydro.drift`): AUH alone (fine mesh), its multibody-mesh reference, multibody."""
+    alone = [tasks[f"alone_{i}"] for i in range(len(cfg.alone_z_m))]
+    alone_near = [tasks[f"alone_near_{i}"] for i in range(len(cfg.near_grid.z_m))]
+    note = ("earth axes, about the AUH's mean CG; per m2 of wave amplitude with the AUH's motion (surge..pitch) "
+            "relative to the incident wave at its CG: F = ww + 2 Re(wr xi) + xi^H rr xi")
+    az, zn = ("alone_z", "omega"), ("near_z", "near_omega")
+    put("alone_drift_ww", (*az, "delta", "dof"), np.stack([t["drift_ww_delta"] for t in alone]), UNITS["drift"],
+        "AUH-alone mean load of a wave from heading 0 against one from heading delta (delta = 0: one wave); "
+        + note)
+    put("alone_drift_wr", (*az, "dof", "motion"), np.stack([t["drift_wr"] for t in alone]), UNITS["drift_motion"],
+        "AUH-alone drift form, wave (heading 0) x motion; " + note)
+    put("alone_drift_rr", (*az, "dof", "motion", "motion_j"), np.stack([t["drift_rr"] for t in alone]),
+        UNITS["drift_motion2"], "AUH-alone drift form, motion x motion; " + note)
+    put("near_alone_drift_ww", (*zn, "dof"), np.stack([t["drift_ww"] for t in alone_near]), UNITS["drift"],
+        "AUH-alone drift form on the multibody's AUH mesh (reference of the ship's increment), heading 0; " + note)
+    put("near_alone_drift_wr", (*zn, "dof", "motion"), np.stack([t["drift_wr"] for t in alone_near]),
+        UNITS["drift_motion"], "AUH-alone drift form on the multibody's AUH mesh, wave x motion, heading 0")
+    put("near_alone_drift_rr", (*zn, "dof", "motion", "motion_j"), np.stack([t["drift_rr"] for t in alone_near]),
+        UNITS["drift_motion2"], "AUH-alone drift form on the multibody's AUH mesh, motion x motion")
+    nd = ("near_x", "near_y_half", "near_z", "near_omega")
+    put("near_drift_ww", (*nd, "heading", "dof"), near["drift_ww"], UNITS["drift"],
+        "AUH mean drift load beside the ship (moving on its RAO), AUH fixed; " + note)
+    put("near_drift_wr", (*nd, "heading", "dof", "motion"), near["drift_wr"], UNITS["drift_motion"],
+        "AUH drift form beside the ship, wave x motion; " + note)
+    put("near_drift_rr", (*nd, "dof", "motion", "motion_j"), near["drift_rr"], UNITS["drift_motion2"],
+        "AUH drift form beside the ship, motion x motion; " + note)
 
 
 def _put_inflow(ds: xr.Dataset, cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], put: Any) -> None:

@@ -117,3 +117,21 @@ def plot_records(t: np.ndarray, records: dict[str, np.ndarray], title: str, path
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_drift(omegas: np.ndarray, curves: dict[str, np.ndarray], title: str, path: Path) -> Path:
+    """Mean drift load per DOF against ω; ``curves`` maps a label to loads (n_omega, 6), N/m² and N·m/m²."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 3, figsize=(12.6, 6.0), sharex=True)
+    for ax, (i, dof) in zip(axes.flat, enumerate(DOF_NAMES), strict=True):
+        for label, loads in curves.items():
+            ax.plot(omegas, loads[:, i], marker=".", label=label)
+        ax.axhline(0.0, color="grey", lw=0.6)
+        ax.set_title(("F" if i < 3 else "M") + f" {dof}")
+        ax.set_ylabel("N·m/m²" if i > 2 else "N/m²")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("ω (rad/s)")
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)

@@ -32,11 +32,6 @@ TD_DURATION_S = 300.0
 """The study's chosen launch and recovery position."""
 INFLUENCE_Y = (-2.4, -10.0, -20.0, -40.0, 2.4, 10.0)
 INFLUENCE_OMEGA = (1.4, 2.2, 2.6, 3.0)
-NOTES_SWAY = {  # NOTES.md, independent Capytaine check (lens hull, 826 panels): sway RAO, beam sea, x = 10 m
-    "alone": (0.665, 0.370, 0.249, 0.157),
-    -2.4: (0.678, 0.542, 0.202, 0.087), -10.0: (0.661, 0.265, 0.373, 0.155), -20.0: (0.670, 0.544, 0.273, 0.112),
-    -40.0: (0.665, 0.568, 0.221, 0.087), 2.4: (0.673, 0.306, 0.146, 0.086), 10.0: (0.665, 0.262, 0.101, 0.066),
-}
 SEA_HS_M = 1.0
 """The study's irregular sea: P–M, Hs = 1 m; its peak ω0 = 0.4√(g/Hs) ≈ 1.25 rad/s gives Tp ≈ 5.0 s."""
 
@@ -138,17 +133,20 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
             lines.append(f"| {label} | {roll:.3f} | {yaw:.3f} |")
         lines.append("")
 
-    # How far the ship reaches: sway RAO in beam seas against the independent check in NOTES.md.
+    # How far the ship reaches: sway RAO in beam seas. (NOTES.md's independent check of this table was made with
+    # the ship's lid turned 90°, as database version 1 was; the database is now checked against direct solves,
+    # tests/hydro/test_database_direct.py.)
     h = math.radians(90.0)
     lines += ["## Ship influence, beam sea (sway RAO, m/m, x = 10 m, z = −2 m)", "",
-              "Ours / independent Capytaine check of NOTES.md (lens hull, 826 panels).", "",
+              "The AUH alone and beside the ship (weather side y < 0). The database against direct multibody "
+              "solves: docs/database.md, *Checked against direct solves*.", "",
               "| ω (rad/s) | alone | " + " | ".join(f"y = {y:g}" for y in INFLUENCE_Y) + " |",
               "|---|---|" + "---|" * len(INFLUENCE_Y)]
-    for n, w in enumerate(INFLUENCE_OMEGA):
+    for w in INFLUENCE_OMEGA:
         alone = abs(auh_rao(db, (10.0, -2.4, -2.0), w, h, alone=True)[1])
-        cells = [f"{alone:.3f} / {NOTES_SWAY['alone'][n]:.3f}"]
+        cells = [f"{alone:.3f}"]
         for y in INFLUENCE_Y:
-            cells.append(f"{abs(auh_rao(db, (10.0, y, -2.0), w, h)[1]):.3f} / {NOTES_SWAY[y][n]:.3f}")
+            cells.append(f"{abs(auh_rao(db, (10.0, y, -2.0), w, h)[1]):.3f}")
         lines.append(f"| {w:g} | " + " | ".join(cells) + " |")
     lines.append("")
     ys = np.linspace(-45.0, 45.0, 181)
@@ -252,6 +250,9 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
                   f"- Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s (the P–M energy "
                   "above 3.5 rad/s, about 2 %, is left out).", ""]
 
+    lines += drift_section(db, out, tp8)
+    lines += alone_radiation_section(db, out)
+
     # Station map in the study's irregular sea.
     tp = 2 * math.pi / (0.4 * math.sqrt(db.cfg.water.g_m_s2 / SEA_HS_M))
     for hd in (0.0, 90.0):
@@ -278,3 +279,80 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)
     return path
+
+
+DRIFT_Y = np.concatenate([np.linspace(-40.0, -2.6, 40), np.linspace(2.6, 20.0, 18)])
+"""Positions (y, m) of the beam-sea drift profile at x = 3 m, z = −2 m."""
+
+
+def drift_section(db: HydroDatabase, out: Path, tp_s: float) -> list[str]:
+    """Mean drift loads: coefficients at the recommended station, and their mean across the beam in the study's sea."""
+    from hydro.drift import spectral_mean
+    from hydro.drift_model import DriftModel, auh_drift
+    from hydro.plots import plot_drift
+    from hydro.waves import spectrum
+
+    dm = DriftModel(db)
+    damping = ExtraDamping(roll_pitch_ratio=ZETA)
+    s = spectrum("pm", db.omegas, SEA_HS_M, tp_s)
+    lines = ["## Mean drift loads", "",
+             "Second-order mean loads from the database's drift forms (`auh hydro drift`), per m² of wave amplitude, "
+             f"earth axes, moment about the AUH's CG; the free AUH on its RAO with roll/pitch ζ = {ZETA:g}. Means in "
+             f"the study's P–M sea (Hs {SEA_HS_M:g} m, Tp {tp_s:.2f} s) are 2∫S(ω)D(ω)dω over the database's band.", "",
+             "| station | heading | AUH | mean F_x (N) | mean F_y (N) | mean F_z (N) |", "|---|---|---|---|---|---|"]
+    for hd in (0.0, 90.0):
+        h = math.radians(hd)
+        curves = {}
+        for label, pos, alone in (("beside ship", RECOMMENDED, False), ("alone", RECOMMENDED, True)):
+            for fixed in (True, False):
+                res = auh_drift(db, pos, db.omegas, h, damping=damping, fixed=fixed,
+                                model="alone" if alone else "blend", drift=dm)
+                tag = f"{label}, {'held' if fixed else 'free'}"
+                curves[tag] = res.earth
+                m = spectral_mean(db.omegas, res.earth, s)
+                lines.append(f"| {_fmt(pos)} | {hd:g}° | {tag} | {m[0]:.3g} | {m[1]:.3g} | {m[2]:.3g} |")
+        plot_drift(db.omegas, curves, f"Mean drift load at {_fmt(RECOMMENDED)} m, heading {hd:g}°, earth axes",
+                   out / f"drift_station_heading{hd:g}.png")
+    lines += ["", "![drift, following sea](drift_station_heading0.png)",
+              "![drift, beam sea](drift_station_heading90.png)", ""]
+    h = math.radians(90.0)
+    profile = {}
+    for fixed in (True, False):
+        means = [spectral_mean(db.omegas, auh_drift(db, (3.0, float(y), -2.0), db.omegas, h, damping=damping,
+                                                    fixed=fixed, drift=dm).earth, s) for y in DRIFT_Y]
+        profile[f"F_y, {'held' if fixed else 'free'}"] = np.array(means)[:, 1]
+        profile[f"F_z, {'held' if fixed else 'free'}"] = np.array(means)[:, 2]
+    alone_mean = spectral_mean(db.omegas, auh_drift(db, (3.0, -30.0, -2.0), db.omegas, h, damping=damping,
+                                                    fixed=True, model="alone", drift=dm).earth, s)
+    plot_lines(DRIFT_Y, profile, "y (m); weather side y < 0, waves travel toward +y", "mean load (N)",
+               f"Mean drift load across the beam, x = 3 m, z = −2 m, P–M Hs {SEA_HS_M:g} m, Tp {tp_s:.2f} s, beam sea",
+               out / "drift_beam_profile.png")
+    lines += ["![drift across the beam](drift_beam_profile.png)", "",
+              f"The held AUH alone (no ship) in that sea: F_y {alone_mean[1]:.3g} N, F_z {alone_mean[2]:.3g} N. Beside "
+              "the hull the ship's reflected waves set up a standing pattern on the weather side whose gradient "
+              "pushes a held AUH sideways; a free AUH follows the water and feels much less.", ""]
+    return lines
+
+
+def alone_radiation_section(db: HydroDatabase, out: Path) -> list[str]:
+    """The AUH alone's radiation over its whole solved band: damping past its peak, added mass onto A∞."""
+    lines = ["## Radiation of the AUH alone, to the solved infinite frequency", "",
+             f"Solved at {len(db.alone_omegas)} frequencies up to {db.alone_omegas[-1]:g} rad/s and at ω = ∞ "
+             "(Capytaine's infinite-frequency problem): the data a radiation-memory fit needs.", "",
+             "| CG depth (m) | A_11(ω_top)/A∞ − 1 | A_33(ω_top)/A∞ − 1 | A_44(ω_top)/A∞ − 1 | peak B_33 at ω "
+             "(rad/s) | B_33(ω_top)/peak |", "|---|---|---|---|---|---|"]
+    curves = {}
+    for z in db.alone_z:
+        w, a, b, ainf = db.alone_radiation(float(z))
+        ip = int(np.argmax(b[:, 2, 2]))
+        cells = [f"{a[-1, i, i] / ainf[i, i] - 1:+.4f}" for i in (0, 2, 3)]
+        tail = b[-1, 2, 2] / b[ip, 2, 2]  # round-off below 1e-12 (either sign) is printed as such
+        lines.append(f"| {z:g} | " + " | ".join(cells) + f" | {w[ip]:.2f} | "
+                     + (f"{tail:.2e}" if abs(tail) >= 1e-12 else "< 1e-12") + " |")
+        if z in (-0.6, -1.0, -2.0, -5.0):
+            curves[f"A33/A∞ − 1, z {z:g} m"] = a[:, 2, 2] / ainf[2, 2] - 1
+            curves[f"B33 / its peak, z {z:g} m"] = b[:, 2, 2] / b[:, 2, 2].max()
+    plot_lines(db.alone_omegas, curves, "ω (rad/s)", "ratio", "AUH alone: heave added mass against the solved A∞, "
+               "and heave damping (normalised)", out / "alone_radiation.png")
+    lines += ["", "![radiation of the AUH alone](alone_radiation.png)", ""]
+    return lines

@@ -34,6 +34,7 @@ def tiny_config() -> HydroConfig:
         far_grid=FarGridConfig(half_width_m=12.0, spacing_m=1.0, z_m=-1.5),
         blend=BlendConfig(inner_m=0.5, outer_m=1.5),
         alone_z_m=(-4.0, -2.5, -1.5, -1.0),
+        alone_high_frequencies=FrequencyConfig(min_rad_s=3.0, max_rad_s=6.0, count=3),
     )
 
 

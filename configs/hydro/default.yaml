@@ -28,7 +28,7 @@ frequencies:
 headings_deg: [0, 45, 90, 135, 180]     # 225, 270, 315 are added (all 8 are solved; y > 0 positions mirror y < 0)
 near_grid:                              # multibody positions (AUH CG), ship frame; y > 0 by symmetry
   x_m: [-16, -13, -11.5, -10, -8, -6, -4, -2, 0, 2, 3, 5, 7, 8.5, 10, 11.5, 13, 16]
-  y_m: [-8, -5, -3.5, -2.4, -1.2, 0]
+  y_m: [-8, -5, -3.5, -3.0, -2.4, -1.8, -1.2, 0]   # dense beside the bilge, where the AUH's roll changes fastest
   z_m: [-2.0]
 far_grid:                               # ship-alone field points for the far-field load model
   half_width_m: 50.0
@@ -38,6 +38,13 @@ blend:                                  # hand-over by horizontal distance from 
   inner_m: 3.0
   outer_m: 6.0
 alone_z_m: [-12, -8, -5, -3, -2, -1.5, -1.0, -0.6]
+alone_high_frequencies: {min_rad_s: 3.75, max_rad_s: 12.0, count: 34}   # AUH alone above the band, + A(inf)
+drift:                                  # control surface of the mean drift loads (a spheroid about the AUH's CB)
+  radius_m: 0.75
+  half_height_m: 0.5                    # cut near the surface to keep clearance_m below it
+  n_polar: 12
+  n_azimuth: 24
+  clearance_m: 0.05
 alone_mesh:                             # the AUH's own coefficients (axisymmetric, cheap); see `auh hydro convergence`
   n_profile: 32
   n_theta: 32

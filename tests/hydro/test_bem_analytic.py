@@ -32,7 +32,7 @@ from scipy import integrate
 
 from hydro.bem import Task, auh_mesh, run_task
 from hydro.bodies import AUH
-from hydro.config import AloneMeshConfig, AUHConfig, FrequencyConfig, HydroConfig, WaterConfig
+from hydro.config import AloneMeshConfig, AUHConfig, DriftConfig, FrequencyConfig, HydroConfig, WaterConfig
 
 RHO = 1025.0
 G = 9.81
@@ -59,14 +59,21 @@ def ellipsoid_cfg(diameter: float, height: float, z_cg: tuple[float, ...], omega
     auh = AUHConfig(profile="ellipsoid", diameter_m=diameter, height_m=height, mass_kg=RHO * volume,
                     bg_m=bg, n_profile=mesh[0], n_theta=mesh[1])
     return HydroConfig(auh=auh, water=WATER, frequencies=FrequencyConfig(*omegas), alone_z_m=z_cg,
-                       headings_deg=(0.0,), alone_mesh=AloneMeshConfig(n_profile=mesh[0], n_theta=mesh[1]))
+                       headings_deg=(0.0,), alone_mesh=AloneMeshConfig(n_profile=mesh[0], n_theta=mesh[1]),
+                       alone_high_frequencies=high_band(omegas[1]),
+                       drift=DriftConfig(radius_m=0.5 * diameter + 0.25, half_height_m=0.5 * height + 0.25))
+
+
+def high_band(top: float) -> FrequencyConfig:
+    """A small band just above ``top`` (rad/s): the alone task always solves one; its values are tested too."""
+    return FrequencyConfig(1.05 * top, 1.1 * top, 2)
 
 
 def solve(cfg: HydroConfig, i: int = 0) -> dict[str, Any]:
     """Run the 'alone' task at ``cfg.alone_z_m[i]``; add omegas, k, the exact and the mesh volume."""
     res = dict(run_task(Task("alone", (i,)), cfg, n_threads=2))
     auh = AUH(cfg.auh, cfg.water)
-    res["omega"] = cfg.frequencies.omegas
+    res["omega"] = cfg.alone_omegas
     res["k"] = res["omega"] ** 2 / cfg.water.g_m_s2
     res["volume"] = auh.volume
     res["mesh_volume"] = float(auh_mesh(auh).merged().volume)
@@ -161,7 +168,7 @@ def lens_near_surface() -> dict[str, Any]:
     """The study's lens AUH (default AUHConfig, bg = 0.037 m) at CG depth 0.6 m, strong wave effects."""
     cfg = HydroConfig(auh=AUHConfig(n_profile=16, n_theta=32), water=WATER,
                       frequencies=FrequencyConfig(1.0, 3.0, 3), alone_z_m=(-0.6,), headings_deg=(0.0,),
-                      alone_mesh=AloneMeshConfig(n_profile=16, n_theta=32))
+                      alone_mesh=AloneMeshConfig(n_profile=16, n_theta=32), alone_high_frequencies=high_band(3.0))
     return solve(cfg)
 
 

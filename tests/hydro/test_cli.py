@@ -37,6 +37,33 @@ def test_rao_alone_equals_library(tmp_path, tiny_db_path, tiny_db):
     assert float(rows[1]["amplitude"]) == pytest.approx(abs(lib[4]) * 180 / math.pi, rel=1e-5)
 
 
+def test_drift_csv_contract_and_the_library(tmp_path, tiny_db_path, tiny_db, capsys):
+    from hydro.drift_model import auh_drift
+    from hydro.rao import ExtraDamping
+
+    out = tmp_path / "drift.csv"
+    assert main(["hydro", "drift", "--position", "0", "-3", "-1.5", "--heading-deg", "90", "--db", str(tiny_db_path),
+                 "--hs-m", "1", "--tp-s", "5", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0].keys()) == ["omega_rad_s", "dof", "drift_earth", "drift_body", "unit"]
+    assert len(rows) == 6 * len(tiny_db.omegas) and [r["dof"] for r in rows[:6]] == list(DOF_NAMES)
+    assert {r["dof"]: r["unit"] for r in rows}["roll"] == "N m/m2" and rows[2]["unit"] == "N/m2"
+    lib = auh_drift(tiny_db, (0.0, -3.0, -1.5), tiny_db.omegas, math.radians(90), damping=ExtraDamping(
+        roll_pitch_ratio=0.1))
+    assert float(rows[6 + 2]["drift_earth"]) == pytest.approx(lib.earth[1, 2], rel=1e-5)
+    assert float(rows[6 + 1]["drift_body"]) == pytest.approx(lib.body[1, 1], rel=1e-5, abs=1e-9)
+    assert "mean load in pm Hs 1 m, Tp 5 s (earth axes)" in capsys.readouterr().out
+    assert (tmp_path / "drift.png").stat().st_size > 10_000
+    held = tmp_path / "held.csv"
+    assert main(["hydro", "drift", "--position", "0", "-3", "-1.5", "--heading-deg", "90", "--fixed", "--db",
+                 str(tiny_db_path), "--out", str(held)]) == 0
+    held_rows = list(csv.DictReader(held.open()))
+    assert all(r["drift_earth"] == r["drift_body"] for r in held_rows)  # nothing moves: the frames agree
+    assert main(["hydro", "drift", "--position", "0", "-3", "-1.5", "--heading-deg", "90", "--hs-m", "1", "--db",
+                 str(tiny_db_path), "--out", str(held)]) == 2
+    assert "--hs-m and --tp-s go together" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("args, match", [
     (["--position", "0", "0", "-0.5"], "inside the ship's hull"),
     (["--position", "0", "-3", "0.2"], "above the free surface"),
@@ -72,13 +99,17 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
                  "--no-progress"]) == 0
     assert out.exists()
     pieces = bem.plan_pieces(tiny_cfg)
-    # one piece per (position, frequency) of the multibody and of the AUH alone, per ship frequency, and per
-    # (speed, position, frequency) in a current
+    # one piece per (position, frequency) of the multibody and of the AUH alone (the multibody and its AUH-alone
+    # reference at every `frequency_stride`-th frequency and the last; the fine AUH alone also at every frequency of
+    # its high band and at infinite frequency), per ship frequency, and per (speed, position, frequency) in a current
     c = tiny_cfg
     nw, ng = c.frequencies.count, c.near_grid
     n_near = len(ng.x_m) * len(ng.y_m) * len(ng.z_m)
     n_inflow = len(c.inflow_speeds_kn) * len(c.inflow_positions_m) * c.inflow_frequencies.count
-    assert len(pieces) == n_near * nw + nw + (len(c.alone_z_m) + len(ng.z_m)) * nw + n_inflow == 161
+    assert (nw, ng.frequency_stride, c.near_frequency_indices) == (4, 2, [0, 2, 3])
+    n_strided = 3
+    n_alone = len(c.alone_z_m) * (nw + c.alone_high_frequencies.count + 1) + len(ng.z_m) * n_strided
+    assert len(pieces) == n_near * n_strided + nw + n_alone + n_inflow == 161
     assert len(list(cache.glob("*.npz"))) == len(pieces)
     # an interrupted build: one piece's result lost; the rebuild redoes only that one
     victim = sorted(cache.glob("near_*.npz"))[3]

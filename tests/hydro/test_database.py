@@ -141,11 +141,12 @@ def _alone_correction(db, pos, w_index, h):
 
     ds = db.ds
     iz = int(np.argmin(np.abs(ds.near_z.values - pos[2])))
-    coarse = (complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction"))[iz, w_index]
+    jw = int(np.argmin(np.abs(ds.near_omega.values - db.omegas[w_index])))  # a frequency the multibody solved
+    coarse = (complex_var(ds, "near_alone_froude_krylov") + complex_var(ds, "near_alone_diffraction"))[iz, jw]
     fine = db.alone_coefficients(w_index, pos[2])[2]
     k = db.k[w_index]
     x = (rotate_axisymmetric(fine, h) - rotate_axisymmetric(coarse, h)) * incident_phase(k, h, pos[0], pos[1])
-    a = db.alone_coefficients(w_index, pos[2])[0] - ds["near_alone_added_mass"].values[iz, w_index]
+    a = db.alone_coefficients(w_index, pos[2])[0] - ds["near_alone_added_mass"].values[iz, jw]
     return x, a
 
 
@@ -154,7 +155,9 @@ def test_grid_nodes_reproduce_stored_values(tiny_db):
     ds = tiny_db.ds
     iw, ih = 2, 2
     w, h = float(ds.omega[iw]), float(ds.heading[ih])
-    node = ds.isel(near_x=1, near_y=1, near_z=0, omega=iw, heading=ih)
+    jw = int(np.argmin(np.abs(ds.near_omega.values - w)))  # the multibody is solved at every 2nd frequency
+    assert ds.near_omega.values[jw] == pytest.approx(w)
+    node = ds.isel(near_x=1, near_y=1, near_z=0, near_omega=jw, heading=ih)
     pos = (float(node.near_x), float(node.near_y), float(node.near_z))
     c = tiny_db.coefficients(pos, w, h, model="near")
     stored = (node["near_froude_krylov_re"] + node["near_diffraction_re"]).values + 1j * (
@@ -179,9 +182,9 @@ def test_incident_phase_handled_between_nodes(tiny_db, tiny_cfg):
     iw, ih = 3, 0  # ω = 2 rad/s (λ = 15 m against a node spacing of 2 m), following sea
     w, h = float(ds.omega[iw]), float(ds.heading[ih])
     dx, _ = _alone_correction(tiny_db, pos, iw, h)
-    truth = direct["froude_krylov"][iw, ih] + direct["diffraction"][iw, ih] + dx
+    truth = direct["froude_krylov"][-1, ih] + direct["diffraction"][-1, ih] + dx  # the multibody's last ω is ω[3]
     ours = tiny_db.coefficients(pos, w, h, model="near").excitation
-    sel = ds.isel(omega=iw, heading=ih, near_z=0).sel(near_y=-1.0)
+    sel = ds.isel(near_omega=iw - 1, heading=ih, near_z=0).sel(near_y=-1.0)  # ω index 3 is near_omega's 2
     raw = (sel["near_froude_krylov_re"] + sel["near_diffraction_re"]).values + 1j * (
         sel["near_froude_krylov_im"] + sel["near_diffraction_im"]).values
     naive = np.array([np.interp(x_mid, sel.near_x.values, raw[:, i].real) + 1j *

@@ -15,7 +15,7 @@ from hydro.conventions import incident_phase
 from hydro.farfield import rotate_axisymmetric, small_body_load
 
 
-@pytest.mark.parametrize("omega, tol", [(2.2, 0.1), (3.0, 0.2)])
+@pytest.mark.parametrize("omega, tol", [(2.2, 0.01), (3.0, 0.02)])  # measured ≤ 0.1 %, ≤ 0.3 % (v1: 5.9 %, 15 %)
 def test_near_grid_midpoint_along_the_side(default_db, omega, tol):
     from hydro import bem
 

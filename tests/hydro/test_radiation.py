@@ -48,16 +48,19 @@ def test_infinite_frequency_added_mass_is_recovered():
     assert res.spread < 2e-3 * a_inf
 
 
-def test_on_the_shipped_database(default_db):
-    """The AUH alone at z = −2 m: Ogilvie's A∞ is consistent across the stored frequencies."""
-    iz = int(np.argmin(np.abs(default_db.alone_z + 2.0)))
-    a = default_db.ds["alone_added_mass"].values[iz].astype(float)
-    b = default_db.ds["alone_radiation_damping"].values[iz].astype(float)
-    res = added_mass_infinite(default_db.omegas, a, b)
+@pytest.mark.parametrize("z", [-2.0, -0.6])
+def test_on_the_shipped_database(default_db, z):
+    """The AUH alone (0.2–12 rad/s): Ogilvie's A∞ (Kramers–Kronig, from A and B) is consistent across the stored
+    frequencies and agrees with Capytaine's infinite-frequency solve, an independent problem."""
+    w, a, b, a_inf = default_db.alone_radiation(z)
+    res = added_mass_infinite(w, a, b)
     for i in (0, 2, 3):  # surge, heave, roll
         spread = res.spread[i, i] / res.value[i, i]
-        print(f"A∞[{i},{i}] = {res.value[i, i]:.3f}, spread of the estimates {100 * spread:.2f} %")
+        gap = res.value[i, i] / a_inf[i, i] - 1.0
+        print(f"z {z}: A∞[{i},{i}] = {res.value[i, i]:.3f} (solved {a_inf[i, i]:.3f}, {100 * gap:+.2f} %), "
+              f"spread of the estimates {100 * spread:.2f} %")
         assert spread < 0.02
+        assert abs(gap) < 0.005  # measured: within 0.005 % at both depths
     assert res.value[2, 2] < a[:, 2, 2].max()  # the heave added mass falls toward its infinite-frequency value
 
 
@@ -101,9 +104,9 @@ def test_state_space_is_stable_passive_and_reproduces_the_kernel(default_db):
 
     from hydro.radiation import fit_radiation, fitted_kernel, lorentz_basis, state_space
 
-    iz = int(np.argmin(np.abs(default_db.alone_z + 2.0)))
-    a = default_db.ds["alone_added_mass"].values[iz].astype(float)
-    b = default_db.ds["alone_radiation_damping"].values[iz].astype(float)
+    nw = len(default_db.omegas)  # the fit of the database's band (the high band is the next issue's)
+    _, a, b, _ = default_db.alone_radiation(-2.0)
+    a, b = a[:nw], b[:nw]
     fit = fit_radiation(default_db.omegas, a, b, added_mass_infinite(default_db.omegas, a, b).value)
     for i in (0, 1, 2):  # translations of the deep AUH
         assert fit.r2_damping[i, i] > 0.98 and fit.r2_added_mass[i, i] > 0.98

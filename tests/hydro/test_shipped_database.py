@@ -25,7 +25,7 @@ def test_mesh_provenance_matches_this_code(default_db):
 
 
 def test_size_and_coverage(default_db):
-    assert default_db.path.stat().st_size < 60e6
+    assert default_db.path.stat().st_size <= 80e6  # issue 14's budget
     fx, fy = default_db.far_axes
     assert fx[0] <= -50 and fx[-1] >= 50 and fy[0] <= -42 and fy[-1] >= 42  # 40 m beyond the hull
     assert default_db.omegas[0] <= 0.2 and default_db.omegas[-1] >= 3.5 and len(default_db.omegas) >= 30
@@ -46,3 +46,41 @@ def test_near_and_far_agree_in_the_overlap(default_db):
     # last x spacing (13 → 16 m) is coarse for 9 m waves
     assert np.median(errs) < 0.03
     assert np.max(errs) < 0.2
+
+
+def test_the_auh_alone_radiates_past_its_damping_peak_onto_the_solved_infinite_frequency(default_db):
+    """B(ω) of the AUH alone rises to a peak and decays within the stored band, at every stored depth, and A(ω) at
+    the top frequency is within 2 % of the solved A∞ (diagonal terms; couplings against √(A_ii A_jj))."""
+    db = default_db
+    assert db.alone_omegas[-1] >= 8.0
+    for z in db.alone_z:
+        w, a, b, ainf = db.alone_radiation(float(z))
+        for i in range(5):  # yaw of a body of revolution radiates nothing
+            bi = b[:, i, i]
+            peak = int(np.argmax(bi))
+            assert 0 < peak < len(w) - 1, (z, i)
+            above = np.nonzero(bi >= 0.02 * bi[peak])[0]
+            # below 2 % of its peak from some frequency on, well before the top one (measured: from 8.75 rad/s at
+            # z = −0.6 m, where the peak is at 4.75 rad/s; the top is 12 rad/s)
+            assert w[above[-1]] < 0.9 * w[-1], (z, i, w[above[-1]])
+            assert bi[-1] < 1e-3 * bi[peak], (z, i, bi[-1] / bi[peak])
+        d = np.sqrt(np.abs(np.outer(np.diag(ainf), np.diag(ainf))))[:5, :5]
+        gap = np.abs(a[-1, :5, :5] - ainf[:5, :5]) / d
+        assert gap.max() < 0.02, (z, gap.max())
+
+
+def test_drift_near_and_far_models_agree_in_the_overlap(default_db):
+    """Where both drift models apply (3–6 m from the hull), the held AUH's mean drift load agrees."""
+    from hydro.drift_model import DriftModel
+
+    dm = DriftModel(default_db)
+    errs = []
+    for pos in ((0.0, -5.0, -2.0), (0.0, -8.0, -2.0), (10.0, -5.0, -2.0), (14.0, -6.0, -2.0), (-12.0, -3.0, -2.0)):
+        for w in (0.6, 1.0, 1.8, 2.6, 3.4):
+            for h in np.radians([0.0, 45.0, 90.0, 135.0, 180.0]):
+                n = dm.qtf(pos, w, h, model="near").ww
+                f = dm.qtf(pos, w, h, model="far").ww
+                errs.append(np.linalg.norm(n[:3] - f[:3]) / np.linalg.norm(n[:3]))
+    print(f"drift overlap: median {np.median(errs):.4f}, 90th percentile {np.percentile(errs, 90):.4f}, "
+          f"max {np.max(errs):.4f}")
+    assert np.median(errs) < 0.05
