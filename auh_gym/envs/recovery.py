@@ -8,8 +8,8 @@ model (:mod:`hydro.vehicle`) and must reach the recovery station (default (3, �
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v0`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v0``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v0`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v1`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v1``
+(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v1`` (no waves, no current).
 
 ## Action Space
 ``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
@@ -74,6 +74,9 @@ N single envs seeded ``seed, seed + 1, …``).
 
 ## Version History
 - v0: first release.
+- v1: the hydrodynamic database's version 2 (schema 4): the ship's lid along its hull (v0's lay across it),
+  and the ship's near-hull flow tabulated on a fine grid; the AUH's wave loads and its coupling to the ship's
+  motion beside the hull changed (its roll under the bilge most). Spaces, rewards and episode ends as in v0.
 """
 
 from __future__ import annotations
