@@ -16,9 +16,7 @@ import hashlib
 import logging
 import math
 import os
-import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -28,6 +26,26 @@ os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(Path.cwd() / ".cache" / "capyta
 import capytaine as cpt  # noqa: E402
 from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity, froude_krylov_force  # noqa: E402
 
+from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cache layer, re-exported)
+    DRIFT_METHOD,
+    FIELD_STEP_M,
+    GREEN_FUNCTION_PRECISION,
+    TASK_VERSIONS,
+    Piece,
+    Task,
+    _solve_item,
+    capytaine_version,
+    far_points_half,
+    load_task,
+    merge_pieces,
+    near_flow_points,
+    pieces_of,
+    plan_pieces,
+    plan_tasks,
+    run_tasks,
+    solve_piece,
+    solver_method,
+)
 from hydro.bodies import AUH, Ship  # noqa: E402
 from hydro.config import AUHConfig, HydroConfig, ShipConfig, WaterConfig  # noqa: E402
 from hydro.constants import DOF_NAMES  # noqa: E402
@@ -35,7 +53,8 @@ from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
 from hydro.drift import (  # noqa: E402
     MOTIONS,
     ControlSurface,
-    auh_control_surface,
+    check_control_surfaces,  # noqa: F401  (re-exported)
+    config_control_surface,
     near_field_qtf,
     rotated_fields,
     surface_qtf,
@@ -107,12 +126,23 @@ def mesh_sha256(mesh: Any) -> str:
     return h.hexdigest()
 
 
+def _rigid_body(mesh: Any, cg: np.ndarray, mass: float, name: str, lid: Any = None) -> Any:
+    """A Capytaine rigid body (six DOFs about ``cg``, m) on ``mesh`` (and an interior ``lid``)."""
+    return cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=cg),
+                            center_of_mass=cg, mass=mass, name=name)
+
+
 def _auh_body(auh: AUH, pos_s: tuple[float, float, float]) -> Any:
     """FloatingBody of the AUH with its CG at ``pos_s`` (m, ship frame), on a plain mesh."""
     cg = np.asarray(pos_s, dtype=float)
-    mesh = auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.cfg.bg_m])))
-    return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
-                            mass=auh.mass, name=AUH_NAME)
+    return _rigid_body(auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.cfg.bg_m]))), cg, auh.mass, AUH_NAME)
+
+
+def _check_body(cfg: HydroConfig, z_cg: float) -> tuple[Any, Any]:
+    """(body, merged mesh) of the AUH of ``cfg.auh`` (its own mesh) alone, CG at (0, 0, z_cg) m: the checks' body."""
+    auh = AUH(cfg.auh, cfg.water)
+    mesh = auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + cfg.auh.bg_m), name=AUH_NAME)
+    return _rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME), mesh
 
 
 @functools.lru_cache(maxsize=4)
@@ -135,114 +165,7 @@ def _ship_body_cached(ship_cfg: ShipConfig, water: WaterConfig) -> Any:
 
 def _ship_body(ship: Ship) -> Any:
     hull, lid = ship_meshes(ship)
-    cg = ship.center_of_mass
-    return cpt.FloatingBody(mesh=hull, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=cg),
-                            center_of_mass=cg, mass=ship.mass, name=SHIP_NAME)
-
-
-# ------------------------------------------------------------------------------------------------ tasks
-FIELD_STEP_M = 0.25
-"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
-
-TASK_VERSIONS = {"alone": 4, "alone_near": 2, "near": 4, "ship": 4, "inflow": 2}
-"""Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
-
-
-@dataclass(frozen=True)
-class Task:
-    """One cached unit of work."""
-
-    kind: str  # "alone", "alone_near", "near", "ship" or "inflow"
-    index: tuple[int, ...]
-
-    def inputs(self, cfg: HydroConfig) -> dict[str, Any]:
-        """Everything this task's result depends on (its cache key is the hash of it)."""
-        d = cfg.to_dict()
-        common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
-                  "frequencies": d["frequencies"], "method": solver_method(self.kind),
-                  "green_function": GREEN_FUNCTION_PRECISION[solver_method(self.kind)],
-                  "field_step_m": FIELD_STEP_M, "capytaine": cpt.__version__}
-        if self.kind == "alone":
-            return {**common, "auh": d["auh"], "alone_mesh": d["alone_mesh"], "z_m": cfg.alone_z_m[self.index[0]],
-                    "alone_high_frequencies": d["alone_high_frequencies"], "drift": d["drift"],
-                    "drift_method": f"{DRIFT_METHOD}/{GREEN_FUNCTION_PRECISION[DRIFT_METHOD]}"}
-        if self.kind == "alone_near":
-            return {**common, "auh": d["auh"], "z_m": cfg.near_grid.z_m[self.index[0]], "drift": d["drift"]}
-        if self.kind == "near":
-            ng = cfg.near_grid
-            i, j, k = self.index
-            return {**common, "auh": d["auh"], "ship": d["ship"], "headings_deg": d["headings_deg"],
-                    "position_m": [ng.x_m[i], ng.y_m[j], ng.z_m[k]], "drift": d["drift"]}
-        if self.kind == "ship":
-            return {**common, "ship": d["ship"], "headings_deg": d["headings_deg"], "far_grid": d["far_grid"],
-                    "near_flow": [*cfg.near_flow_axes, list(cfg.near_grid.z_m)],
-                    "omega_index": self.index[0]}
-        if self.kind == "inflow":
-            i, j = self.index
-            return {**common, "frequencies": d["inflow_frequencies"], "auh": d["auh"], "ship": d["ship"],
-                    "speed_kn": cfg.inflow_speeds_kn[i],
-                    "position_m": list(cfg.inflow_positions_m[j]), "headings_deg": d["inflow_headings_deg"]}
-        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
-
-    def key(self, cfg: HydroConfig) -> str:
-        """File stem of the task's cache entry: its kind and a hash of its inputs.
-
-        Not its index, which shifts when a grid gains a point.
-        """
-        import json
-
-        h = hashlib.sha256(json.dumps(self.inputs(cfg), sort_keys=True).encode()).hexdigest()[:20]
-        return f"{self.kind}_{h}"
-
-    @property
-    def name(self) -> str:
-        """Short label (kind and index), as a build's assembly refers to it."""
-        return f"{self.kind}_" + "_".join(str(i) for i in self.index)
-
-
-def solver_method(kind: str) -> str:
-    """Capytaine formulation of a kind of task (part of its cache key).
-
-    The AUH's own coefficients (``alone``) come from the direct (potential) formulation, the more accurate on
-    coarse meshes (a deep sphere's added mass on 24 × 48 panels: +0.4 % against +3.5 % for the source one,
-    tests/hydro/test_bem_analytic.py). Every other kind needs the source strengths: the ship-alone solve for its
-    field points, the forward-speed (inflow) solves because Capytaine solves them only so, and the multibody and
-    its AUH-alone reference for the flow on the drift loads' control surface; the ship's increment is the
-    difference of those two, taken in one formulation on one AUH mesh.
-    """
-    return "direct" if kind == "alone" else "indirect"
-
-
-DRIFT_METHOD = "indirect"
-"""Formulation of the AUH-alone solve that gives the drift loads' flow (a second solve; the first is direct)."""
-
-
-def plan_tasks(cfg: HydroConfig) -> list[Task]:
-    """All tasks of a build, the slow multibody ones first so that both workers stay busy."""
-    ng = cfg.near_grid
-    near = [Task("near", (i, j, k)) for i in range(len(ng.x_m)) for j in range(len(ng.y_m))
-            for k in range(len(ng.z_m))]
-    ships = [Task("ship", (i,)) for i in range(cfg.frequencies.count)]
-    alone = [Task("alone", (i,)) for i in range(len(cfg.alone_z_m))]
-    alone += [Task("alone_near", (i,)) for i in range(len(cfg.near_grid.z_m))]
-    inflow = [Task("inflow", (i, j)) for i in range(len(cfg.inflow_speeds_kn))
-              for j in range(len(cfg.inflow_positions_m))]
-    return near + inflow + ships + alone
-
-
-def near_flow_points(cfg: HydroConfig) -> np.ndarray:
-    """The fine flow grid's points (x, y, z) in m, shape (nx·ny·nz, 3), x slowest, z fastest."""
-    ax, ay = cfg.near_flow_axes
-    xx, yy, zz = np.meshgrid(ax, ay, np.asarray(cfg.near_grid.z_m), indexing="ij")
-    return np.stack([xx.ravel(), yy.ravel(), zz.ravel()], axis=1)
-
-
-def far_points_half(cfg: HydroConfig) -> np.ndarray:
-    """Far-grid field points with y ≤ 0 (the rest follows by symmetry), shape (nx·ny_half, 3), m."""
-    ax = cfg.far_grid.axis_m
-    ay = ax[ax <= 0.0]
-    xx, yy = np.meshgrid(ax, ay, indexing="ij")
-    return np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, cfg.far_grid.z_m)], axis=1)
+    return _rigid_body(hull, ship.center_of_mass, ship.mass, SHIP_NAME, lid)
 
 
 def _solve(solver: Any, problems: list[Any], n_threads: int | None) -> list[Any]:
@@ -286,75 +209,11 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
             "diffraction": from_capytaine(dif)}
 
 
-@dataclass(frozen=True)
-class Piece:
-    """One unit of distributed work: a task at one frequency (``part``), or a whole task (``part = None``).
-
-    The multibody, AUH-alone and inflow tasks split by frequency (a position × frequency piece is one
-    Capytaine solve of all its radiation and diffraction problems); the ship-alone task is already one
-    frequency. Each piece is cached on its own, so a lost worker loses one solve at most.
-    """
-
-    task: Task
-    part: int | None
-
-    def key(self, cfg: HydroConfig) -> str:
-        """File stem of the piece's cache entry (the task's key and the frequency index)."""
-        k = self.task.key(cfg)
-        return k if self.part is None else f"{k}_w{self.part:03d}"
-
-    @property
-    def name(self) -> str:
-        """Short label: the task's and the frequency index."""
-        return self.task.name if self.part is None else f"{self.task.name}@w{self.part}"
 
 
-def pieces_of(task: Task, cfg: HydroConfig) -> list[Piece]:
-    """The pieces of ``task``, in frequency order."""
-    if task.kind == "ship":
-        return [Piece(task, None)]
-    if task.kind == "alone":  # the database's band, the high band above it, and A∞ (part = their count)
-        return [Piece(task, k) for k in range(len(cfg.alone_omegas) + 1)]
-    if task.kind in ("near", "alone_near"):  # the multibody and its reference, at the strided frequencies
-        return [Piece(task, k) for k in cfg.near_frequency_indices]
-    n = cfg.inflow_frequencies.count if task.kind == "inflow" else cfg.frequencies.count
-    return [Piece(task, k) for k in range(n)]
-
-
-def plan_pieces(cfg: HydroConfig) -> list[Piece]:
-    """Every piece of a build, task by task in :func:`plan_tasks` order."""
-    return [p for t in plan_tasks(cfg) for p in pieces_of(t, cfg)]
-
-
-def merge_pieces(task: Task, parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    """A task's arrays from its pieces' (stacked along frequency; ``task_seconds`` summed)."""
-    secs = float(sum(float(p.get("task_seconds", 0.0)) for p in parts))
-    extra: dict[str, np.ndarray] = {}
-    if task.kind == "alone":  # the last piece is the infinite frequency
-        extra, parts = {k: v for k, v in parts[-1].items() if k != "task_seconds"}, parts[:-1]
-    if task.kind == "ship":
-        out = dict(parts[0])
-    else:
-        axis = 1 if task.kind == "inflow" else 0  # inflow arrays are (heading, ω, ...)
-        keys = dict.fromkeys(k for p in parts for k in p if k != "task_seconds")
-        # drift forms exist in the database's band only: stacked over the pieces that have them (the first ones)
-        out = {k: np.stack([p[k] for p in parts if k in p], axis=axis) for k in keys}
-    out.update(extra)
-    out["task_seconds"] = np.array(secs)
-    return out
 
 
 _SOLVERS: dict[str, Any] = {}
-
-
-GREEN_FUNCTION_PRECISION = {"direct": "float64", "indirect": "float32"}
-"""Arithmetic of Capytaine's Green function per formulation (part of every piece's cache key).
-
-The source formulation solves the multibody, ship and current pieces, nine in ten of a build's time; in single
-precision a multibody piece takes 0.44 s against 0.53 s, and its coefficients, loads and drift forms move by at
-most 1.3e-5 of their largest value (the database stores float32 anyway). The AUH alone's own coefficients, cheap,
-stay in double precision.
-"""
 
 
 def _solver(method: str) -> Any:
@@ -441,7 +300,7 @@ def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None)
     if part < cfg.frequencies.count:
         src_solver = _solver(DRIFT_METHOD)
         res = _solve(src_solver, pbs, n_threads)
-        cs = _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+        cs = config_control_surface(cfg, (0.0, 0.0, z), near_ship=False)
         vel = _surface_velocity(src_solver, res, pbs, cs.points)
         wave, motions = vel[-1], _auh_motion_fields(vel, res, None)
         dr = cfg.drift
@@ -451,26 +310,6 @@ def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None)
         out["drift_wr"] = surface_qtf(wave[None], cs, cg, rho, right=motions)[:, 0, :]  # (6, 5)
         out["drift_rr"] = surface_qtf(motions, cs, cg, rho)  # (6, 5, 5)
     return out
-
-
-def _control_surface(cfg: HydroConfig, cg_s: tuple[float, float, float], near_ship: bool) -> ControlSurface:
-    """The drift loads' control surface about the AUH with its CG at ``cg_s`` (m, ship frame), checked."""
-    auh, dr = AUH(cfg.auh, cfg.water), cfg.drift
-    hull = (0.5 * cfg.ship.length_m, 0.5 * cfg.ship.beam_m, cfg.ship.draft_m) if near_ship else None
-    center = np.asarray(cg_s, dtype=float) + np.array([0.0, 0.0, cfg.auh.bg_m])
-    return auh_control_surface(center, dr.radius_m, dr.half_height_m, dr.n_polar, dr.n_azimuth, auh.radius,
-                               auh.half_height, dr.clearance_m, cfg.water.depth_m, hull)
-
-
-def check_control_surfaces(cfg: HydroConfig) -> None:
-    """Raise ``ValueError`` (naming it) if a drift control surface of ``cfg`` would leave the water."""
-    for z in cfg.alone_z_m:
-        _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
-    for z in cfg.near_grid.z_m:
-        _control_surface(cfg, (0.0, 0.0, z), near_ship=False)
-        for x in cfg.near_grid.x_m:
-            for y in cfg.near_grid.y_m:
-                _control_surface(cfg, (x, y, z), near_ship=True)
 
 
 def _surface_velocity(solver: Any, results: list[Any], problems: list[Any], points: np.ndarray) -> np.ndarray:
@@ -520,7 +359,7 @@ def _auh_motion_fields(vel: np.ndarray, results: list[Any], body_name: str | Non
 def _drift_forms(solver: Any, results: list[Any], problems: list[Any], body_name: str | None, cfg: HydroConfig,
                  cg_s: tuple[float, float, float]) -> np.ndarray:
     """Drift form (6, 6, 6) of an AUH-alone solve at heading 0 over (wave, surge … pitch)."""
-    cs = _control_surface(cfg, cg_s, near_ship=False)
+    cs = config_control_surface(cfg, cg_s, near_ship=False)
     vel = _surface_velocity(solver, results, problems, cs.points)
     basis = np.concatenate([vel[-1:], _auh_motion_fields(vel, results, body_name)])
     return surface_qtf(basis, cs, np.asarray(cg_s, dtype=float), cfg.water.rho_kg_m3)
@@ -534,7 +373,7 @@ def _near_drift(solver: Any, results: list[Any], problems: list[Any], cfg: Hydro
     frame's origin; S, the ship's radiation per unit ship motion; A, the AUH's (surge … pitch). The ship's RAO,
     known only once the ship pieces are done, combines W and S when the database is assembled.
     """
-    cs = _control_surface(cfg, pos, near_ship=True)
+    cs = config_control_surface(cfg, pos, near_ship=True)
     vel = _surface_velocity(solver, results, problems, cs.points)
     nh = len(cfg.all_headings_rad)
     index = {r.radiating_dof: i for i, r in enumerate(results) if hasattr(r, "radiating_dof")}
@@ -561,15 +400,8 @@ def _alone_body_cached(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float) -> A
 
 def _alone_body(auh: AUH, z_cg: float) -> Any:
     """The AUH alone with its CG at (0, 0, z_cg), on the (faster) axisymmetric mesh."""
-    cg = np.array([0.0, 0.0, z_cg])
     mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.cfg.bg_m))
-    return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
-                            mass=auh.mass, name=AUH_NAME)
-
-
-def capytaine_version() -> str:
-    """The Capytaine version (for provenance: other modules do not import Capytaine)."""
-    return str(cpt.__version__)
+    return _rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
 
 
 class AloneDrift(NamedTuple):
@@ -598,17 +430,14 @@ def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[
     with Capytaine's velocities on the panels. A check of the database's method; :func:`far_field_drift` is a
     third, independent route.
     """
-    auh = AUH(cfg.auh, cfg.water)
     cg = np.array([0.0, 0.0, z_cg])
-    mesh = auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + cfg.auh.bg_m), name="auh")
-    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
-                            mass=auh.mass, name=AUH_NAME)
+    body, mesh = _check_body(cfg, z_cg)
     solver = _solver("indirect")
     nh = len(headings)
     pbs = _problems(body, omega, np.asarray(headings, dtype=float), cfg)
     res = _solve(solver, pbs, 1)
     d = _split(res, None, None, nh, omega, pbs)
-    cs = surface if surface is not None else _control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
+    cs = surface if surface is not None else config_control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
     vel = _surface_velocity(solver, res, pbs, cs.points)
     index = {r.radiating_dof: i for i, r in enumerate(res) if hasattr(r, "radiating_dof")}
     rows = list(range(len(res) - nh, len(res))) + [index[capytaine_dof_name(dd)] for dd in DOF_NAMES[:MOTIONS]]
@@ -625,45 +454,6 @@ def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[
     return AloneDrift(d["added_mass"], d["damping"], d["froude_krylov"] + d["diffraction"], form, nb, ne)
 
 
-def direct_solve(cfg: HydroConfig, pos_s: tuple[float, float, float], omega: float) -> dict[str, np.ndarray]:
-    """Everything the database would give at an arbitrary position and frequency, solved there directly.
-
-    The multibody at ``pos_s`` (m, ship frame) exactly as a near piece (its coefficients, its coupling to the ship's
-    motion, its excitation for every heading with the phase at the ship frame's origin, its drift blocks); the AUH
-    alone on the multibody's AUH mesh and on the fine mesh at the same depth; the ship alone. What checks the
-    database's interpolation and its far-field models against the truth (tests/hydro/test_database_direct.py).
-    """
-    headings = cfg.all_headings_rad
-    solver = _solver("indirect")
-    body = _multibody(cfg.auh, cfg.ship, cfg.water, tuple(float(v) for v in pos_s))
-    pbs = _problems(body, omega, headings, cfg)
-    res = _solve(solver, pbs, 1)
-    own = _split(res, AUH_NAME, AUH_NAME, len(headings), omega, pbs)
-    cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), omega, pbs, loads=False)
-    out = {"added_mass": own["added_mass"], "damping": own["damping"], "coupling_added_mass": cross["added_mass"],
-           "coupling_damping": cross["damping"], "excitation": own["froude_krylov"] + own["diffraction"]}
-    out.update(_near_drift(solver, res, pbs, cfg, (float(pos_s[0]), float(pos_s[1]), float(pos_s[2]))))
-    z = float(pos_s[2])
-    coarse = _alone_body_cached(cfg.auh, cfg.water, z)
-    pbc = _problems(coarse, omega, np.array([0.0]), cfg)
-    rc = _solve(_solver(solver_method("alone_near")), pbc, 1)
-    dc = _split(rc, None, None, 1, omega, pbc)
-    out.update(coarse_added_mass=dc["added_mass"], coarse_damping=dc["damping"],
-               coarse_excitation=(dc["froude_krylov"] + dc["diffraction"])[0])
-    fine_cfg = dataclasses.replace(cfg.auh, n_profile=cfg.alone_mesh.n_profile, n_theta=cfg.alone_mesh.n_theta)
-    fine = _alone_body_cached(fine_cfg, cfg.water, z)
-    pbf = _problems(fine, omega, np.array([0.0]), cfg)
-    df = _split(_solve(_solver("direct"), pbf, 1), None, None, 1, omega, pbf)
-    out.update(fine_added_mass=df["added_mass"], fine_damping=df["damping"],
-               fine_excitation=(df["froude_krylov"] + df["diffraction"])[0])
-    ship = _ship_body(Ship(cfg.ship, cfg.water))
-    pbs_s = _problems(ship, omega, headings, cfg)
-    ds_ = _split(_solve(_solver(solver_method("ship")), pbs_s, 1), None, None, len(headings), omega, pbs_s)
-    out.update(ship_added_mass=ds_["added_mass"], ship_damping=ds_["damping"],
-               ship_excitation=ds_["froude_krylov"] + ds_["diffraction"])
-    return out
-
-
 def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float, rao: np.ndarray) -> np.ndarray:
     """Capytaine's far-field (Maruo–Newman, Kochin-function) mean drift: (F_x, F_y, M_z) per m² of wave amplitude.
 
@@ -674,11 +464,7 @@ def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float,
     import xarray as xr
     from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
 
-    auh = AUH(cfg.auh, cfg.water)
-    cg = np.array([0.0, 0.0, z_cg])
-    mesh = auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + cfg.auh.bg_m), name="auh")
-    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=cg), center_of_mass=cg,
-                            mass=auh.mass, name=AUH_NAME)
+    body, _ = _check_body(cfg, z_cg)
     names = [capytaine_dof_name(dd) for dd in DOF_NAMES]
     w = cfg.water
     theta = np.linspace(-0.5, 2 * np.pi + 0.5, 721)  # Capytaine asks the headings strictly inside the range
@@ -774,92 +560,6 @@ def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, n
     return out
 
 
-# ------------------------------------------------------------------------------------------------ cache
-def _save_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **arrays)  # type: ignore[arg-type]
-    os.replace(tmp, path)
-
-
-def solve_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:
-    """One piece with ``n_threads`` BLAS/OpenMP threads, its wall time in ``task_seconds`` (a worker's job)."""
-    from threadpoolctl import threadpool_limits
-
-    t0 = time.perf_counter()
-    with threadpool_limits(limits=n_threads):
-        arrays = run_piece(piece, cfg, n_threads=None)
-    arrays["task_seconds"] = np.array(time.perf_counter() - t0)
-    return arrays
-
-
-def _solve_item(item: tuple[Piece, HydroConfig, int]) -> dict[str, np.ndarray]:
-    return solve_piece(*item)
-
-
-def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: bool = True, backend: str = "local",
-              address: str | None = None, max_retries: int = 2,
-              solve: Callable[[tuple[Piece, HydroConfig, int]], dict[str, np.ndarray]] | None = None,
-              ) -> tuple[Path, dict[str, float]]:
-    """Solve every piece of ``cfg`` not yet in the cache; return the cache folder and per-piece seconds.
-
-    A piece's cache entry is named by the hash of its task's inputs (:meth:`Task.inputs`) and its frequency
-    index, so changing one part of a configuration recomputes only what depends on it, and a stopped build
-    resumes. Workers only solve; this process writes each result into the cache (atomically) as it arrives,
-    so a cluster needs no shared file system.
-
-    Parameters
-    ----------
-    cfg : HydroConfig
-        The build.
-    cache_root : Path
-        The cache folder (created if missing).
-    n_jobs : int
-        Local worker processes (``backend="local"``).
-    progress : bool
-        Show a progress bar.
-    backend : {"local", "ray"}
-        ``ray``: one Ray task per piece (1 CPU each); see :mod:`hydro.distributed`.
-    address : str, optional
-        The Ray cluster (default ``RAY_ADDRESS``, else a private local instance).
-    max_retries : int
-        Retries of a failed piece (on Ray, also of one whose worker died).
-    solve : callable, optional
-        Solves one ``(piece, cfg, n_threads)`` item (default :func:`solve_piece`; tests inject faults here).
-    """
-    from tqdm.auto import tqdm
-
-    from hydro.distributed import check_backend, map_unordered
-
-    check_backend(backend)
-    check_control_surfaces(cfg)
-    cache = cache_root
-    cache.mkdir(parents=True, exist_ok=True)
-    pieces = plan_pieces(cfg)
-    todo = [p for p in pieces if not (cache / f"{p.key(cfg)}.npz").exists()]
-    timings: dict[str, float] = {}
-    n_threads = 1 if backend == "ray" else max(1, (os.cpu_count() or 2) // max(1, n_jobs))
-    bar = tqdm(total=len(pieces), initial=len(pieces) - len(todo), desc=f"BEM pieces ({backend})", unit="piece",
-               disable=not progress)
-    results = map_unordered(solve or _solve_item, [(p, cfg, n_threads) for p in todo], backend=backend,
-                            jobs=n_jobs, address=address, max_retries=max_retries, labels=[p.name for p in todo])
-    for i, arrays in results:
-        piece = todo[i]
-        _save_atomic(cache / f"{piece.key(cfg)}.npz", arrays)
-        timings[piece.name] = float(arrays.get("task_seconds", 0.0))
-        bar.update(1)
-        bar.set_postfix_str(piece.name)
-    bar.close()
-    return cache, timings
-
-
-def load_task(cache: Path, task: Task, cfg: HydroConfig) -> dict[str, np.ndarray]:
-    """Arrays of one finished task (its pieces merged)."""
-    parts = []
-    for piece in pieces_of(task, cfg):
-        with np.load(cache / f"{piece.key(cfg)}.npz") as f:
-            parts.append({k: f[k] for k in f.files})
-    return merge_pieces(task, parts)
-
 
 def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:
     """Panel counts and hashes of the meshes a build uses."""
@@ -873,4 +573,4 @@ def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:
             "auh_alone_panels": int(fine.nb_faces), "auh_alone_mesh_sha256": mesh_sha256(fine),
             "ship_panels": int(hull.nb_faces), "ship_mesh_sha256": mesh_sha256(hull),
             "ship_lid_panels": int(lid.nb_faces), "ship_lid_sha256": mesh_sha256(lid),
-            "auh_mesh_volume_m3": float(am.volume), "capytaine_version": cpt.__version__}
+            "auh_mesh_volume_m3": float(am.volume), "capytaine_version": capytaine_version()}

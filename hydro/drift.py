@@ -46,6 +46,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydro.bodies import AUH
+from hydro.config import HydroConfig
+
 MOTIONS = 5
 """Motion DOFs of the quadratic form: surge, sway, heave, roll, pitch (yaw moves no water)."""
 
@@ -154,9 +157,7 @@ def rotated_fields(velocity: np.ndarray, n_polar: int, n_azimuth: int, steps: in
     shape = v.shape
     grid = v.reshape(shape[:-2] + (n_polar, n_azimuth, 3))
     moved = np.roll(grid, steps, axis=-2)
-    th = 2.0 * math.pi * steps / n_azimuth
-    c, s = math.cos(th), math.sin(th)
-    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    rot = rotation_about_z(2.0 * math.pi * steps / n_azimuth)[:3, :3]
     return np.asarray(np.einsum("ij,...j->...i", rot, moved).reshape(shape))
 
 
@@ -337,3 +338,24 @@ def with_ship_motion(blocks: dict[str, np.ndarray], xi_ship: np.ndarray, phase: 
           + np.real(np.einsum("...hs,...ist,...ht->...hi", np.conj(xi), blocks["drift_ss"], xi)))
     wr = (blocks["drift_wa"] + np.einsum("...hs,...isb->...hib", np.conj(xi), blocks["drift_sa"]))
     return ww, wr * np.conj(1.0 / np.asarray(phase))[..., None, None]
+
+
+def config_control_surface(cfg: HydroConfig, cg_s: tuple[float, float, float], near_ship: bool
+                           ) -> ControlSurface:
+    """The drift loads' control surface about the AUH with its CG at ``cg_s`` (m, ship frame), checked."""
+    auh, dr = AUH(cfg.auh, cfg.water), cfg.drift
+    hull = (0.5 * cfg.ship.length_m, 0.5 * cfg.ship.beam_m, cfg.ship.draft_m) if near_ship else None
+    center = np.asarray(cg_s, dtype=float) + np.array([0.0, 0.0, cfg.auh.bg_m])
+    return auh_control_surface(center, dr.radius_m, dr.half_height_m, dr.n_polar, dr.n_azimuth, auh.radius,
+                               auh.half_height, dr.clearance_m, cfg.water.depth_m, hull)
+
+
+def check_control_surfaces(cfg: HydroConfig) -> None:
+    """Raise ``ValueError`` (naming it) if a drift control surface of ``cfg`` would leave the water."""
+    for z in cfg.alone_z_m:
+        config_control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+    for z in cfg.near_grid.z_m:
+        config_control_surface(cfg, (0.0, 0.0, z), near_ship=False)
+        for x in cfg.near_grid.x_m:
+            for y in cfg.near_grid.y_m:
+                config_control_surface(cfg, (x, y, z), near_ship=True)

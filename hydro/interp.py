@@ -46,7 +46,7 @@ def bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np.
 def interp_axis(values: np.ndarray, x: np.ndarray, x_new: np.ndarray, axis: int) -> np.ndarray:
     """``values`` sampled at ascending ``x`` along ``axis``, linearly interpolated at ``x_new`` (inside x's range).
 
-    Returns the array itself when ``x_new`` equals ``x``.
+    Returns the array itself when ``x_new`` equals ``x`` (to round-off: stored axes are float32).
     """
     x, x_new = np.asarray(x, dtype=float), np.asarray(x_new, dtype=float)
     if x.shape == x_new.shape and np.allclose(x, x_new):

@@ -1,4 +1,4 @@
-"""Node tables (:func:`hydro.vehicle.node_table`) on disk, so that a large operating area is computed once.
+"""Node tables (:func:`hydro.vehicle_table.node_table`) on disk, so that a large operating area is computed once.
 
 A table over the environments' operating area takes minutes (tens of milliseconds per node and heading);
 every later process loads it in well under a second. An entry's name is a hash of everything it depends
@@ -22,13 +22,12 @@ import numpy as np
 
 if TYPE_CHECKING:
     from hydro.database import HydroDatabase
-    from hydro.vehicle import NodeTable
+    from hydro.vehicle_table import NodeTable
 
 LOG = logging.getLogger(__name__)
-_SOURCES = ("radiation.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py", "config.py")
-"""Modules whose code determines a table's values (with :data:`_FUNCTIONS` of hydro.vehicle)."""
-_FUNCTIONS = ("_box_axis", "_node_coefficients", "table_z_top", "check_table_axes", "_compute_node_table",
-              "_fill_invalid", "depth_factor_vec", "NodeTable", "_node_block", "_map_node_blocks")
+_SOURCES = ("vehicle_table.py", "radiation.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py",
+            "config.py", "interp.py", "motion.py")
+"""Modules whose code determines a table's values."""
 
 
 def default_cache_dir() -> Path:
@@ -38,16 +37,10 @@ def default_cache_dir() -> Path:
 
 
 def _code_hash() -> str:
-    import inspect
-
-    from hydro import vehicle
-
     h = hashlib.sha256()
     here = Path(__file__).parent
     for name in _SOURCES:
         h.update((here / name).read_bytes())
-    for fn in _FUNCTIONS:
-        h.update(inspect.getsource(getattr(vehicle, fn)).encode())
     return h.hexdigest()
 
 
@@ -66,7 +59,7 @@ def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[flo
 def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
          alone: bool) -> NodeTable | None:
     """The cached table, or ``None`` if there is none (or it cannot be read)."""
-    from hydro.vehicle import NodeTable
+    from hydro.vehicle_table import NodeTable
 
     path = Path(cache_dir) / entry_name(db, axes, heads, alone)
     if not path.is_file():

@@ -56,7 +56,7 @@ GROUPS = ((0, 1, 2), (3, 4))
 
 @pytest.fixture(scope="module")
 def direct(default_db):  # type: ignore[no-untyped-def]
-    from hydro.bem import direct_solve
+    from hydro.bem_checks import direct_solve
 
     return {(name, w): direct_solve(default_db.cfg, pos, w) for name, pos in POINTS.items() for w in OMEGAS}
 

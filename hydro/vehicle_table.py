@@ -1,0 +1,291 @@
+"""The node table of the time-domain model: the database's coefficients on a box of nodes around the start.
+
+At every node (ship frame, m) and heading: A∞ and the shared-pole radiation fit (:mod:`hydro.radiation`), and the
+wave-load envelopes per stored ω (incident, scattered, radiated by the ship's RAO motion), each divided by the
+wave's depth decay; :func:`hydro.vehicle.build_vehicle_model` turns a table into the kernel's arrays for one sea.
+Cached in memory here and on disk by :mod:`hydro.tablecache`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from hydro.conventions import incident_phase
+from hydro.database import HydroDatabase
+from hydro.farfield import depth_factor, outgoing_phase, rotate_axisymmetric
+from hydro.radiation import added_mass_infinite, fit_radiation
+from hydro.simconfig import SimConfig
+
+
+def _box_axis(centre: float, half: float, spacing: float, lo: float, hi: float) -> np.ndarray:
+    n = int(math.floor(half / spacing + 1e-9))
+    ax = centre + spacing * np.arange(-n, n + 1)
+    ax = ax[(ax >= lo - 1e-9) & (ax <= hi + 1e-9)]
+    return ax if len(ax) else np.array([centre])
+
+
+def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: bool
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At one node and heading, per stored ω: A, B, incident-part, scattered and outgoing envelopes, coupling.
+
+    The envelopes are what the database itself interpolates in ω, so linear interpolation of them to the
+    components' frequencies reproduces :meth:`HydroDatabase.coefficients` at those frequencies.
+    """
+    nw = len(db.omegas)
+    a, b = np.empty((nw, 6, 6)), np.empty((nw, 6, 6))
+    inc, es, eo = (np.zeros((nw, 6), dtype=complex) for _ in range(3))
+    cpl = np.zeros((nw, 6, 6), dtype=complex)
+    w_near = 0.0 if alone else db.blend_weight(p[0], p[1])
+    for iw, w in enumerate(db.omegas):
+        w = float(w)
+        k = float(db.k[iw])
+        ip = complex(incident_phase(k, heading, p[0], p[1]))
+        sp = complex(db.scatter_phase(k, heading, p[0], p[1]))
+        op = complex(outgoing_phase(k, float(db.ship.horizontal_distance(p[0], p[1]))))
+        al = db.coefficients(p, w, heading, model="alone")
+        inc[iw] = al.excitation / ip
+        if alone:
+            a[iw], b[iw] = al.added_mass, al.damping
+            continue
+        c = db.coefficients(p, w, heading, model="blend")
+        a[iw], b[iw] = c.added_mass, c.damping
+        cpl[iw] = c.coupling / op
+        if w_near >= 1.0:
+            es[iw] = (c.excitation - al.excitation) / sp
+        elif w_near <= 0.0:
+            eo[iw] = (c.excitation - al.excitation) / op
+        else:
+            near = db.coefficients(p, w, heading, model="near")
+            far = db.coefficients(p, w, heading, model="far")
+            es[iw] = w_near * (near.excitation - al.excitation) / sp
+            eo[iw] = (1.0 - w_near) * (far.excitation - al.excitation) / op
+    return a, b, inc, es, eo, cpl
+
+
+class NodeTable(NamedTuple):
+    """The sea-independent part of a coefficient table (built once per box and heading set, cached).
+
+    Per node: the radiation fit and A∞; per heading: the load envelopes at the database's frequencies.
+    :func:`build_vehicle_model` turns it into a :class:`VehicleModel` for any sea in a fraction of a second.
+    """
+
+    xs: np.ndarray
+    ys: np.ndarray
+    zs: np.ndarray
+    a_inf: np.ndarray
+    """(nx, ny, nz, 6, 6)."""
+    rad: np.ndarray
+    """(nx, ny, nz, J, 6, 6)."""
+    sigma: np.ndarray
+    omc: np.ndarray
+    inc: dict[float, np.ndarray]
+    """heading → AUH-alone load relative to the incident wave (nz, nω, 6)."""
+    env_s: dict[float, np.ndarray]
+    """heading → scattered-load envelope (nx, ny, nz, nω, 6)."""
+    env_o: dict[float, np.ndarray]
+    """heading → outgoing-phase envelope of the far model's scattered load (nx, ny, nz, nω, 6)."""
+    cpl: dict[float, np.ndarray]
+    """heading → coupling envelope, force per unit ship motion (nx, ny, nz, nω, 6, 6)."""
+
+
+_NODE_TABLES: dict[tuple, NodeTable] = {}
+_NODE_TABLES_MAX = 8
+
+
+def table_z_top(db: HydroDatabase) -> float:
+    """The highest CG depth (m, ship frame) at which the upright AUH stays below the mean surface."""
+    return -(db.cfg.auh.bg_m + 0.5 * db.cfg.auh.height_m) - 1e-3
+
+
+def check_table_axes(db: HydroDatabase, axes: Sequence[Sequence[float] | np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Explicit table axes (x, y, z in m, ship frame) as ascending arrays inside the database, or ``ValueError``."""
+    if len(axes) != 3:
+        raise ValueError(f"table axes must be three (x, y, z), got {len(axes)}")
+    fx, fy = db.far_axes
+    bounds = ((float(fx[0]), float(fx[-1])), (float(fy[0]), float(fy[-1])), (float(db.alone_z[0]), table_z_top(db)))
+    out = []
+    for name, ax, (lo, hi) in zip("xyz", axes, bounds, strict=True):
+        a = np.asarray(ax, dtype=float)
+        if a.ndim != 1 or not len(a) or not np.all(np.isfinite(a)) or np.any(np.diff(a) <= 0.0):
+            raise ValueError(f"table axis {name} must be a non-empty ascending list of finite values (m), got {a}")
+        if a[0] < lo - 1e-9 or a[-1] > hi + 1e-9:
+            raise ValueError(f"table axis {name} spans [{a[0]:g}, {a[-1]:g}] m; allowed: within [{lo:g}, {hi:g}] m "
+                             f"(the database's extent{', below the surface' if name == 'z' else ''})")
+        out.append(np.ascontiguousarray(a))
+    return tuple(out)
+
+
+def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.ndarray, headings: Sequence[float],
+               *, alone: bool = False, progress: bool = False,
+               axes: Sequence[Sequence[float] | np.ndarray] | None = None,
+               cache_dir: str | Path | None = None) -> NodeTable:
+    """The coefficient nodes of ``cfg.table``'s box around ``start_s`` for the wave ``headings`` (rad), cached.
+
+    ``axes`` (x, y, z node positions, m, ship frame) replace the box when given: an operating area that
+    follows the database's own grid. Nodes the AUH cannot occupy (in the hull, above the surface) take the
+    values of the nearest valid node: it cannot reach them without the collision that ends a simulation.
+    Tables are kept in memory per process and, with ``cache_dir``, on disk (:mod:`hydro.tablecache`).
+    """
+    heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
+    for h in heads:
+        db.check_heading(h)
+    if axes is None:
+        p0 = db.check_position(start_s)
+        tc = cfg.table
+        fx, fy = db.far_axes
+        xs = _box_axis(p0[0], tc.half_width_m, tc.spacing_m, float(fx[0]), float(fx[-1]))
+        ys = _box_axis(p0[1], tc.half_width_m, tc.spacing_m, float(fy[0]), float(fy[-1]))
+        zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), table_z_top(db))
+    else:
+        xs, ys, zs = check_table_axes(db, axes)
+    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone)
+    hit = _NODE_TABLES.get(key)
+    if hit is not None:
+        return hit
+    if cache_dir is not None:
+        from hydro import tablecache
+
+        hit = tablecache.load(cache_dir, db, (xs, ys, zs), heads, alone)
+        if hit is not None:
+            _remember(key, hit)
+            return hit
+    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress)
+    _remember(key, out)
+    if cache_dir is not None:
+        tablecache.save(cache_dir, db, (xs, ys, zs), heads, alone, out)
+    return out
+
+
+def _remember(key: tuple, table: NodeTable) -> None:
+    if len(_NODE_TABLES) >= _NODE_TABLES_MAX:
+        _NODE_TABLES.pop(next(iter(_NODE_TABLES)))
+    _NODE_TABLES[key] = table
+
+
+NODE_BLOCK = 32
+"""Nodes per unit of work when a large table is computed in worker processes."""
+_FORK_DB: list[HydroDatabase] = []
+
+
+def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool) -> list:
+    """Per point: None (in the hull, above the surface) or (A, B, [per heading: inc, scattered, outgoing, coupling])."""
+    db = _FORK_DB[0]
+    out: list = []
+    for p in points:
+        try:
+            db.check_position(p)
+        except ValueError:
+            out.append(None)
+            continue
+        per_head = []
+        a = b = None
+        for h in heads:
+            a, b, inc_h, es, eo, cp = _node_coefficients(db, p, h, alone)
+            per_head.append((inc_h, es, eo, cp))
+        out.append((a, b, per_head))
+    return out
+
+
+def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool):
+    """Yield (block index list, rows) for every block: in forked worker processes when the table is large."""
+    import os
+
+    starts = np.cumsum([0] + [len(b) for b in blocks])
+    work = int(starts[-1]) * max(len(heads), 1)
+    workers = min(os.cpu_count() or 1, len(blocks))
+    _FORK_DB[:] = [db]
+    if work < 400 or workers < 2:
+        for k, blk in enumerate(blocks):
+            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
+        futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
+        for k, fut in enumerate(futures):
+            yield list(range(starts[k], starts[k + 1])), fut.result()
+
+
+def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
+                        alone: bool, progress: bool) -> NodeTable:
+    nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
+    valid = np.zeros((nx, ny, nz), dtype=bool)
+    a_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
+    b_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
+    inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
+    env_s = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
+    env_o = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
+    cpl = {h: np.zeros((nx, ny, nz, nw, 6, 6), dtype=complex) for h in heads}
+    idx = [(i, j, m) for i in range(nx) for j in range(ny) for m in range(nz)]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
+    points = [np.array([xs[i], ys[j], zs[m]]) for i, j, m in idx]
+    blocks = [list(range(k, min(k + NODE_BLOCK, len(idx)))) for k in range(0, len(idx), NODE_BLOCK)]
+    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone):
+        for n, row in zip(block, rows, strict=True):
+            if bar is not None:
+                bar.update(len(heads))
+            if row is None:
+                continue
+            i, j, m = idx[n]
+            valid[i, j, m] = True
+            a_nodes[i, j, m], b_nodes[i, j, m] = row[0], row[1]  # A and B do not depend on the heading
+            for h, (inc_h, es, eo, cp) in zip(heads, row[2], strict=True):
+                inc[h][m], env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = inc_h, es, eo, cp
+    if bar is not None:
+        bar.close()
+    if not valid.any():
+        raise ValueError(f"no valid node in the coefficient table x {xs[[0, -1]].tolist()}, y {ys[[0, -1]].tolist()}, "
+                         f"z {zs[[0, -1]].tolist()} m: every node is in the hull or above the surface")
+    # divide out the wave's depth decay f(k, z) at the stored frequencies, as the database does for its
+    # envelopes: the loads vary like e^{kz}, which linear interpolation in z would miss by ~3 % at 3 rad/s
+    # between nodes 0.5 m apart; the kernel multiplies f back in at the actual depth
+    decay = np.stack([depth_factor_vec(db.k, float(z), db.cfg.water.depth_m) for z in zs])  # (nz, nω)
+    for h in heads:
+        env_s[h] /= decay[None, None, :, :, None]
+        env_o[h] /= decay[None, None, :, :, None]
+        cpl[h] /= decay[None, None, :, :, None, None]
+    _fill_invalid(valid, (a_nodes, b_nodes, *env_s.values(), *env_o.values(), *cpl.values()))
+    for h in heads:  # the AUH-alone part needs no valid node: every depth layer, even one the hull blocks
+        for m, z in enumerate(zs):
+            for iw in range(nw):
+                inc[h][m, iw] = rotate_axisymmetric(db.alone_coefficients(iw, float(z))[2], h) / decay[m, iw]
+    a_inf = np.zeros((nx, ny, nz, 6, 6))
+    fits = []
+    seen: dict[bytes, tuple] = {}  # nodes with the same A(ω), B(ω) (far from the hull: the AUH alone) share a fit
+    for i, j, m in idx:
+        a, b = a_nodes[i, j, m], b_nodes[i, j, m]
+        sig = a.tobytes() + b.tobytes()
+        if sig not in seen:
+            ainf = added_mass_infinite(db.omegas, a, b, t_max_s=60.0, dt_s=0.05).value
+            seen[sig] = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
+        a_inf[i, j, m], fit = seen[sig]
+        fits.append(fit)
+    rad_c = np.stack([f.coeff for f in fits]).reshape(nx, ny, nz, len(fits[0].sigma), 6, 6)
+    return NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), np.asarray(fits[0].sigma, dtype=float),
+                     np.asarray(fits[0].omega_c, dtype=float), inc, env_s, env_o, cpl)
+
+
+
+def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
+    """Copy the nearest valid node's values into invalid nodes (index distance)."""
+    good = np.argwhere(valid)
+    for bad in np.argwhere(~valid):
+        src = good[np.argmin(((good - bad) ** 2).sum(axis=1))]
+        for arr in arrays:
+            arr[tuple(bad)] = arr[tuple(src)]
+
+
+
+def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """The wave's depth decay f(z) for wavenumbers ``k`` (the numpy form of the kernel's)."""
+    return np.array([float(depth_factor(float(kk), z, depth)) for kk in k])
