@@ -21,13 +21,36 @@ TARGET_S = 25 * 60
 """The build budget (issue 14: ≤ 25 min on 2 cores)."""
 
 
+def yardstick(cfg) -> float:  # type: ignore[no-untyped-def]
+    """Seconds one multibody piece (mid-grid position, top frequency) takes here: best of 3 after a warm-up.
+
+    Timings on these machines vary by up to 2× (between machines, and on one machine over an hour); the build's
+    wall time over this figure is comparable across them.
+    """
+    from hydro import bem
+
+    ng = cfg.near_grid
+    piece = bem.Piece(bem.Task("near", (len(ng.x_m) // 2, len(ng.y_m) // 2, 0)), cfg.frequencies.count - 1)
+    bem.run_piece(piece, cfg)
+    times = []
+    for _ in range(3):
+        t = time.perf_counter()
+        bem.run_piece(piece, cfg)
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--config", type=Path, default=Path("configs/hydro/default.yaml"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--db", type=Path, default=None, help="skip the build and time this database only")
     ap.add_argument("--keep", type=Path, default=None, help="copy the freshly built database here")
+    ap.add_argument("--cache", type=Path, default=None,
+                    help="build into this (new or empty) cache folder and keep it, rather than a temporary one")
     args = ap.parse_args()
+    if args.cache is not None and args.cache.exists() and any(args.cache.iterdir()):
+        raise ValueError(f"--cache {args.cache} is not empty; a full build needs an empty cache")
 
     from hydro.config import load_hydro_config
     from hydro.database import HydroDatabase
@@ -39,14 +62,18 @@ def main() -> None:
             from hydro import bem
             from hydro.build import build_database
 
+            yard = yardstick(cfg)
+            print(f"yardstick (this machine, now): one multibody piece solves in {yard:.3f} s (best of 3)")
             t0 = time.perf_counter()
-            path, _ = build_database(cfg, Path(tmp) / "db.nc", Path(tmp) / "cache", n_jobs=args.jobs)
+            cache = args.cache if args.cache is not None else Path(tmp) / "cache"
+            path, _ = build_database(cfg, Path(tmp) / "db.nc", cache, n_jobs=args.jobs)
             wall = time.perf_counter() - t0
             per_kind: dict[str, list[float]] = {}
             for pc in bem.plan_pieces(cfg):
-                with np.load(Path(tmp) / "cache" / f"{pc.key(cfg)}.npz") as f:
+                with np.load(cache / f"{pc.key(cfg)}.npz") as f:
                     per_kind.setdefault(pc.task.kind, []).append(float(f["task_seconds"]))
-            print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 25 min budget")
+            print(f"full build: {wall:.0f} s wall on {args.jobs} workers = {wall / TARGET_S:.2f} × the 25 min budget"
+                  f" = {wall / yard:.0f} yardstick pieces")
             for kind, secs in per_kind.items():
                 print(f"  {kind:10s}: {len(secs):4d} pieces, {np.mean(secs):6.1f} s each, {np.sum(secs):7.0f} s in all")
             print(f"  database size: {path.stat().st_size / 1e6:.1f} MB")

@@ -25,6 +25,7 @@ import numpy as np
 os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(Path.cwd() / ".cache" / "capytaine"))
 import capytaine as cpt  # noqa: E402
 from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity, froude_krylov_force  # noqa: E402
+from capytaine.bem.engines import DefaultMatrixEngine  # noqa: E402
 
 from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cache layer, re-exported)
     DRIFT_METHOD,
@@ -80,13 +81,25 @@ def auh_mesh(auh: AUH, center_s: tuple[float, float, float] | None = None) -> An
     which Capytaine solves 4–10× faster; with it, a plain mesh (``RotationSymmetricMesh.translated``
     drops a negative y shift in Capytaine 3.0, so the merged mesh is translated instead).
     """
+    mesh, merged = _auh_meshes(auh.cfg, auh.water)
+    if center_s is None:
+        return mesh
+    return merged.translated(np.asarray(center_s, dtype=float), name="auh")
+
+
+@functools.lru_cache(maxsize=8)
+def _auh_meshes(auh_cfg: AUHConfig, water: WaterConfig) -> tuple[Any, Any]:
+    """The AUH's axisymmetric mesh at the origin and its merged (plain) form, built once per process.
+
+    Meshing and merging take 0.16 s, as long as a third of a multibody piece; every position translates the merged
+    one (the same vertices as meshing there anew).
+    """
+    auh = AUH(auh_cfg, water)
     meridian = auh.meridian()
     raw = cpt.RotationSymmetricMesh.from_profile_points(meridian, n=auh.cfg.n_theta)
     widen = np.array([math.sqrt(auh.volume / raw.merged().volume), 1.0, 1.0])
     mesh = cpt.RotationSymmetricMesh.from_profile_points(meridian * widen, n=auh.cfg.n_theta, name="auh")
-    if center_s is None:
-        return mesh
-    return mesh.merged().translated(np.asarray(center_s, dtype=float), name="auh")
+    return mesh, mesh.merged()
 
 
 def ship_meshes(ship: Ship) -> tuple[Any, Any]:
@@ -216,11 +229,33 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
 _SOLVERS: dict[str, Any] = {}
 
 
+class _GradientCachingEngine(DefaultMatrixEngine):
+    """Capytaine's default engine, keeping the last gradient matrix of the Green function it built.
+
+    A forward-speed solve needs ∇Φ on the hull for every problem, and Capytaine 3.0 rebuilds the gradient matrix
+    (3 × panels × panels) each time although the twelve radiation problems of a piece share one encounter
+    frequency: 0.37 s of a current piece's 0.43 s per problem. Kept for the same meshes (by identity) and
+    parameters, the same matrix is returned, so the results are unchanged.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._last_fullk: tuple[Any, Any, dict[str, Any], Any] | None = None
+
+    def build_fullK_matrix(self, mesh1: Any, mesh2: Any, **gf_params: Any) -> Any:  # noqa: N802 (Capytaine's name)
+        hit = self._last_fullk
+        if hit is not None and hit[0] is mesh1 and hit[1] is mesh2 and hit[2] == gf_params:
+            return hit[3]
+        fullk = super().build_fullK_matrix(mesh1, mesh2, **gf_params)
+        self._last_fullk = (mesh1, mesh2, dict(gf_params), fullk)
+        return fullk
+
+
 def _solver(method: str) -> Any:
     """One BEM solver per formulation and process (its engine and Green-function tables are reused)."""
     if method not in _SOLVERS:
         gf = cpt.Delhommeau(floating_point_precision=GREEN_FUNCTION_PRECISION[method])
-        _SOLVERS[method] = cpt.BEMSolver(method=method, green_function=gf)
+        _SOLVERS[method] = cpt.BEMSolver(method=method, engine=_GradientCachingEngine(green_function=gf))
     return _SOLVERS[method]
 
 
@@ -257,6 +292,12 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int | None = 1) -> dict
         q = _drift_forms(solver, res, pbs, None, cfg, (0.0, 0.0, z))  # (6, 6, 6): wave, then the AUH's motions
         out.update(drift_ww=np.real(q[:, 0, 0]), drift_wr=q[:, 0, 1:], drift_rr=q[:, 1:, 1:])
         return out
+    if task.kind == "alone_increment":  # the small-body model of the ship's increment is calibrated on this mesh
+        body = _alone_body_cached(cfg.auh, cfg.water, cfg.alone_z_m[task.index[0]])
+        pbs = _problems(body, w, np.array([0.0]), cfg)
+        d = _split(_solve(solver, pbs, n_threads), None, None, 1, w, pbs)
+        return {"added_mass": d["added_mass"], "froude_krylov": d["froude_krylov"][0],
+                "diffraction": d["diffraction"][0]}
     if task.kind == "near":
         i, j, k = task.index
         ng = cfg.near_grid
@@ -271,7 +312,7 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int | None = 1) -> dict
                "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]}
         out.update(_near_drift(solver, res, pbs, cfg, pos))
         return out
-    raise ValueError(f"task.kind = {task.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
+    raise ValueError(f"task.kind = {task.kind!r}; allowed: {sorted(TASK_VERSIONS)}")
 
 
 def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None) -> dict[str, np.ndarray]:
@@ -317,13 +358,11 @@ def _surface_velocity(solver: Any, results: list[Any], problems: list[Any], poin
 
     The source distribution's field, plus the incident wave's for a diffraction problem.
     """
-    grad = _velocity_matrix(solver, results[0], points)
-    sources = np.stack([r.sources for r in results], axis=1)  # (panels, results)
-    vel = np.stack([grad[c] @ sources for c in range(3)], axis=-1)  # (points, results, 3)
+    vel = field_velocity(solver, results, points)  # (points, results, 3), ours
     for j, pb in enumerate(problems):
         if isinstance(pb, cpt.DiffractionProblem):
-            vel[:, j] += airy_waves_velocity(points, pb)
-    return from_capytaine(np.transpose(vel, (1, 0, 2)))
+            vel[:, j] += from_capytaine(airy_waves_velocity(points, pb))
+    return np.transpose(vel, (1, 0, 2))
 
 
 _MERGED: dict[int, Any] = {}
@@ -539,24 +578,33 @@ def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int
     return {k: np.array(v) for k, v in rows.items()}  # (heading, ...)
 
 
+def field_velocity(solver: Any, results: list[Any], points: np.ndarray) -> np.ndarray:
+    """Velocity (points, results, 3) at ``points`` of the source distributions of one body's solved problems, ours.
+
+    The field of the body's waves alone: the incident wave of a diffraction problem is not added.
+    """
+    sources = np.stack([r.sources for r in results], axis=1)  # (panels, results)
+    grad = _velocity_matrix(solver, results[0], points)
+    return np.asarray(from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1)))
+
+
 def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, np.ndarray]:
     """Local flow of the ship's radiated (per DOF) and scattered (per heading) waves at the field points.
 
-    Returns ``far_velocity`` (points, 6 + headings, 3) and ``far_strain`` (points, 6 + headings, 2) on the far grid
-    (its y ≤ 0 half), and ``near_velocity``, ``near_strain`` on the fine flow grid over the multibody grid: the
-    velocity u and ∂u_z/∂x, ∂u_z/∂y (= φ_xz, φ_yz), per unit ship motion or wave amplitude, ours.
+    Returns ``far_velocity`` (points, 6 + headings, 3) on the far grid (its y ≤ 0 half), and ``near_velocity``,
+    ``near_strain`` (points, 6 + headings, 2) on the fine flow grid over the multibody grid: the velocity u and
+    ∂u_z/∂x, ∂u_z/∂y (= φ_xz, φ_yz), per unit ship motion or wave amplitude, ours. Far out the flow is waves
+    alone, whose strain follows from the velocity (φ_xz = k_v u_x, :func:`hydro.farfield.wave_strain`), so it is
+    not stored there; beside the hull the local, non-wave flow is not, and it is.
     """
-    out = {}
-    sources = np.stack([r.sources for r in results], axis=1)  # (panels, 6 radiation + headings)
-    for name, pts in (("far", far_points_half(cfg)), ("near", near_flow_points(cfg))):
-        n = len(pts)
-        dx, dy = np.array([FIELD_STEP_M, 0.0, 0.0]), np.array([0.0, FIELD_STEP_M, 0.0])
-        allpts = np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy])
-        grad = _velocity_matrix(solver, results[0], allpts)
-        vel = from_capytaine(np.stack([grad[c] @ sources for c in range(3)], axis=-1))  # (5n, src, 3)
-        out[f"{name}_velocity"] = vel[:n]
-        out[f"{name}_strain"] = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
-                                          (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
+    out = {"far_velocity": field_velocity(solver, results, far_points_half(cfg))}
+    pts = near_flow_points(cfg)
+    n = len(pts)
+    dx, dy = np.array([FIELD_STEP_M, 0.0, 0.0]), np.array([0.0, FIELD_STEP_M, 0.0])
+    vel = field_velocity(solver, results, np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy]))
+    out["near_velocity"] = vel[:n]
+    out["near_strain"] = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
+                                   (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
     return out
 
 

@@ -20,6 +20,7 @@ from hydro.bem import (
     _solve,
     _solver,
     _split,
+    field_velocity,
     solver_method,
 )
 from hydro.bodies import Ship
@@ -63,3 +64,23 @@ def direct_solve(cfg: HydroConfig, pos_s: tuple[float, float, float], omega: flo
     out.update(ship_added_mass=ds_["added_mass"], ship_damping=ds_["damping"],
                ship_excitation=ds_["froude_krylov"] + ds_["diffraction"])
     return out
+
+
+def ship_flow(cfg: HydroConfig, omega: float, points: np.ndarray, step_m: float = 0.05) -> dict[str, np.ndarray]:
+    """The ship alone's flow at arbitrary field points, solved directly (no grid).
+
+    Returns ``velocity`` (points, 6 + headings, 3) and ``strain`` (points, 6 + headings, 2): u and ∂u_z/∂x,
+    ∂u_z/∂y by central differences ``step_m`` apart, for its radiated waves (per unit motion in each of its DOFs)
+    and its scattered waves (per m of incident amplitude, every heading of ``cfg.all_headings_rad``), ours.
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    body = _ship_body(Ship(cfg.ship, cfg.water))
+    pbs = _problems(body, float(omega), cfg.all_headings_rad, cfg)
+    solver = _solver(solver_method("ship"))
+    res = _solve(solver, pbs, 1)
+    n = len(pts)
+    dx, dy = np.array([step_m, 0.0, 0.0]), np.array([0.0, step_m, 0.0])
+    vel = field_velocity(solver, res, np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy]))
+    strain = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * step_m),
+                       (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * step_m)], axis=-1)
+    return {"velocity": vel[:n], "strain": strain}

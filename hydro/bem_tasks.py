@@ -30,9 +30,14 @@ def capytaine_version() -> str:
 
 # ------------------------------------------------------------------------------------------------ tasks
 FIELD_STEP_M = 0.25
-"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at field points."""
+"""Half-step (m) of the central differences giving the strain ∂u_z/∂x, ∂u_z/∂y at the fine flow grid's points.
 
-TASK_VERSIONS = {"alone": 4, "alone_near": 2, "near": 4, "ship": 4, "inflow": 2}
+A difference across 0.5 m is the strain averaged over half the AUH's diameter, not the strain at its centre (beside
+the hull they differ by up to 3 % of the strain's largest value). That is what the small-body model of the ship's
+flow should take: the multibody's remainder R over it came out smoother, and the RAOs against direct solves
+closer (worst error at 2.85 rad/s 8.4 % against 14.3 % with a 0.05 m step)."""
+
+TASK_VERSIONS = {"alone": 4, "alone_near": 2, "alone_increment": 1, "near": 4, "ship": 5, "inflow": 2}
 """Bumped for a kind of task whenever its meshing, solver settings or outputs change."""
 
 
@@ -40,7 +45,7 @@ TASK_VERSIONS = {"alone": 4, "alone_near": 2, "near": 4, "ship": 4, "inflow": 2}
 class Task:
     """One cached unit of work."""
 
-    kind: str  # "alone", "alone_near", "near", "ship" or "inflow"
+    kind: str  # "alone", "alone_near", "alone_increment", "near", "ship" or "inflow"
     index: tuple[int, ...]
 
     def inputs(self, cfg: HydroConfig) -> dict[str, Any]:
@@ -49,13 +54,15 @@ class Task:
         common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
                   "frequencies": d["frequencies"], "method": solver_method(self.kind),
                   "green_function": GREEN_FUNCTION_PRECISION[solver_method(self.kind)],
-                  "field_step_m": FIELD_STEP_M, "capytaine": capytaine_version()}
+                  "capytaine": capytaine_version()}
         if self.kind == "alone":
             return {**common, "auh": d["auh"], "alone_mesh": d["alone_mesh"], "z_m": cfg.alone_z_m[self.index[0]],
                     "alone_high_frequencies": d["alone_high_frequencies"], "drift": d["drift"],
                     "drift_method": f"{DRIFT_METHOD}/{GREEN_FUNCTION_PRECISION[DRIFT_METHOD]}"}
         if self.kind == "alone_near":
             return {**common, "auh": d["auh"], "z_m": cfg.near_grid.z_m[self.index[0]], "drift": d["drift"]}
+        if self.kind == "alone_increment":
+            return {**common, "auh": d["auh"], "z_m": cfg.alone_z_m[self.index[0]]}
         if self.kind == "near":
             ng = cfg.near_grid
             i, j, k = self.index
@@ -63,14 +70,14 @@ class Task:
                     "position_m": [ng.x_m[i], ng.y_m[j], ng.z_m[k]], "drift": d["drift"]}
         if self.kind == "ship":
             return {**common, "ship": d["ship"], "headings_deg": d["headings_deg"], "far_grid": d["far_grid"],
-                    "near_flow": [*cfg.near_flow_axes, list(cfg.near_grid.z_m)],
+                    "near_flow": [*cfg.near_flow_axes, list(cfg.near_grid.z_m)], "field_step_m": FIELD_STEP_M,
                     "omega_index": self.index[0]}
         if self.kind == "inflow":
             i, j = self.index
             return {**common, "frequencies": d["inflow_frequencies"], "auh": d["auh"], "ship": d["ship"],
                     "speed_kn": cfg.inflow_speeds_kn[i],
                     "position_m": list(cfg.inflow_positions_m[j]), "headings_deg": d["inflow_headings_deg"]}
-        raise ValueError(f"task.kind = {self.kind!r}; allowed: 'alone', 'alone_near', 'near', 'ship', 'inflow'")
+        raise ValueError(f"task.kind = {self.kind!r}; allowed: {sorted(TASK_VERSIONS)}")
 
     def key(self, cfg: HydroConfig) -> str:
         """File stem of the task's cache entry: its kind and a hash of its inputs.
@@ -113,6 +120,7 @@ def plan_tasks(cfg: HydroConfig) -> list[Task]:
     ships = [Task("ship", (i,)) for i in range(cfg.frequencies.count)]
     alone = [Task("alone", (i,)) for i in range(len(cfg.alone_z_m))]
     alone += [Task("alone_near", (i,)) for i in range(len(cfg.near_grid.z_m))]
+    alone += [Task("alone_increment", (i,)) for i in range(len(cfg.alone_z_m))]
     inflow = [Task("inflow", (i, j)) for i in range(len(cfg.inflow_speeds_kn))
               for j in range(len(cfg.inflow_positions_m))]
     return near + inflow + ships + alone

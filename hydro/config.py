@@ -173,7 +173,7 @@ class NearGridConfig:
     x_m: tuple[float, ...] = (-16.0, -13.0, -11.5, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 3.0, 5.0, 7.0, 8.5,
                               10.0, 11.5, 13.0, 16.0)
     """Longitudinal positions in m (ascending)."""
-    y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -3.0, -2.4, -1.8, -1.2, 0.0)
+    y_m: tuple[float, ...] = (-8.0, -5.0, -3.5, -3.25, -3.0, -2.7, -2.4, -2.1, -1.8, -1.5, -1.2, 0.0)
     """Transverse positions in m (ascending, all ≤ 0; the side y > 0 follows by mirror symmetry)."""
     z_m: tuple[float, ...] = (-2.0,)
     """Depths of the AUH's CG in m (z up, so negative; ascending)."""
@@ -182,10 +182,17 @@ class NearGridConfig:
     adds to the small-body model on the fine flow grid is smooth in ω (its ω-interpolation errs by 0.7 % of the
     ship's part of the load at the 95th percentile, against 22 % for the ship's part itself), and the multibody
     pieces are nine in ten of a build's time."""
+    low_stride: int = 4
+    """Stride below ``low_below_rad_s`` (0: ``frequency_stride`` throughout). In long waves the ship's part of the
+    AUH's load is small and changes slowly with ω, so the multibody can be solved more sparsely there."""
+    low_below_rad_s: float = 1.6
+    """Frequency (rad/s) below which ``low_stride`` applies."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "frequency_stride",
                            int(check_range("near_grid.frequency_stride", self.frequency_stride, 1, 20)))
+        object.__setattr__(self, "low_stride", int(check_range("near_grid.low_stride", self.low_stride, 0, 20)))
+        check_range("near_grid.low_below_rad_s", self.low_below_rad_s, 0.0, 20.0)
         for name in ("x_m", "y_m", "z_m"):
             vals = tuple(float(v) for v in getattr(self, name))
             object.__setattr__(self, name, vals)
@@ -203,8 +210,9 @@ class FarGridConfig:
 
     half_width_m: float = 50.0
     """The grid covers x, y in [-half_width_m, half_width_m] m around the ship's CG."""
-    spacing_m: float = 2.5
-    """Grid spacing in m."""
+    spacing_m: float = 1.25
+    """Grid spacing in m (a quarter wave at 3.5 rad/s: at 2.5 m the bicubic erred by up to 20 % of the excitation
+    where the ship's waves cancel the incident one, at 1.25 m by 0.5 %)."""
     z_m: float = -2.0
     """Depth of the field points in m (the propagating field is carried to other depths by e^{kz})."""
 
@@ -378,9 +386,17 @@ class HydroConfig:
 
     @property
     def near_frequency_indices(self) -> list[int]:
-        """Indices into ``frequencies.omegas`` at which the multibody is solved (every stride-th, and the last)."""
-        n = self.frequencies.count
-        return sorted(set(range(0, n, self.near_grid.frequency_stride)) | {n - 1})
+        """Indices into ``frequencies.omegas`` at which the multibody is solved.
+
+        Every ``low_stride``-th from the first below ``low_below_rad_s``, then every ``frequency_stride``-th from
+        the first frequency at or above it, and the last.
+        """
+        ng, n = self.near_grid, self.frequencies.count
+        if ng.low_stride == 0:
+            return sorted(set(range(0, n, ng.frequency_stride)) | {n - 1})
+        first_high = int(np.searchsorted(self.frequencies.omegas, ng.low_below_rad_s - 1e-9))
+        return sorted(set(range(0, first_high, ng.low_stride)) | set(range(first_high, n, ng.frequency_stride))
+                      | {n - 1})
 
     @property
     def alone_omegas(self) -> np.ndarray:

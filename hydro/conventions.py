@@ -54,7 +54,7 @@ def to_capytaine(amplitude: np.ndarray | complex) -> np.ndarray:
     return np.conj(np.asarray(amplitude, dtype=complex))
 
 
-def incident_phase(k: float, heading: float, x_s: np.ndarray | float, y_s: np.ndarray | float
+def incident_phase(k: float, heading: np.ndarray | float, x_s: np.ndarray | float, y_s: np.ndarray | float
                    ) -> np.ndarray:
     """Incident-wave phase factor e^{−ik(x cos β + y sin β)} in our convention.
 
@@ -62,8 +62,8 @@ def incident_phase(k: float, heading: float, x_s: np.ndarray | float, y_s: np.nd
     ----------
     k : float
         Wavenumber k in rad/m.
-    heading : float
-        Wave heading β in rad (direction the waves travel toward).
+    heading : float or array_like
+        Wave heading(s) β in rad (direction the waves travel toward); broadcast against the positions.
     x_s, y_s : array_like
         Horizontal position(s) in the ship frame in m.
     """

@@ -2,14 +2,17 @@
 
 Loads a database file (:mod:`hydro.dbfile`) and interpolates it:
 
-- over frequency, linearly between stored frequencies, on envelopes whose wave phases were removed
-  with each stored frequency's own wavenumber and are put back with the wanted one;
-- over position, multilinearly: the incident part of the AUH's load is known exactly anywhere (the
-  AUH-alone solution times the incident phase e^{−ik(x cos β + y sin β)}); the ship-induced part is
-  interpolated after dividing out the phase of a scattered wave — on the multibody grid the incident
-  phase at the nearest hull point, then e^{−ikd} (:meth:`HydroDatabase.scatter_phase`), on the far grid
-  e^{−ikd} alone (d: distance from the hull) — and the radiated part after dividing out e^{−ikd};
-  multilinearly on the multibody grid, bicubically (Catmull–Rom) on the far grid;
+- over frequency, by cubic Hermite (:func:`hydro.interp.hermite_weights`) between stored frequencies, on
+  envelopes whose wave phases were removed with each stored frequency's own wavenumber and are put back with
+  the wanted one;
+- over position: the incident part of the AUH's load is known exactly anywhere (the AUH-alone solution
+  times the incident phase e^{−ik(x cos β + y sin β)}); the ship's part is the small-body load
+  (:mod:`hydro.farfield`) of the ship's flow at the AUH's centre plus, beside the hull, what the multibody
+  adds to it (the remainder R). The ship's flow comes from the fine flow grid over the multibody grid
+  (bicubic, phases left in) or, beyond it, from the far grid (bicubic on envelopes with e^{−ikd} divided out,
+  d: distance from the hull); R is interpolated by cubic Hermite over the multibody grid's x and y (after
+  dividing out the phase of a scattered wave, :meth:`HydroDatabase.scatter_phase`; e^{−ikd} for the radiated
+  part) and linearly over its depths;
 - over depth, with the decay f(z) of a wave's potential;
 - over heading: the incident part exactly (the AUH is axisymmetric), the ship's effect linearly.
 
@@ -40,8 +43,10 @@ from hydro.farfield import (
     rotate_axisymmetric,
     small_body_load,
     small_body_model,
+    vertical_wavenumber,
+    wave_strain,
 )
-from hydro.interp import bicubic, bracket, cubic_weights, interp_axis, multilinear
+from hydro.interp import bicubic, bracket, cubic_weights, hermite_weights, interp_axis, multilinear
 
 LONG_WAVE_KR = 0.1
 """Below this kR (R: AUH radius) the small-body strain coefficient is held at its value just above."""
@@ -167,6 +172,17 @@ class HydroDatabase:
         return {"x0_env": x0 / f[..., None], "A": ds["alone_added_mass"].values[:, :nw].astype(float),
                 "B": ds["alone_radiation_damping"].values[:, :nw].astype(float)}
 
+    @cached_property
+    def _increment_alone(self) -> dict[str, np.ndarray]:
+        """The AUH alone on the multibody's AUH mesh, every depth and frequency (the small-body model's calibration).
+
+        The envelope of its heading-0 excitation (depth decay divided out) and its added mass.
+        """
+        ds = self.ds
+        x0 = complex_var(ds, "increment_alone_froude_krylov") + complex_var(ds, "increment_alone_diffraction")
+        f = np.stack([depth_factor(k, self.alone_z, self.cfg.water.depth_m) for k in self.k], axis=1)
+        return {"x0_env": x0 / f[..., None], "A": ds["increment_alone_added_mass"].values.astype(float)}
+
     def alone_radiation(self, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The AUH alone's radiation at CG depth z (m) over its whole solved band, and its solved A∞.
 
@@ -181,7 +197,7 @@ class HydroDatabase:
                 multilinear(ds["alone_radiation_damping"].values.astype(float), br),
                 multilinear(ds["alone_added_mass_inf"].values.astype(float), br))
 
-    def scatter_phase(self, k: float, heading: float, x_s: np.ndarray | float, y_s: np.ndarray | float
+    def scatter_phase(self, k: float, heading: np.ndarray | float, x_s: np.ndarray | float, y_s: np.ndarray | float
                       ) -> np.ndarray:
         """Phase of a wave the hull scatters: the incident phase at the nearest hull point, then e^{−ikd}.
 
@@ -274,55 +290,61 @@ class HydroDatabase:
         back = 1.0 / np.stack([outgoing_phase(k, d) for k in self.k], axis=-1)[..., None, None]  # (x, y, ω, 1, 1)
         y_half = ds["far_y"].values.astype(float)
         return {name: mirrored_flow(complex_var(ds, f"far_{name}"), y_half, name, self._heading_map)[0] * back
-                for name in ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
+                for name in ("scattered_velocity", "radiated_velocity")}
 
     @cached_property
     def _flow(self) -> dict[str, np.ndarray]:
-        """Fine-grid envelopes of the ship's flow over the multibody grid (full y).
+        """Fine-grid values of the ship's flow over the multibody grid (full y), each depth level's decay divided out.
 
-        Phases are divided out as on the multibody grid (the scattered wave's, e^{−ikd} for the radiated), and
-        each depth level's wave decay.
+        The phases are left in: at 0.5 m the grid holds ≥ 10 points per wave up to 3.5 rad/s, and dividing out the
+        scattered wave's phase (:meth:`scatter_phase`), whose gradient jumps at the hull's sides, put a kink into
+        the values that the bicubic then spread (up to 13 % of the ship's part of the load just under the bilge at
+        3.4 rad/s, against 1 % with the phases left in).
         """
         ds = self.ds
         y_half = ds["flow_y"].values.astype(float)
         flow = {name: mirrored_flow(complex_var(ds, f"near_flow_{name}"), y_half, name, self._heading_map)
                 for name in ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
         fx, fy = ds["flow_x"].values.astype(float), flow["scattered_velocity"][1]
-        X, Y = np.meshgrid(fx, fy, indexing="ij")
-        d = self.ship.horizontal_distance(X, Y)
         zg = self.near_axes[2]
         out = {k: v[0].copy() for k, v in flow.items()}  # (x, y, z, ω, h or ship dof, component)
         for iw, k in enumerate(self.k):
             f = depth_factor(k, zg, self.cfg.water.depth_m)[None, None, :, None, None]
-            back = (1.0 / outgoing_phase(k, d))[:, :, None, None, None]
-            sback = np.stack([1.0 / self.scatter_phase(k, h, X, Y) for h in self.headings], axis=-1)
-            sback = sback[:, :, None, :, None]
-            for name in ("scattered_velocity", "scattered_strain"):
-                out[name][:, :, :, iw] = out[name][:, :, :, iw] * sback / f
-            for name in ("radiated_velocity", "radiated_strain"):
-                out[name][:, :, :, iw] = out[name][:, :, :, iw] * back / f
+            for name in out:
+                out[name][:, :, :, iw] = out[name][:, :, :, iw] / f
         self._flow_axes = (fx, fy)
         return out
 
-    def _flow_loads(self, iw: int, x: float, y: float, iz: int) -> tuple[np.ndarray, np.ndarray]:
-        """Small-body loads of the ship's flow envelopes (fine grid, bicubic) at (x, y) on depth level ``iz``.
+    def _flow_loads(self, iw: int, x: float, y: float, iz: int, phase: str = "near"
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Small-body loads of the ship's flow (fine grid, bicubic) at (x, y) on depth level ``iz``.
 
         Returns the scattered-wave load per heading (h, 6) and the coupling per ship DOF (6 AUH, 6 ship), both as
-        envelopes (phases and the level's decay divided out, as :attr:`_near` holds them).
+        envelopes: the level's decay divided out, and the phases as the near model holds them (``phase="near"``:
+        the scattered wave's, :meth:`scatter_phase`, and e^{−ikd} for the radiated) or as the far model does
+        (``"far"``: e^{−ikd} for both).
         """
         fl = self._flow
         fx, fy = self._flow_axes
         cx, cy = cubic_weights(fx, x), cubic_weights(fy, y)
         sb = self._small_body(iw, float(self.near_axes[2][iz]))
         w = float(self.omegas[iw])
+        k = float(self.k[iw])
         sca = small_body_load(sb, w, bicubic(fl["scattered_velocity"][:, :, iz, iw], cx, cy),
                               bicubic(fl["scattered_strain"][:, :, iz, iw], cx, cy))
         rad = small_body_load(sb, w, bicubic(fl["radiated_velocity"][:, :, iz, iw], cx, cy),
                               bicubic(fl["radiated_strain"][:, :, iz, iw], cx, cy))
-        return sca, rad.T
+        out = complex(outgoing_phase(k, float(self.ship.horizontal_distance(x, y))))
+        sca = sca / (self.scatter_phase(k, self.headings, x, y)[:, None] if phase == "near" else out)
+        return sca, rad.T / out
 
     def _small_body(self, iw: int, z: float) -> SmallBodyModel:
-        """Small-body model at stored frequency ``iw`` and depth z.
+        """Small-body model at stored frequency ``iw`` and depth z, calibrated on the multibody's AUH mesh.
+
+        The ship's increment (multibody minus the AUH alone) is defined on that mesh; calibrated on the fine mesh
+        instead, the model would carry the two meshes' difference in the AUH's own excitation (3 % in heave at
+        3.4 rad/s) into the ship's part of the load, where the ship's waves cancel the incident one (the lee side,
+        the nodes of standing waves) as a tenfold larger share of the total.
 
         Its strain coefficient β divides by φ_xz ∝ k, so in long waves (kR below
         :data:`LONG_WAVE_KR`) it is taken from the first frequency above, where it is well conditioned
@@ -332,7 +354,10 @@ class HydroDatabase:
         hit = self._sb_cache.get(key)
         if hit is not None:
             return hit
-        a_al, _, x0 = self._alone_at(iw, z)
+        br = [bracket(self.alone_z, z)]
+        inc = self._increment_alone
+        a_al = multilinear(inc["A"][:, iw], br)
+        x0 = multilinear(inc["x0_env"][:, iw], br) * float(depth_factor(self.k[iw], z, self.cfg.water.depth_m))
         w = self.cfg.water
         sb = small_body_model(x0, a_al, w.rho_kg_m3 * self.auh.volume, self.cfg.auh.bg_m, float(self.omegas[iw]),
                               float(self.k[iw]), z, w.g_m_s2, w.depth_m)
@@ -363,6 +388,12 @@ class HydroDatabase:
         env = (1 - th) * sca[j0] + th * sca[j1] + np.asarray(ship_xi, dtype=complex) @ rad
         return np.asarray(env * scale * outgoing_phase(k, float(self.ship.horizontal_distance(p[0], p[1]))))
 
+    def _in_flow_grid(self, x_s: float, y_s: float) -> bool:
+        """Whether (x, y) (m, ship frame) lies inside the fine flow grid (which covers the blend zone)."""
+        _ = self._flow
+        fx, fy = self._flow_axes
+        return bool(fx[0] <= x_s <= fx[-1] and fy[0] <= y_s <= fy[-1])
+
     def blend_weight(self, x_s: float, y_s: float) -> float:
         """Weight of the multibody (near) model at (x, y): 1 up to ``inner_m`` from the hull, 0 past ``outer_m``."""
         b = self.cfg.blend
@@ -378,27 +409,46 @@ class HydroDatabase:
         if model == "near":
             nr = self._near
             xg, yg, zg = self.near_axes
-            br = [bracket(xg, p[0]), bracket(yg, p[1]), bracket(zg, p[2])]
+            cx, cy, bz = hermite_weights(xg, p[0]), hermite_weights(yg, p[1]), [bracket(zg, p[2])]
             f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
-            z0, z1, tz = br[2]
-            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz) for iz in (z0, z1)]
+            z0, z1, tz = bz[0]
+            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz) for iz in dict.fromkeys((z0, z1))]
+            loads = loads * 2 if len(loads) == 1 else loads  # one depth level: the same load twice
             sca = (1 - tz) * loads[0][0] + tz * loads[1][0]
             rad = (1 - tz) * loads[0][1] + tz * loads[1][1]
-            res = (multilinear(nr["residual_env"][:, :, :, iw], br) + sca) * f  # (h, 6)
+
+            def at(name: str) -> np.ndarray:  # cubic Hermite over x and y, linear over z
+                return multilinear(bicubic(nr[name][:, :, :, iw], cx, cy), bz)
+
+            res = (at("residual_env") + sca) * f  # (h, 6)
             res_h = (1 - th) * res[j0] + th * res[j1]
-            return (a_al + multilinear(nr["dA"][:, :, :, iw], br), b_al + multilinear(nr["dB"][:, :, :, iw], br),
-                    res_h, (multilinear(nr["coupling_env"][:, :, :, iw], br) + rad) * f)
+            return a_al + at("dA"), b_al + at("dB"), res_h, (at("coupling_env") + rad) * f
+        # The ship's flow: from the fine flow grid up to the blend zone's inner edge, from the far grid past its outer
+        # edge (where the flow grid ends), the two blended across it with the near model's weight.
+        w_flow = self.blend_weight(float(p[0]), float(p[1])) if self._in_flow_grid(p[0], p[1]) else 0.0
+        sca_f, rad_f = np.zeros((len(self.headings), 6), dtype=complex), np.zeros((6, 6), dtype=complex)
+        if w_flow > 0.0:
+            z0, z1, tz = bracket(self.near_axes[2], p[2])
+            f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
+            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz, phase="far") for iz in dict.fromkeys((z0, z1))]
+            loads = loads * 2 if len(loads) == 1 else loads
+            sca_f = ((1 - tz) * loads[0][0] + tz * loads[1][0]) * f
+            rad_f = ((1 - tz) * loads[0][1] + tz * loads[1][1]) * f
+            if w_flow == 1.0:
+                return a_al, b_al, (1 - th) * sca_f[j0] + th * sca_f[j1], rad_f
         fr = self._far
         cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
                       / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
         sb = self._small_body(iw, p[2])
         w = float(self.omegas[iw])
-        sca = small_body_load(sb, w, bicubic(fr["scattered_velocity"][:, :, iw], cx, cy) * scale,
-                              bicubic(fr["scattered_strain"][:, :, iw], cx, cy) * scale)  # (h, 6)
-        rad = small_body_load(sb, w, bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale,
-                              bicubic(fr["radiated_strain"][:, :, iw], cx, cy) * scale)  # (ship dof, 6)
-        return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad.T
+        kv = vertical_wavenumber(k, p[2], self.cfg.water.depth_m)
+        u_sca = bicubic(fr["scattered_velocity"][:, :, iw], cx, cy) * scale
+        u_rad = bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale
+        sca = small_body_load(sb, w, u_sca, wave_strain(u_sca, kv))  # (h, 6)
+        rad = small_body_load(sb, w, u_rad, wave_strain(u_rad, kv)).T  # (6 AUH, 6 ship)
+        sca, rad = w_flow * sca_f + (1.0 - w_flow) * sca, w_flow * rad_f + (1.0 - w_flow) * rad
+        return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad
 
     def check_query(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float, model: str
                     ) -> tuple[np.ndarray, float, float, float]:
@@ -437,13 +487,11 @@ class HydroDatabase:
         """
         p, omega, h, w_near = self.check_query(pos_s, omega, heading, model)
         k = wavenumber(omega, self.cfg.water.depth_m, self.cfg.water.g_m_s2)
-        i0, i1, t = bracket(self.omegas, omega)
         a, b = np.zeros((6, 6)), np.zeros((6, 6))
         r = {"near": np.zeros(6, dtype=complex), "far": np.zeros(6, dtype=complex)}
         c, x0 = np.zeros((6, 6), dtype=complex), np.zeros(6, dtype=complex)
-        for iw, w_omega in ((i0, 1.0 - t), (i1, t)):
-            if w_omega == 0.0:
-                continue
+        d = float(self.ship.horizontal_distance(p[0], p[1]))
+        for iw, w_omega in self._omega_weights(omega):
             if model == "alone":
                 a_al, b_al, _ = self._alone_at(iw, p[2])
                 a, b = a + w_omega * a_al, b + w_omega * b_al
@@ -453,25 +501,42 @@ class HydroDatabase:
                     a, b = a + w_omega * wgt * ea, b + w_omega * wgt * eb
                     r[m], c = r[m] + w_omega * wgt * er, c + w_omega * wgt * ec
             x0 = x0 + w_omega * self._alone_at(iw, p[2])[2]
-        d = float(self.ship.horizontal_distance(p[0], p[1]))
         b = nearest_passive(b)
         out = complex(outgoing_phase(k, d))
         ship_part = r["near"] * complex(self.scatter_phase(k, h, p[0], p[1])) + r["far"] * out
         exc = rotate_axisymmetric(x0, h) * complex(incident_phase(k, h, p[0], p[1])) + ship_part
         return AUHCoefficients(a, b, exc, c * out)
 
+    def _omega_weights(self, omega: float) -> list[tuple[int, float]]:
+        """Stored frequencies and their weights for ``omega``: cubic Hermite (:func:`hydro.interp.hermite_weights`).
+
+        The ship's part of the load is interpolated as an envelope, its wave phase at each stored frequency
+        divided out; what is left still turns with ω where the ship's waves come from a stretch of hull (a far
+        point off its end sees the stern and the bow at paths up to its length apart), by up to ~1 rad between
+        stored frequencies at 3.5 rad/s. Linearly, half-way, that errs by 1 − cos(½ Δφ) (12 % at 1 rad), cubically
+        by an order less; at the stored frequencies both are exact.
+        """
+        idx, wts = hermite_weights(self.omegas, omega)
+        out: dict[int, float] = {}
+        for i, wt in zip(idx, wts, strict=True):
+            if wt != 0.0:
+                out[int(i)] = out.get(int(i), 0.0) + float(wt)
+        return list(out.items())
+
     def ship_coefficients(self, omega: float, heading: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ship (6 × 6 added mass, 6 × 6 damping, (6,) complex excitation, phase at the origin)."""
         omega = self.check_omega(omega)
         h = self.check_heading(heading)
         ds = self.ds
-        i0, i1, t = bracket(self.omegas, omega)
         j0, j1, th = self.heading_bracket(h)
         A = ds["ship_added_mass"].values.astype(float)
         B = ds["ship_radiation_damping"].values.astype(float)
         X = complex_var(ds, "ship_froude_krylov") + complex_var(ds, "ship_diffraction")
         Xh = (1 - th) * X[:, j0] + th * X[:, j1]
-        return ((1 - t) * A[i0] + t * A[i1], (1 - t) * B[i0] + t * B[i1], (1 - t) * Xh[i0] + t * Xh[i1])
+        wts = self._omega_weights(omega)  # cubic, as the AUH's: the ship's heave and pitch resonate in the band
+        a = np.asarray(sum(wt * A[i] for i, wt in wts))
+        b = nearest_passive(np.asarray(sum(wt * B[i] for i, wt in wts)))  # a cubic can dip where B is ~0
+        return a, b, np.asarray(sum(wt * Xh[i] for i, wt in wts))
 
     @staticmethod
     def dof_index(dof: str) -> int:

@@ -3,13 +3,14 @@
 The file holds, in our conventions (:mod:`hydro.conventions`) and SI units:
 
 - the AUH alone at several depths on a fine axisymmetric mesh (heading 0; other headings by axisymmetry),
-  and at the multibody grid's depths on the multibody's AUH mesh (the reference of the ship's increment),
+  and on the multibody's AUH mesh: at the multibody grid's depths (the reference of the ship's increment) and at
+  every depth and frequency (the calibration of the small-body model of that increment),
 - the ship alone (its 6 × 6 coefficients and excitation for every heading),
 - the AUH + ship multibody at every near-grid position (the AUH's own 6 × 6 added mass and damping, its
   coupling to the ship's motion, its Froude–Krylov and diffraction loads with the ship fixed),
-- the far field: at every far-grid point the local flow (velocity and strain φ_xz, φ_yz) of the ship's
-  scattered wave (per heading) and radiated wave (per unit ship motion), for the small-body load model
-  of :mod:`hydro.farfield`.
+- the ship's flow for the small-body load model of :mod:`hydro.farfield`: its scattered wave (per heading) and
+  radiated wave (per unit ship motion), as velocity on the far grid (waves alone out there: the strain follows)
+  and as velocity and strain φ_xz, φ_yz on the fine flow grid over the multibody grid.
 
 The excitation is stored as its two parts (Froude–Krylov and diffraction); their sum is computed.
 Complex arrays are stored as ``<name>_re`` / ``<name>_im`` float32 pairs.
@@ -36,13 +37,13 @@ from hydro.conventions import incident_phase
 from hydro.drift import MOTIONS, with_ship_motion
 from hydro.motion import solve_motion, viscous_damping
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 """Version of the file layout; bumped whenever a variable is added, renamed or changes meaning."""
 
 COMPLEX_VARS = ("alone_froude_krylov", "alone_diffraction", "ship_froude_krylov", "ship_diffraction",
                 "near_froude_krylov", "near_diffraction", "near_alone_froude_krylov",
-                "near_alone_diffraction", "far_scattered_velocity",
-                "far_scattered_strain", "far_radiated_velocity", "far_radiated_strain",
+                "near_alone_diffraction", "increment_alone_froude_krylov", "increment_alone_diffraction",
+                "far_scattered_velocity", "far_radiated_velocity",
                 "near_flow_scattered_velocity", "near_flow_scattered_strain", "near_flow_radiated_velocity",
                 "near_flow_radiated_strain", "alone_drift_ww",
                 "alone_drift_wr", "alone_drift_rr", "near_alone_drift_wr", "near_alone_drift_rr", "near_drift_wr",
@@ -51,7 +52,8 @@ REQUIRED_VARS = ("auh_mass_matrix", "auh_hydrostatic_stiffness", "ship_mass_matr
                  "ship_hydrostatic_stiffness", "alone_added_mass", "alone_radiation_damping",
                  "ship_added_mass", "ship_radiation_damping", "near_added_mass", "near_radiation_damping",
                  "near_coupling_added_mass", "near_coupling_damping", "near_alone_added_mass",
-                 "near_alone_radiation_damping", "alone_added_mass_inf", "near_alone_drift_ww",
+                 "near_alone_radiation_damping", "increment_alone_added_mass", "alone_added_mass_inf",
+                 "near_alone_drift_ww",
                  "near_drift_ww") + COMPLEX_VARS
 UNITS = {
     "added_mass": "kg, kg m, kg m2 (by DOF pair)", "radiation_damping": "kg/s, kg m/s, kg m2/s (by DOF pair)",
@@ -154,7 +156,7 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     far_axis = cfg.far_grid.axis_m
     fy_half = far_axis[far_axis <= 0.0]
     far: dict[str, np.ndarray] = {}  # the ship's flow on y ≤ 0 only: HydroDatabase mirrors it (half the file)
-    for key in ("far_velocity", "far_strain"):
+    for key in ("far_velocity",):
         arr = np.stack([t[key] for t in ships])  # (ω, points, 6 rad + nh, components)
         nc = arr.shape[-1]
         arr = arr.reshape(nw, len(far_axis), len(fy_half), 6 + nh, nc).transpose(1, 2, 0, 3, 4)  # (x,y,ω,src,c)
@@ -244,6 +246,15 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
         UNITS["froude_krylov"], "AUH-alone Froude-Krylov force on the multibody's AUH mesh, heading 0, at its CG")
     put("near_alone_diffraction", (*zn, "dof"), np.stack([t["diffraction"] for t in alone_near]),
         UNITS["diffraction"], "AUH-alone diffraction force on the multibody's AUH mesh, heading 0, at its CG")
+    inc = [tasks[f"alone_increment_{i}"] for i in range(len(cfg.alone_z_m))]
+    zi = ("alone_z", "omega")
+    put("increment_alone_added_mass", (*zi, *dof6), np.stack([t["added_mass"] for t in inc]), UNITS["added_mass"],
+        "AUH-alone added mass on the multibody's AUH mesh at every depth and frequency (calibrates the small-body "
+        "model of the ship's increment)")
+    put("increment_alone_froude_krylov", (*zi, "dof"), np.stack([t["froude_krylov"] for t in inc]),
+        UNITS["froude_krylov"], "AUH-alone Froude-Krylov force on the multibody's AUH mesh, heading 0, at its CG")
+    put("increment_alone_diffraction", (*zi, "dof"), np.stack([t["diffraction"] for t in inc]),
+        UNITS["diffraction"], "AUH-alone diffraction force on the multibody's AUH mesh, heading 0, at its CG")
     nd = ("near_x", "near_y", "near_z", "near_omega")
     put("near_added_mass", (*nd, *dof6), near["added_mass"], UNITS["added_mass"], "AUH added mass beside the ship")
     put("near_radiation_damping", (*nd, *dof6), near["damping"], UNITS["radiation_damping"],
@@ -268,12 +279,8 @@ def assemble_dataset(cfg: HydroConfig, tasks: dict[str, dict[str, np.ndarray]], 
     fd = ("far_x", "far_y", "omega")
     put("far_scattered_velocity", (*fd, "heading", "component"), far["sca_velocity"], UNITS["velocity"],
         "fluid velocity of the ship's scattered wave (diffraction, ship fixed) per m of incident amplitude")
-    put("far_scattered_strain", (*fd, "heading", "strain"), far["sca_strain"], UNITS["strain"],
-        "d(u_z)/dx and d(u_z)/dy of the ship's scattered wave per m of incident amplitude")
     put("far_radiated_velocity", (*fd, "ship_dof", "component"), far["rad_velocity"], UNITS["velocity_rad"],
         "fluid velocity of the ship's radiated wave per unit ship motion (m or rad)")
-    put("far_radiated_strain", (*fd, "ship_dof", "strain"), far["rad_strain"], UNITS["strain_rad"],
-        "d(u_z)/dx and d(u_z)/dy of the ship's radiated wave per unit ship motion")
 
     if cfg.inflow_speeds_kn:
         _put_inflow(ds, cfg, tasks, put)

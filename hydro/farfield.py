@@ -14,6 +14,15 @@ reproduces the AUH-alone excitation in a plane wave exactly (in long waves c_h �
 c_v → ρV + A_33, Taylor's small-body limit). A plane-wave-only model (equivalent amplitude and direction
 from φ and its phase gradient) was tried first and failed where the field is not locally plane: at the
 nodes of the ship's antisymmetric radiated waves and in its near field at low frequency.
+
+For a field of waves alone (any superposition of plane waves of one frequency: the ship's scattered and
+radiated waves away from its hull) the model is not an approximation for a body of revolution: each plane
+wave's load is reproduced exactly, by calibration at heading 0 and by rotation, and load and kinematics are
+both linear in the waves' amplitudes. (Put another way, a body of revolution feels only the axisymmetric and
+the first azimuthal harmonics of the field about its axis, and those are set by u at its centre.) What it
+leaves out is the AUH's own waves coming back off the hull, and the local flow beside the hull; and it is
+exact only for the body on which it is calibrated, so the database calibrates it on the multibody's AUH mesh,
+on which the ship's increment is defined.
 """
 
 from __future__ import annotations
@@ -94,6 +103,17 @@ def small_body_model(x0: np.ndarray, added_mass: np.ndarray, rho_volume: float, 
     alpha = rho_volume * bg + float(added_mass[4, 0])
     return SmallBodyModel(c_h=complex(x0[0] / (iw * u[0])), c_v=complex(x0[2] / (iw * u[2])), alpha=alpha,
                           beta=complex((x0[4] - alpha * iw * u[0]) / (iw * strain[0])))
+
+
+def wave_strain(u: np.ndarray, k_v: float) -> np.ndarray:
+    """Strain (φ_xz, φ_yz) (..., 2) of a field of waves alone from its velocity ``u`` (..., 3).
+
+    Every component of a linear wave's potential decays with depth as f(z), so ∂u_x/∂z = (f'/f) u_x = k_v u_x,
+    with k_v = :func:`vertical_wavenumber` (k in deep water). Exact for any superposition of waves of one
+    frequency, not for the local (non-wave) flow beside a hull.
+    """
+    u = np.asarray(u, dtype=complex)
+    return k_v * u[..., :2]
 
 
 def small_body_load(model: SmallBodyModel, omega: float, u: np.ndarray, strain: np.ndarray) -> np.ndarray:

@@ -53,7 +53,7 @@ import numpy as np
 from hydro.config import check_range
 from hydro.database import HydroDatabase
 from hydro.farfield import plane_wave_kinematics
-from hydro.interp import interp_axis
+from hydro.interp import hermite_axis
 from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.simconfig import SimConfig
@@ -243,10 +243,10 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
         if not len(sel):
             continue
         w = sea.omega[sel]
-        env_s[:, :, :, sel] = interp_axis(nt.env_s[h], db.omegas, w, axis=3)
-        rad = np.einsum("ijkcab,cb->ijkca", interp_axis(nt.cpl[h], db.omegas, w, axis=3), xi_ship[sel])
-        env_o[:, :, :, sel] = interp_axis(nt.env_o[h], db.omegas, w, axis=3) + rad
-        env_inc[:, sel] = interp_axis(nt.inc[h], db.omegas, w, axis=1)
+        env_s[:, :, :, sel] = hermite_axis(nt.env_s[h], db.omegas, w, axis=3)
+        rad = np.einsum("ijkcab,cb->ijkca", hermite_axis(nt.cpl[h], db.omegas, w, axis=3), xi_ship[sel])
+        env_o[:, :, :, sel] = hermite_axis(nt.env_o[h], db.omegas, w, axis=3) + rad
+        env_inc[:, sel] = hermite_axis(nt.inc[h], db.omegas, w, axis=1)
     vel = np.zeros((nz, nc, 3), dtype=complex)
     water = db.cfg.water
     for m, z in enumerate(nt.zs):

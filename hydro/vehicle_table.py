@@ -33,8 +33,9 @@ def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: 
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """At one node and heading, per stored ω: A, B, incident-part, scattered and outgoing envelopes, coupling.
 
-    The envelopes are what the database itself interpolates in ω, so linear interpolation of them to the
-    components' frequencies reproduces :meth:`HydroDatabase.coefficients` at those frequencies.
+    The envelopes are what the database itself interpolates in ω, so their cubic Hermite interpolation to the
+    components' frequencies (:func:`hydro.interp.hermite_axis`, the database's own weights) reproduces
+    :meth:`HydroDatabase.coefficients` at those frequencies.
     """
     nw = len(db.omegas)
     a, b = np.empty((nw, 6, 6)), np.empty((nw, 6, 6))

@@ -30,7 +30,8 @@ def tiny_config() -> HydroConfig:
         ship=ShipConfig(length_m=4.0, beam_m=1.0, draft_m=0.3, panel_size_m=0.5, lid_panel_size_m=0.5),
         frequencies=FrequencyConfig(min_rad_s=0.5, max_rad_s=2.0, count=4),
         headings_deg=(0.0, 45.0, 90.0, 135.0, 180.0),
-        near_grid=NearGridConfig(x_m=(-3.5, -1.5, 0.0, 1.5, 3.5), y_m=(-2.0, -1.0, 0.0), z_m=(-1.5,)),
+        near_grid=NearGridConfig(x_m=(-3.5, -1.5, 0.0, 1.5, 3.5), y_m=(-2.0, -1.0, 0.0), z_m=(-1.5,),
+                                 low_stride=0),  # every 2nd frequency and the last throughout: [0, 2, 3]
         far_grid=FarGridConfig(half_width_m=12.0, spacing_m=1.0, z_m=-1.5),
         blend=BlendConfig(inner_m=0.5, outer_m=1.5),
         alone_z_m=(-4.0, -2.5, -1.5, -1.0),

@@ -28,11 +28,14 @@ frequencies:
 headings_deg: [0, 45, 90, 135, 180]     # 225, 270, 315 are added (all 8 are solved; y > 0 positions mirror y < 0)
 near_grid:                              # multibody positions (AUH CG), ship frame; y > 0 by symmetry
   x_m: [-16, -13, -11.5, -10, -8, -6, -4, -2, 0, 2, 3, 5, 7, 8.5, 10, 11.5, 13, 16]
-  y_m: [-8, -5, -3.5, -3.0, -2.4, -1.8, -1.2, 0]   # dense beside the bilge, where the AUH's roll changes fastest
+  y_m: [-8, -5, -3.5, -3.25, -3.0, -2.7, -2.4, -2.1, -1.8, -1.5, -1.2, 0]   # 0.25-0.3 m across the bilge, where
+                                        # the AUH's interaction with the hull (its roll most) changes fastest
   z_m: [-2.0]
+  low_stride: 4                         # the multibody every 4th frequency below 1.6 rad/s, every 2nd above
+  low_below_rad_s: 1.6
 far_grid:                               # ship-alone field points for the far-field load model
   half_width_m: 50.0
-  spacing_m: 2.5
+  spacing_m: 1.25                      # a quarter wave at 3.5 rad/s
   z_m: -2.0
 blend:                                  # hand-over by horizontal distance from the hull
   inner_m: 3.0

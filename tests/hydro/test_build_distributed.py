@@ -18,7 +18,7 @@ PROVENANCE = ("created_utc", "build_seconds_this_run", "bem_task_seconds_total")
 
 
 def micro_config() -> HydroConfig:
-    """Two near positions, two frequencies, two current speeds: every kind of piece, 24 in all, in seconds.
+    """Two near positions, two frequencies, two current speeds: every kind of piece, 28 in all, in seconds.
 
     The AUH alone at each of its two depths: the two frequencies, the three of its high band and A∞.
     """
@@ -58,7 +58,7 @@ def test_ray_build_equals_local_build_with_a_lost_worker(tmp_path, local_build, 
 
     cfg = micro_config()
     pieces = bem.plan_pieces(cfg)
-    assert len(pieces) == 24 and len({p.key(cfg) for p in pieces}) == 24
+    assert len(pieces) == 28 and len({p.key(cfg) for p in pieces}) == 28
     # the worker solving this piece dies on its first attempt; Ray runs the piece again elsewhere
     fault = FailOnce(str(tmp_path / "crash"), bem._solve_item, crash=True, target="near_1_0_0@w1")
     cache, timings = bem.run_tasks(cfg, tmp_path / "cache", backend="ray", progress=False, solve=fault)

@@ -101,7 +101,8 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
     pieces = bem.plan_pieces(tiny_cfg)
     # one piece per (position, frequency) of the multibody and of the AUH alone (the multibody and its AUH-alone
     # reference at every `frequency_stride`-th frequency and the last; the fine AUH alone also at every frequency of
-    # its high band and at infinite frequency), per ship frequency, and per (speed, position, frequency) in a current
+    # its high band and at infinite frequency; the AUH alone on the multibody's mesh at every depth and frequency),
+    # per ship frequency, and per (speed, position, frequency) in a current
     c = tiny_cfg
     nw, ng = c.frequencies.count, c.near_grid
     n_near = len(ng.x_m) * len(ng.y_m) * len(ng.z_m)
@@ -109,7 +110,8 @@ def test_build_command_and_resume(tmp_path, tiny_cfg, monkeypatch):
     assert (nw, ng.frequency_stride, c.near_frequency_indices) == (4, 2, [0, 2, 3])
     n_strided = 3
     n_alone = len(c.alone_z_m) * (nw + c.alone_high_frequencies.count + 1) + len(ng.z_m) * n_strided
-    assert len(pieces) == n_near * n_strided + nw + n_alone + n_inflow == 161
+    n_alone += len(c.alone_z_m) * nw
+    assert len(pieces) == n_near * n_strided + nw + n_alone + n_inflow == 177
     assert len(list(cache.glob("*.npz"))) == len(pieces)
     # an interrupted build: one piece's result lost; the rebuild redoes only that one
     victim = sorted(cache.glob("near_*.npz"))[3]

@@ -106,7 +106,7 @@ def test_mirror_matches_a_direct_solve_on_the_other_side(tiny_db, tiny_cfg):
     from hydro import bem
     from hydro.config import NearGridConfig
 
-    ng = NearGridConfig(x_m=(1.5,), y_m=(-1.0,), z_m=(-1.5,))
+    ng = NearGridConfig(x_m=(1.5,), y_m=(-1.0,), z_m=(-1.5,), low_stride=0)
     object.__setattr__(ng, "y_m", (1.0,))  # bypass the y ≤ 0 rule for this one check
     direct = bem.run_task(bem.Task("near", (0, 0, 0)), dataclasses.replace(tiny_cfg, near_grid=ng))
     ds = tiny_db.ds.sel(near_x=1.5, near_y=1.0, near_z=-1.5)
@@ -176,7 +176,7 @@ def test_incident_phase_handled_between_nodes(tiny_db, tiny_cfg):
 
     x_mid = 2.5  # between the nodes x = 1.5 and 3.5
     pos = (x_mid, -1.0, -1.5)
-    cfg = dataclasses.replace(tiny_cfg, near_grid=NearGridConfig(x_m=(x_mid,), y_m=(-1.0,), z_m=(-1.5,)))
+    cfg = dataclasses.replace(tiny_cfg, near_grid=NearGridConfig(x_m=(x_mid,), y_m=(-1.0,), z_m=(-1.5,), low_stride=0))
     direct = bem.run_task(bem.Task("near", (0, 0, 0)), cfg)
     ds = tiny_db.ds
     iw, ih = 3, 0  # ω = 2 rad/s (λ = 15 m against a node spacing of 2 m), following sea
@@ -222,13 +222,14 @@ def test_far_interpolation_between_field_points(tiny_db, tiny_cfg):
     assert max(errs) < 0.05, errs
 
 
-def test_frequency_interpolation_is_between_neighbours(tiny_db):
+def test_frequency_interpolation_combines_the_stored_frequencies(tiny_db):
+    """Between stored frequencies the coefficients are the ω-weights' combination of the stored ones (the weights
+    themselves: test_frequency_weights_reproduce_polynomials)."""
     pos, h = (0.0, -5.0, -1.5), 0.3
-    w0, w1 = float(tiny_db.omegas[1]), float(tiny_db.omegas[2])
-    a0 = tiny_db.coefficients(pos, w0, h).added_mass
-    a1 = tiny_db.coefficients(pos, w1, h).added_mass
-    am = tiny_db.coefficients(pos, 0.5 * (w0 + w1), h).added_mass
-    assert np.allclose(am, 0.5 * (a0 + a1), rtol=1e-9, atol=1e-9)
+    wm = 0.5 * float(tiny_db.omegas[1] + tiny_db.omegas[2])
+    am = tiny_db.coefficients(pos, wm, h).added_mass
+    stored = {i: tiny_db.coefficients(pos, float(tiny_db.omegas[i]), h).added_mass for i in range(len(tiny_db.omegas))}
+    assert np.allclose(am, sum(wt * stored[i] for i, wt in tiny_db._omega_weights(wm)), rtol=1e-9, atol=1e-9)
 
 
 # --------------------------------------------------------------------------- near / far, blending
@@ -314,3 +315,17 @@ def test_nearest_passive():
     skew = np.array([[0.0, 1.0], [-1.0, -0.2]])  # the antisymmetric part (gyroscopic) is kept
     out = nearest_passive(skew)
     assert np.allclose(out - out.T, skew - skew.T)
+
+
+def test_frequency_weights_reproduce_polynomials(tiny_db, default_db):
+    """Over ω the coefficients are interpolated by cubic Hermite: exact for quadratics, end intervals included."""
+    for db in (tiny_db, default_db):
+        w_axis = db.omegas
+        for omega in np.linspace(w_axis[0], w_axis[-1], 57):
+            wts = db._omega_weights(float(omega))
+            idx = np.array([i for i, _ in wts])
+            wt = np.array([v for _, v in wts])
+            for p in range(3):
+                assert np.dot(wt, w_axis[idx] ** p) == pytest.approx(omega**p, rel=1e-9)
+        for iw in (0, 3, len(w_axis) - 1):  # at a stored frequency, that frequency alone
+            assert db._omega_weights(float(w_axis[iw])) == [(iw, pytest.approx(1.0))]

@@ -13,12 +13,11 @@ critical (the simulator's default), since the inviscid resonance peak is set by 
 
 Issue 14 asks for 5 % (complex difference) on the AUH's RAO in every DOF above 10 % of its group's largest
 (translations; rotations). Measured (docs/database.md, *Checked against direct solves*): it holds at every point up
-to 1.05 rad/s (worst 1.1 %); above, it does not everywhere: beside the hull the AUH's small roll (0.6–3 deg/m, where
-pitch is smaller still) errs by up to 18–23 %, where the multibody's interaction with the bilge decays over a few
-decimetres, faster than its grid; far out and in the blend zone at 2.85–3.45 rad/s small RAOs at the nodes of the
-ship's standing waves err by 10–100 % (the small-body model of the ship's flow, and a 2.5 m flow grid for 5 m
-waves). The test holds the first as the requirement and the rest to the measured figures, so that they can only
-improve.
+to 1.65 rad/s (worst 4.1 %); above, at 99 % of the values but not all: 8.6 % and 9.1 % at worst at 2.25 and
+2.85 rad/s, 17 % at 3.45 rad/s, on small responses beside the hull (a heave of 0.002 m/m under the bilge, where the
+ship's flow changes faster than the 0.5 m flow grid) and in the blend zone; 1.1 % of the 2 075 values exceed 5 %.
+The test holds the first as the requirement and the rest to the measured figures (with a margin), so that they
+can only improve.
 """
 
 from __future__ import annotations
@@ -31,7 +30,7 @@ import pytest
 from hydro.constants import wavenumber
 from hydro.conventions import incident_phase
 from hydro.database import nearest_passive
-from hydro.farfield import rotate_axisymmetric
+from hydro.farfield import rotate_axisymmetric, small_body_load
 from hydro.motion import solve_motion
 from hydro.rao import ExtraDamping, auh_rao, auh_roll_pitch_damping, ship_rao, ship_viscous_damping
 
@@ -39,7 +38,7 @@ ZETA = 0.1
 TOLERANCE = 0.05
 SIGNIFICANT = 0.10
 POINTS = {
-    "near, midship, y < 0": (1.0, -2.7, -2.0),
+    "near, midship, y < 0": (1.0, -2.55, -2.0),  # midway between the grid's x = 0, 2 and y = −2.7, −2.4 m
     "near, midship, y > 0": (-1.0, 2.9, -2.0),
     "near, under the bilge": (4.1, -1.7, -2.0),
     "near, off the bow": (12.2, -0.7, -2.0),
@@ -97,11 +96,13 @@ def rao_errors(db, direct) -> list[tuple[str, float, float, str, float, float]]:
     return rows
 
 
-WITHIN_REQUIREMENT = (0.45, 1.05)
+WITHIN_REQUIREMENT = (0.45, 1.05, 1.65)
 """Frequencies (rad/s) at which every point meets the 5 % requirement."""
-MEASURED_P90 = {1.65: 0.035, 2.25: 0.05, 2.85: 0.095, 3.45: 0.17}
-"""90th percentile of the errors at the higher frequencies, measured on the shipped database: 0.029, 0.043, 0.082,
-0.151 (a margin added)."""
+MEASURED_P90 = {2.25: 0.012, 2.85: 0.018, 3.45: 0.035}
+"""90th percentile of the errors at the higher frequencies, measured on the shipped database: 0.0084, 0.0130, 0.0278
+(a margin added)."""
+MEASURED_WORST, MEASURED_SHARE = 0.20, 0.015
+"""Largest error and share of values beyond 5 %, all frequencies: measured 0.170 and 0.011 (a margin added)."""
 
 
 def test_raos_against_direct_solves_off_the_grid(default_db, direct) -> None:  # type: ignore[no-untyped-def]
@@ -121,3 +122,43 @@ def test_raos_against_direct_solves_off_the_grid(default_db, direct) -> None:  #
         errs = [r[-1] for r in rows if r[1] == w]
         print(f"ω {w}: median {np.median(errs):.4f}, 90th percentile {np.percentile(errs, 90):.4f}")
         assert np.percentile(errs, 90) < p90, w
+    errs = np.array([r[-1] for r in rows])
+    print(f"all: median {np.median(errs):.4f}, beyond 5 %: {np.mean(errs > TOLERANCE):.4f} of {len(errs)}")
+    assert errs.max() < MEASURED_WORST
+    assert np.mean(errs > TOLERANCE) < MEASURED_SHARE
+
+
+def test_small_body_model_is_the_multibody_increment_far_out(default_db) -> None:  # type: ignore[no-untyped-def]
+    """Far out, the ship's increment of a direct multibody solve is the small-body load of the ship's waves there.
+
+    The ship's flow is solved at the point (no grid), so what is checked is the model itself: for waves alone a body
+    of revolution feels only what u at its centre sets (hydro.farfield), on the mesh it is calibrated on. Only the
+    AUH's own waves coming back off the hull are left out. Measured: within 0.42 % of the increment's largest component
+    where the increment is at least a tenth of the AUH's total load (0.11 % where it is larger than the total; 0.6–2.3 %
+    where it is 2–6 % of it: what is left out then shows), and within 0.40 % of the total load everywhere.
+    """
+    from hydro.bem_checks import direct_solve, ship_flow
+
+    omega = 3.4  # a stored frequency (short waves: 5.3 m), where the increment's share of the total is largest
+    iw = int(np.argmin(np.abs(default_db.omegas - omega)))
+    assert default_db.omegas[iw] == pytest.approx(omega)
+    k = wavenumber(omega, default_db.cfg.water.depth_m, default_db.cfg.water.g_m_s2)
+    points = [(-6.3, 17.1, -2.0), (3.7, -13.9, -2.0)]
+    flow = ship_flow(default_db.cfg, omega, np.array(points))
+    sb = default_db._small_body(iw, -2.0)
+    of_increment, of_total = [], []
+    for n, pos in enumerate(points):
+        d = direct_solve(default_db.cfg, pos, omega)
+        for ih, h in enumerate(default_db.headings):
+            p = complex(incident_phase(k, float(h), pos[0], pos[1]))
+            increment = d["excitation"][ih] - rotate_axisymmetric(d["coarse_excitation"], float(h)) * p
+            total = np.abs(d["excitation"][ih]).max()
+            err = np.abs(small_body_load(sb, omega, flow["velocity"][n, 6 + ih], flow["strain"][n, 6 + ih]) - increment)
+            of_total.append(float(err.max() / total))
+            if np.abs(increment).max() >= 0.1 * total:
+                of_increment.append(float(err.max() / np.abs(increment).max()))
+    print(f"far out, small-body model against the multibody's increment: {100 * max(of_increment):.2f} % of the "
+          f"increment (where ≥ 10 % of the total), {100 * max(of_total):.2f} % of the total")
+    assert len(of_increment) >= 8
+    assert max(of_increment) < 0.005
+    assert max(of_total) < 0.01

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from hydro.constants import wavenumber
 from hydro.farfield import (
     depth_factor,
     outgoing_phase,
@@ -11,6 +12,7 @@ from hydro.farfield import (
     small_body_load,
     small_body_model,
     vertical_wavenumber,
+    wave_strain,
 )
 
 G = 9.81
@@ -91,3 +93,29 @@ def test_outgoing_phase_is_unit_and_retarded():
     ph = outgoing_phase(0.3, np.array([0.0, 10.0]))
     assert np.allclose(np.abs(ph), 1.0)
     assert np.angle(ph[1]) == pytest.approx(np.angle(np.exp(-3j)))
+
+
+@pytest.mark.parametrize("depth", [math.inf, 6.0])
+def test_wave_strain_of_a_superposition_of_plane_waves(depth):
+    """φ_xz = k_v u_x for any sum of waves of one frequency: against each plane wave's analytic strain."""
+    omega, z = 1.9, -2.0
+    k = wavenumber(omega, depth, G)
+    kv = vertical_wavenumber(k, z, depth)
+    u_sum, s_sum = np.zeros(3, dtype=complex), np.zeros(2, dtype=complex)
+    for heading, amp in ((0.3, 1.0), (2.1, 0.4 - 0.2j), (4.0, 0.7j)):
+        u, s = plane_wave_kinematics(omega, k, z, G, heading, depth)
+        u_sum, s_sum = u_sum + amp * u, s_sum + amp * s
+    assert np.allclose(wave_strain(u_sum, kv), s_sum, rtol=1e-12, atol=1e-15)
+
+
+def test_small_body_model_is_exact_for_any_superposition_of_plane_waves():
+    """Calibrated at heading 0, the model gives an axisymmetric body's load in a sum of waves from any headings."""
+    omega, z, k = 2.4, -1.5, 2.4**2 / G
+    x0 = _random_x0()
+    model = small_body_model(x0, np.diag([30.0, 30.0, 280.0, 5.0, 5.0, 0.0]), 122.6, 0.037, omega, k, z, G)
+    u_sum, s_sum, load = np.zeros(3, dtype=complex), np.zeros(2, dtype=complex), np.zeros(6, dtype=complex)
+    for heading, amp in ((0.0, 1.0), (1.1, -0.5j), (2.9, 0.3 + 0.1j), (5.0, 0.8)):
+        u, s = plane_wave_kinematics(omega, k, z, G, heading)
+        u_sum, s_sum = u_sum + amp * u, s_sum + amp * s
+        load = load + amp * rotate_axisymmetric(x0, heading)
+    assert np.allclose(small_body_load(model, omega, u_sum, s_sum), load, rtol=1e-10)

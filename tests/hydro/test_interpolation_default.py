@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from hydro.config import FarGridConfig, FrequencyConfig, NearGridConfig
+from hydro.config import FrequencyConfig, NearGridConfig
 from hydro.conventions import incident_phase
 from hydro.farfield import rotate_axisymmetric, small_body_load
 
@@ -37,26 +37,28 @@ def test_near_grid_midpoint_along_the_side(default_db, omega, tol):
     assert max(errs) < tol
 
 
-@pytest.mark.parametrize("omega, tol_median, tol_max_total", [(1.5, 0.02, 0.02), (2.2, 0.05, 0.05),
-                                                              (3.0, 0.1, 0.25)])
+@pytest.mark.parametrize("omega, tol_median, tol_max_total", [(1.5, 0.001, 0.002), (2.2, 0.002, 0.005),
+                                                              (3.0, 0.01, 0.01)])
+# measured: medians 0.01 %, 0.04 %, 0.25 %; on the total at most 0.03 %, 0.12 %, 0.37 % (2.5 m grid: 10 %, 25 %)
 def test_far_grid_midpoints(default_db, omega, tol_median, tol_max_total):
-    """Half-way between the 2.5 m far-grid nodes, against the same model on the ship's flow computed there."""
-    from hydro import bem
+    """Half-way between the 1.25 m far-grid nodes, against the same model on the ship's flow solved there."""
+    from hydro.bem_checks import ship_flow
 
-    cfg = dataclasses.replace(default_db.cfg, frequencies=FrequencyConfig(omega, omega + 0.1, 2),
-                              far_grid=FarGridConfig(half_width_m=21.25, spacing_m=1.25, z_m=-2.0))
-    ship = bem.run_task(bem.Task("ship", (0,)), cfg)
-    pts = bem.far_points_half(cfg)
+    points = np.array([(0.625, -11.875, -2.0), (13.125, -8.125, -2.0), (-18.125, -16.875, -2.0),
+                       (5.625, -21.875, -2.0), (-24.375, -6.875, -2.0), (16.875, -3.125, -2.0)])
+    axis = default_db.far_axes[0]
+    for p in points[:, :2].ravel():  # each coordinate half-way between two far-grid nodes
+        assert np.min(np.abs(axis - p)) == pytest.approx(0.5 * (axis[1] - axis[0]))
+    flow = ship_flow(default_db.cfg, omega, points)
     iw = int(np.argmin(np.abs(default_db.omegas - omega)))
+    assert default_db.omegas[iw] == pytest.approx(omega)
     sb = default_db._small_body(iw, -2.0)
     ship_err, total_err = [], []
-    for pos in ((1.25, -11.25, -2.0), (13.75, -8.75, -2.0), (-18.75, -16.25, -2.0), (6.25, -21.25, -2.0),
-                (-8.75, -6.25, -2.0), (16.25, -3.75, -2.0)):
-        n = int(np.argmin(np.linalg.norm(pts[:, :2] - np.array(pos[:2]), axis=1)))
-        assert np.allclose(pts[n, :2], pos[:2])
+    for n, pos in enumerate(points):
+        assert not default_db._in_flow_grid(pos[0], pos[1])
         for ih in range(5):
             h = float(default_db.headings[ih])
-            load = small_body_load(sb, omega, ship["far_velocity"][n, 6 + ih], ship["far_strain"][n, 6 + ih])
+            load = small_body_load(sb, omega, flow["velocity"][n, 6 + ih], flow["strain"][n, 6 + ih])
             alone = default_db.coefficients(pos, omega, h, model="alone").excitation
             ours = default_db.coefficients(pos, omega, h, model="far").excitation - alone
             ship_err.append(np.linalg.norm(ours - load) / np.linalg.norm(load))
@@ -65,6 +67,24 @@ def test_far_grid_midpoints(default_db, omega, tol_median, tol_max_total):
           f"max {np.max(ship_err):.3f}; on the total excitation max {np.max(total_err):.4f}")
     assert np.median(ship_err) < tol_median
     assert np.max(total_err) < tol_max_total
+
+
+def test_far_strain_follows_from_the_velocity(default_db):
+    """Far out the ship's flow is waves alone: φ_xz = k u_x, φ_yz = k u_y, checked on a direct solve."""
+    from hydro.bem_checks import ship_flow
+    from hydro.constants import wavenumber
+    from hydro.farfield import vertical_wavenumber, wave_strain
+
+    omega = 2.5
+    points = np.array([(3.1, -14.2, -2.0), (-22.4, 9.7, -2.0), (31.0, -2.2, -3.0)])
+    flow = ship_flow(default_db.cfg, omega, points)
+    w = default_db.cfg.water
+    k = wavenumber(omega, w.depth_m, w.g_m_s2)
+    kv = np.array([vertical_wavenumber(k, float(z), w.depth_m) for z in points[:, 2]])
+    derived = wave_strain(flow["velocity"], kv[:, None, None])
+    err = np.abs(derived - flow["strain"]) / np.abs(flow["strain"]).max(axis=(0, 2), keepdims=True)
+    print(f"far strain from the velocity, largest error per source {np.round(err.max(axis=(0, 2)), 4)}")
+    assert err.max() < 0.01
 
 
 def test_heading_interpolation_is_exact_for_the_incident_part(default_db):

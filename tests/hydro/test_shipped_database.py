@@ -42,10 +42,10 @@ def test_near_and_far_agree_in_the_overlap(default_db):
                 f = default_db.coefficients(pos, w, h, model="far").excitation
                 errs.append(np.linalg.norm(n - f) / np.linalg.norm(n))
     print(f"overlap: median {np.median(errs):.4f}, max {np.max(errs):.4f}")
-    # measured: median 1.5 %; the largest, 11 %, at (14, −6) m, 2.6 rad/s, 45°, where the multibody grid's
-    # last x spacing (13 → 16 m) is coarse for 9 m waves
-    assert np.median(errs) < 0.03
-    assert np.max(errs) < 0.2
+    # measured: median 0.06 %, largest 0.5 % (before the far model took the ship's flow from the fine grid in the
+    # blend zone: median 1.5 %, largest 11 % at (14, −6) m, 2.6 rad/s, 45°)
+    assert np.median(errs) < 0.005
+    assert np.max(errs) < 0.02
 
 
 def test_the_auh_alone_radiates_past_its_damping_peak_onto_the_solved_infinite_frequency(default_db):
