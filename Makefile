@@ -24,7 +24,7 @@ demo: setup
 	$(VENV)/bin/auh leaderboard results/eval/pid.json results/eval/lqr.json results/eval/ppo.json --out results/leaderboard
 	$(VENV)/bin/auh calibrate --case configs/calibration/flume_table4.yaml --data data/measured/table4_roll.csv --out results/calibration/table4
 
-# Rebuild the shipped database from its committed config (about 19 min on 2 cores).
+# Rebuild the shipped database from its committed config (24-30 min on 2 cores, by the speed of the hour).
 database: setup
 	$(VENV)/bin/auh hydro build --config configs/hydro/default.yaml --out data/hydro/default.nc
 

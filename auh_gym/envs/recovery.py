@@ -8,8 +8,8 @@ model (:mod:`hydro.vehicle`) and must reach the recovery station (default (3, �
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v1`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v1``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v1`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v2`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v2``
+(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v2`` (no waves, no current).
 
 ## Action Space
 ``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
@@ -77,6 +77,10 @@ N single envs seeded ``seed, seed + 1, …``).
 - v1: the hydrodynamic database's version 2 (schema 4): the ship's lid along its hull (v0's lay across it),
   and the ship's near-hull flow tabulated on a fine grid; the AUH's wave loads and its coupling to the ship's
   motion beside the hull changed (its roll under the bilge most). Spaces, rewards and episode ends as in v0.
+- v2: the database's schema 5: the ship's part of the AUH's wave loads calibrated on the multibody's AUH mesh,
+  interpolated cubically over frequency and position, on a far grid twice as fine and a multibody grid denser
+  across the bilge (against direct solves the RAOs' errors fell from up to 100 % to up to 17 %, docs/database.md).
+  Spaces, rewards and episode ends as in v1.
 """
 
 from __future__ import annotations
