@@ -16,15 +16,18 @@ import hashlib
 import logging
 import math
 import os
-from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
 os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(Path.cwd() / ".cache" / "capytaine"))
 import capytaine as cpt  # noqa: E402
-from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity, froude_krylov_force  # noqa: E402
+from capytaine.bem.airy_waves import (  # noqa: E402, F401  (airy_waves_potential: for hydro.bem_checks)
+    airy_waves_potential,
+    airy_waves_velocity,
+    froude_krylov_force,
+)
 from capytaine.bem.engines import DefaultMatrixEngine  # noqa: E402
 
 from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cache layer, re-exported)
@@ -53,10 +56,8 @@ from hydro.constants import DOF_NAMES  # noqa: E402
 from hydro.conventions import capytaine_dof_name, from_capytaine  # noqa: E402
 from hydro.drift import (  # noqa: E402
     MOTIONS,
-    ControlSurface,
     check_control_surfaces,  # noqa: F401  (re-exported)
     config_control_surface,
-    near_field_qtf,
     rotated_fields,
     surface_qtf,
 )
@@ -441,56 +442,6 @@ def _alone_body(auh: AUH, z_cg: float) -> Any:
     """The AUH alone with its CG at (0, 0, z_cg), on the (faster) axisymmetric mesh."""
     mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.cfg.bg_m))
     return _rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
-
-
-class AloneDrift(NamedTuple):
-    """One AUH-alone solve at one frequency, for checking the drift loads (see :func:`alone_drift`)."""
-
-    added_mass: np.ndarray
-    """(6, 6) about the CG, kg, kg·m, kg·m²."""
-    damping: np.ndarray
-    """(6, 6) radiation damping."""
-    excitation: np.ndarray
-    """(h, 6) complex, per m of wave amplitude of each heading, phase at the CG (ours)."""
-    surface: np.ndarray
-    """(6, h + 5, h + 5) control-surface form over (the waves, surge … pitch): earth axes about the mean CG."""
-    near_body: np.ndarray
-    """(6, h + 5, h + 5) Pinkster's pressure integral on the panels, body axes."""
-    near_earth: np.ndarray
-    """(6, h + 5, h + 5) the same in earth axes."""
-
-
-def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[float] = (0.0,),
-                surface: ControlSurface | None = None) -> AloneDrift:
-    """The AUH of ``cfg.auh`` (its own mesh) alone, CG at (0, 0, z_cg) m, one source solve at ``omega`` (rad/s).
-
-    Gives its first-order coefficients and its drift form over the waves from ``headings`` (rad) and its motions,
-    twice over: on the control surface (``surface`` or the configured one) and by Pinkster's pressure integral
-    with Capytaine's velocities on the panels. A check of the database's method; :func:`far_field_drift` is a
-    third, independent route.
-    """
-    cg = np.array([0.0, 0.0, z_cg])
-    body, mesh = _check_body(cfg, z_cg)
-    solver = _solver("indirect")
-    nh = len(headings)
-    pbs = _problems(body, omega, np.asarray(headings, dtype=float), cfg)
-    res = _solve(solver, pbs, 1)
-    d = _split(res, None, None, nh, omega, pbs)
-    cs = surface if surface is not None else config_control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
-    vel = _surface_velocity(solver, res, pbs, cs.points)
-    index = {r.radiating_dof: i for i, r in enumerate(res) if hasattr(r, "radiating_dof")}
-    rows = list(range(len(res) - nh, len(res))) + [index[capytaine_dof_name(dd)] for dd in DOF_NAMES[:MOTIONS]]
-    rho = cfg.water.rho_kg_m3
-    form = surface_qtf(vel[rows], cs, cg, rho)
-    centers = np.asarray(mesh.faces_centers)
-    on_body = from_capytaine(np.stack([solver.compute_velocity(mesh, r) for r in res]))  # panels, with the jump
-    pot = from_capytaine(np.stack([r.potential for r in res]))
-    for j in range(len(res) - nh, len(res)):  # a diffraction result holds the scattered part only
-        on_body[j] = on_body[j] + from_capytaine(airy_waves_velocity(centers, pbs[j]))
-        pot[j] = pot[j] + from_capytaine(airy_waves_potential(centers, pbs[j]))
-    nb, ne = near_field_qtf(centers, np.asarray(mesh.faces_normals), np.asarray(mesh.faces_areas), pot[rows],
-                            on_body[rows], omega, cg, rho, n_waves=nh)
-    return AloneDrift(d["added_mass"], d["damping"], d["froude_krylov"] + d["diffraction"], form, nb, ne)
 
 
 def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float, rao: np.ndarray) -> np.ndarray:

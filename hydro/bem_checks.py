@@ -1,11 +1,15 @@
-"""Direct BEM solves at any point, to check the database against (no interpolation, no far-field model).
+"""Direct BEM solves to check the database against: at any point, and the AUH alone's drift loads by two routes.
 
-Built from :mod:`hydro.bem`'s solver pieces (Capytaine is imported there only).
+At any point: no interpolation, no far-field model. The drift loads: the control surface and Pinkster's pressure
+integral. Built from :mod:`hydro.bem`'s solver pieces (Capytaine is imported there only; its incident-wave
+functions come through it).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,6 +17,7 @@ from hydro.bem import (
     AUH_NAME,
     SHIP_NAME,
     _alone_body_cached,
+    _check_body,
     _multibody,
     _near_drift,
     _problems,
@@ -20,11 +25,17 @@ from hydro.bem import (
     _solve,
     _solver,
     _split,
+    _surface_velocity,
+    airy_waves_potential,
+    airy_waves_velocity,
     field_velocity,
     solver_method,
 )
 from hydro.bodies import Ship
 from hydro.config import HydroConfig
+from hydro.constants import DOF_NAMES
+from hydro.conventions import capytaine_dof_name, from_capytaine
+from hydro.drift import MOTIONS, ControlSurface, config_control_surface, near_field_qtf, surface_qtf
 
 
 def direct_solve(cfg: HydroConfig, pos_s: tuple[float, float, float], omega: float) -> dict[str, np.ndarray]:
@@ -84,3 +95,53 @@ def ship_flow(cfg: HydroConfig, omega: float, points: np.ndarray, step_m: float 
     strain = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * step_m),
                        (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * step_m)], axis=-1)
     return {"velocity": vel[:n], "strain": strain}
+
+
+class AloneDrift(NamedTuple):
+    """One AUH-alone solve at one frequency, for checking the drift loads (see :func:`alone_drift`)."""
+
+    added_mass: np.ndarray
+    """(6, 6) about the CG, kg, kg·m, kg·m²."""
+    damping: np.ndarray
+    """(6, 6) radiation damping."""
+    excitation: np.ndarray
+    """(h, 6) complex, per m of wave amplitude of each heading, phase at the CG (ours)."""
+    surface: np.ndarray
+    """(6, h + 5, h + 5) control-surface form over (the waves, surge … pitch): earth axes about the mean CG."""
+    near_body: np.ndarray
+    """(6, h + 5, h + 5) Pinkster's pressure integral on the panels, body axes."""
+    near_earth: np.ndarray
+    """(6, h + 5, h + 5) the same in earth axes."""
+
+
+def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[float] = (0.0,),
+                surface: ControlSurface | None = None) -> AloneDrift:
+    """The AUH of ``cfg.auh`` (its own mesh) alone, CG at (0, 0, z_cg) m, one source solve at ``omega`` (rad/s).
+
+    Gives its first-order coefficients and its drift form over the waves from ``headings`` (rad) and its motions,
+    twice over: on the control surface (``surface`` or the configured one) and by Pinkster's pressure integral
+    with Capytaine's velocities on the panels. A check of the database's method; :func:`hydro.bem.far_field_drift` is a
+    third, independent route.
+    """
+    cg = np.array([0.0, 0.0, z_cg])
+    body, mesh = _check_body(cfg, z_cg)
+    solver = _solver("indirect")
+    nh = len(headings)
+    pbs = _problems(body, omega, np.asarray(headings, dtype=float), cfg)
+    res = _solve(solver, pbs, 1)
+    d = _split(res, None, None, nh, omega, pbs)
+    cs = surface if surface is not None else config_control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
+    vel = _surface_velocity(solver, res, pbs, cs.points)
+    index = {r.radiating_dof: i for i, r in enumerate(res) if hasattr(r, "radiating_dof")}
+    rows = list(range(len(res) - nh, len(res))) + [index[capytaine_dof_name(dd)] for dd in DOF_NAMES[:MOTIONS]]
+    rho = cfg.water.rho_kg_m3
+    form = surface_qtf(vel[rows], cs, cg, rho)
+    centers = np.asarray(mesh.faces_centers)
+    on_body = from_capytaine(np.stack([solver.compute_velocity(mesh, r) for r in res]))  # panels, with the jump
+    pot = from_capytaine(np.stack([r.potential for r in res]))
+    for j in range(len(res) - nh, len(res)):  # a diffraction result holds the scattered part only
+        on_body[j] = on_body[j] + from_capytaine(airy_waves_velocity(centers, pbs[j]))
+        pot[j] = pot[j] + from_capytaine(airy_waves_potential(centers, pbs[j]))
+    nb, ne = near_field_qtf(centers, np.asarray(mesh.faces_normals), np.asarray(mesh.faces_areas), pot[rows],
+                            on_body[rows], omega, cg, rho, n_waves=nh)
+    return AloneDrift(d["added_mass"], d["damping"], d["froude_krylov"] + d["diffraction"], form, nb, ne)

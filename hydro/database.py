@@ -305,15 +305,18 @@ class HydroDatabase:
         y_half = ds["flow_y"].values.astype(float)
         flow = {name: mirrored_flow(complex_var(ds, f"near_flow_{name}"), y_half, name, self._heading_map)
                 for name in ("scattered_velocity", "scattered_strain", "radiated_velocity", "radiated_strain")}
-        fx, fy = ds["flow_x"].values.astype(float), flow["scattered_velocity"][1]
         zg = self.near_axes[2]
         out = {k: v[0].copy() for k, v in flow.items()}  # (x, y, z, ω, h or ship dof, component)
         for iw, k in enumerate(self.k):
             f = depth_factor(k, zg, self.cfg.water.depth_m)[None, None, :, None, None]
             for name in out:
                 out[name][:, :, :, iw] = out[name][:, :, :, iw] / f
-        self._flow_axes = (fx, fy)
         return out
+
+    @cached_property
+    def _flow_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The fine flow grid's x and (full, mirrored) y axes, m."""
+        return self.ds["flow_x"].values.astype(float), full_axis(self.ds["flow_y"].values.astype(float))[0]
 
     def _flow_loads(self, iw: int, x: float, y: float, iz: int, phase: str = "near"
                     ) -> tuple[np.ndarray, np.ndarray]:
@@ -337,6 +340,17 @@ class HydroDatabase:
         out = complex(outgoing_phase(k, float(self.ship.horizontal_distance(x, y))))
         sca = sca / (self.scatter_phase(k, self.headings, x, y)[:, None] if phase == "near" else out)
         return sca, rad.T / out
+
+    def _flow_loads_at(self, iw: int, p: np.ndarray, phase: str) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_flow_loads` at the AUH's position ``p``, linear between the flow grid's depth levels.
+
+        The wave's decay f(z) is put back (with one level, that alone carries the load to z).
+        """
+        z0, z1, tz = bracket(self.near_axes[2], p[2])
+        lo = self._flow_loads(iw, float(p[0]), float(p[1]), z0, phase)
+        hi = lo if z1 == z0 else self._flow_loads(iw, float(p[0]), float(p[1]), z1, phase)
+        f = float(depth_factor(self.k[iw], p[2], self.cfg.water.depth_m))
+        return ((1 - tz) * lo[0] + tz * hi[0]) * f, ((1 - tz) * lo[1] + tz * hi[1]) * f
 
     def _small_body(self, iw: int, z: float) -> SmallBodyModel:
         """Small-body model at stored frequency ``iw`` and depth z, calibrated on the multibody's AUH mesh.
@@ -390,7 +404,6 @@ class HydroDatabase:
 
     def _in_flow_grid(self, x_s: float, y_s: float) -> bool:
         """Whether (x, y) (m, ship frame) lies inside the fine flow grid (which covers the blend zone)."""
-        _ = self._flow
         fx, fy = self._flow_axes
         return bool(fx[0] <= x_s <= fx[-1] and fy[0] <= y_s <= fy[-1])
 
@@ -411,31 +424,20 @@ class HydroDatabase:
             xg, yg, zg = self.near_axes
             cx, cy, bz = hermite_weights(xg, p[0]), hermite_weights(yg, p[1]), [bracket(zg, p[2])]
             f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
-            z0, z1, tz = bz[0]
-            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz) for iz in dict.fromkeys((z0, z1))]
-            loads = loads * 2 if len(loads) == 1 else loads  # one depth level: the same load twice
-            sca = (1 - tz) * loads[0][0] + tz * loads[1][0]
-            rad = (1 - tz) * loads[0][1] + tz * loads[1][1]
+            sca, rad = self._flow_loads_at(iw, p, "near")
 
             def at(name: str) -> np.ndarray:  # cubic Hermite over x and y, linear over z
                 return multilinear(bicubic(nr[name][:, :, :, iw], cx, cy), bz)
 
-            res = (at("residual_env") + sca) * f  # (h, 6)
+            res = at("residual_env") * f + sca  # (h, 6)
             res_h = (1 - th) * res[j0] + th * res[j1]
-            return a_al + at("dA"), b_al + at("dB"), res_h, (at("coupling_env") + rad) * f
+            return a_al + at("dA"), b_al + at("dB"), res_h, at("coupling_env") * f + rad
         # The ship's flow: from the fine flow grid up to the blend zone's inner edge, from the far grid past its outer
         # edge (where the flow grid ends), the two blended across it with the near model's weight.
         w_flow = self.blend_weight(float(p[0]), float(p[1])) if self._in_flow_grid(p[0], p[1]) else 0.0
-        sca_f, rad_f = np.zeros((len(self.headings), 6), dtype=complex), np.zeros((6, 6), dtype=complex)
-        if w_flow > 0.0:
-            z0, z1, tz = bracket(self.near_axes[2], p[2])
-            f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
-            loads = [self._flow_loads(iw, float(p[0]), float(p[1]), iz, phase="far") for iz in dict.fromkeys((z0, z1))]
-            loads = loads * 2 if len(loads) == 1 else loads
-            sca_f = ((1 - tz) * loads[0][0] + tz * loads[1][0]) * f
-            rad_f = ((1 - tz) * loads[0][1] + tz * loads[1][1]) * f
-            if w_flow == 1.0:
-                return a_al, b_al, (1 - th) * sca_f[j0] + th * sca_f[j1], rad_f
+        if w_flow == 1.0:
+            sca, rad = self._flow_loads_at(iw, p, "far")
+            return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad
         fr = self._far
         cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
@@ -447,7 +449,9 @@ class HydroDatabase:
         u_rad = bicubic(fr["radiated_velocity"][:, :, iw], cx, cy) * scale
         sca = small_body_load(sb, w, u_sca, wave_strain(u_sca, kv))  # (h, 6)
         rad = small_body_load(sb, w, u_rad, wave_strain(u_rad, kv)).T  # (6 AUH, 6 ship)
-        sca, rad = w_flow * sca_f + (1.0 - w_flow) * sca, w_flow * rad_f + (1.0 - w_flow) * rad
+        if w_flow > 0.0:
+            sca_f, rad_f = self._flow_loads_at(iw, p, "far")
+            sca, rad = w_flow * sca_f + (1.0 - w_flow) * sca, w_flow * rad_f + (1.0 - w_flow) * rad
         return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad
 
     def check_query(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float, model: str
@@ -516,12 +520,8 @@ class HydroDatabase:
         stored frequencies at 3.5 rad/s. Linearly, half-way, that errs by 1 − cos(½ Δφ) (12 % at 1 rad), cubically
         by an order less; at the stored frequencies both are exact.
         """
-        idx, wts = hermite_weights(self.omegas, omega)
-        out: dict[int, float] = {}
-        for i, wt in zip(idx, wts, strict=True):
-            if wt != 0.0:
-                out[int(i)] = out.get(int(i), 0.0) + float(wt)
-        return list(out.items())
+        idx, wts = hermite_weights(self.omegas, omega)  # distinct nodes; its padding weighs zero
+        return [(int(i), float(wt)) for i, wt in zip(idx, wts, strict=True) if wt != 0.0]
 
     def ship_coefficients(self, omega: float, heading: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ship (6 × 6 added mass, 6 × 6 damping, (6,) complex excitation, phase at the origin)."""

@@ -1,4 +1,4 @@
-"""Mean drift loads from Capytaine solves, against independent routes (:func:`hydro.bem.alone_drift`).
+"""Mean drift loads from Capytaine solves, against independent routes (:func:`hydro.bem_checks.alone_drift`).
 
 Truths:
 - a fixed, deeply submerged small sphere: the mean vertical force tends to G.I. Taylor's (1928) force on a body in
@@ -23,7 +23,8 @@ import math
 import numpy as np
 import pytest
 
-from hydro.bem import alone_drift, far_field_drift
+from hydro.bem import far_field_drift
+from hydro.bem_checks import alone_drift
 from hydro.config import AUHConfig, DriftConfig, HydroConfig, WaterConfig
 from hydro.drift import body_axes, control_surface, mean_load
 
