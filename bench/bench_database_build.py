@@ -22,22 +22,26 @@ TARGET_S = 25 * 60
 
 
 def yardstick(cfg) -> float:  # type: ignore[no-untyped-def]
-    """Seconds one multibody piece (mid-grid position, top frequency) takes here: best of 3 after a warm-up.
+    """Seconds one multibody piece (mid-grid position, top frequency) takes here from cold matrices: best of 5.
 
-    Timings on these machines vary by up to 2× (between machines, and on one machine over an hour); the build's
-    wall time over this figure is comparable across them.
+    Each run gets a fresh solver, so nothing of the previous run's matrices is reused (Capytaine keeps the last
+    matrices and their LU; the build's engine keeps the ship's block). Timings on these machines vary by up to 2×
+    (between machines, and on one machine over an hour); the build's wall time over this figure is comparable
+    across them.
     """
     from hydro import bem
 
     ng = cfg.near_grid
     piece = bem.Piece(bem.Task("near", (len(ng.x_m) // 2, len(ng.y_m) // 2, 0)), cfg.frequencies.count - 1)
-    bem.run_piece(piece, cfg)
     times = []
-    for _ in range(3):
+    for _ in range(6):  # the first warms the meshes and the Green function's tables
+        bem._SOLVERS.clear()
+        bem._solver(bem.solver_method("near"))
         t = time.perf_counter()
         bem.run_piece(piece, cfg)
         times.append(time.perf_counter() - t)
-    return min(times)
+    bem._SOLVERS.clear()
+    return min(times[1:])
 
 
 def main() -> None:
@@ -63,7 +67,8 @@ def main() -> None:
             from hydro.build import build_database
 
             yard = yardstick(cfg)
-            print(f"yardstick (this machine, now): one multibody piece solves in {yard:.3f} s (best of 3)")
+            print(f"yardstick (this machine, now): one multibody piece solves in {yard:.3f} s"
+                  " (best of 5, cold matrices)")
             t0 = time.perf_counter()
             cache = args.cache if args.cache is not None else Path(tmp) / "cache"
             path, _ = build_database(cfg, Path(tmp) / "db.nc", cache, n_jobs=args.jobs)

@@ -10,6 +10,7 @@ recomputes only what it affects. :func:`run_tasks` solves the missing pieces in 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.metadata
 import os
@@ -24,9 +25,20 @@ import numpy as np
 from hydro.config import HydroConfig
 
 
+@functools.cache
 def capytaine_version() -> str:
-    """The installed Capytaine's version (for cache keys and provenance), read without importing it."""
+    """The installed Capytaine's version (for cache keys and provenance), read without importing it.
+
+    Read once per process: ``importlib.metadata`` parses the package's metadata anew on every call (4 ms), and a
+    default build asks for it twice per piece (33 s of an 81 s assembly from a full cache).
+    """
     return importlib.metadata.version("capytaine")
+
+
+@functools.lru_cache(maxsize=8)
+def _config_dict(cfg: HydroConfig) -> dict[str, Any]:
+    """``cfg.to_dict()``, once per configuration (14 s over a default build's 8 380 piece keys). Not to be mutated."""
+    return cfg.to_dict()
 
 # ------------------------------------------------------------------------------------------------ tasks
 FIELD_STEP_M = 0.25
@@ -50,7 +62,7 @@ class Task:
 
     def inputs(self, cfg: HydroConfig) -> dict[str, Any]:
         """Everything this task's result depends on (its cache key is the hash of it)."""
-        d = cfg.to_dict()
+        d = _config_dict(cfg)
         common = {"kind": self.kind, "version": TASK_VERSIONS[self.kind], "water": d["water"],
                   "frequencies": d["frequencies"], "method": solver_method(self.kind),
                   "green_function": GREEN_FUNCTION_PRECISION[solver_method(self.kind)],
