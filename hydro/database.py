@@ -413,12 +413,17 @@ class HydroDatabase:
         d = float(self.ship.horizontal_distance(x_s, y_s))
         return float(1.0 - smoothstep((d - b.inner_m) / (b.outer_m - b.inner_m)))
 
-    def _envelopes(self, model: str, iw: int, p: np.ndarray, h: float
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(A, B, ship-induced excitation envelope, coupling envelope) of ``model`` at stored ω index."""
+    def envelopes(self, model: str, iw: int, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, ship-induced excitation envelope per stored heading (h, 6), coupling envelope) of one model.
+
+        ``model`` is ``near`` or ``far``; ``iw`` a stored frequency index; ``p`` a checked position (m, ship frame).
+        The excitation envelope is relative to the near model's scattered phase (:meth:`scatter_phase`) or, far, to
+        e^{−ikd}; the coupling envelope (6 AUH, 6 ship) to e^{−ikd}. A heading between the stored ones is linear
+        between its two neighbours (:meth:`heading_bracket`), as :meth:`coefficients` takes it; everything else
+        here is the same for every heading, so a caller wanting many headings asks once.
+        """
         a_al, b_al, x0 = self._alone_at(iw, p[2])
         k = self.k[iw]
-        j0, j1, th = self.heading_bracket(h)
         if model == "near":
             nr = self._near
             xg, yg, zg = self.near_axes
@@ -429,15 +434,13 @@ class HydroDatabase:
             def at(name: str) -> np.ndarray:  # cubic Hermite over x and y, linear over z
                 return multilinear(bicubic(nr[name][:, :, :, iw], cx, cy), bz)
 
-            res = at("residual_env") * f + sca  # (h, 6)
-            res_h = (1 - th) * res[j0] + th * res[j1]
-            return a_al + at("dA"), b_al + at("dB"), res_h, at("coupling_env") * f + rad
+            return a_al + at("dA"), b_al + at("dB"), at("residual_env") * f + sca, at("coupling_env") * f + rad
         # The ship's flow: from the fine flow grid up to the blend zone's inner edge, from the far grid past its outer
         # edge (where the flow grid ends), the two blended across it with the near model's weight.
         w_flow = self.blend_weight(float(p[0]), float(p[1])) if self._in_flow_grid(p[0], p[1]) else 0.0
         if w_flow == 1.0:
             sca, rad = self._flow_loads_at(iw, p, "far")
-            return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad
+            return a_al, b_al, sca, rad
         fr = self._far
         cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
@@ -452,7 +455,14 @@ class HydroDatabase:
         if w_flow > 0.0:
             sca_f, rad_f = self._flow_loads_at(iw, p, "far")
             sca, rad = w_flow * sca_f + (1.0 - w_flow) * sca, w_flow * rad_f + (1.0 - w_flow) * rad
-        return a_al, b_al, (1 - th) * sca[j0] + th * sca[j1], rad
+        return a_al, b_al, sca, rad
+
+    def _envelopes(self, model: str, iw: int, p: np.ndarray, h: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`envelopes` with the excitation envelope at heading ``h`` (6,)."""
+        a, b, exc, cpl = self.envelopes(model, iw, p)
+        j0, j1, th = self.heading_bracket(h)
+        return a, b, (1 - th) * exc[j0] + th * exc[j1], cpl
 
     def check_query(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float, model: str
                     ) -> tuple[np.ndarray, float, float, float]:

@@ -14,6 +14,7 @@ semi-definite residue matrices, so it is stable and passive, and stays so when i
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -82,12 +83,24 @@ def added_mass_infinite(omegas: np.ndarray, added_mass: np.ndarray, damping: np.
     check_range("t_max_s", t_max_s, 0.0, 1e5, lo_open=True)
     check_range("dt_s", dt_s, 0.0, t_max_s, lo_open=True)
     w = np.asarray(omegas, dtype=float)
-    t = np.arange(0.0, t_max_s + 0.5 * dt_s, dt_s)
-    k = retardation(w, damping, t)  # (m, …)
-    sin = np.sin(np.outer(w, t))  # (n, m)
-    integral = np.tensordot(sin * np.gradient(t)[None, :], k, axes=(1, 0))  # (n, …)
-    est = np.asarray(added_mass, dtype=float) + integral / w.reshape((-1,) + (1,) * (k.ndim - 1))
+    b = np.asarray(damping, dtype=float)
+    ogilvie = _ogilvie_matrix(w.tobytes(), float(t_max_s), float(dt_s))  # (n, n)
+    est = np.asarray(added_mass, dtype=float) + np.tensordot(ogilvie, b, axes=(1, 0))
     return InfiniteFrequencyAddedMass(est.mean(axis=0), est.std(axis=0), est)
+
+
+@functools.lru_cache(maxsize=16)
+def _ogilvie_matrix(omegas: bytes, t_max_s: float, dt_s: float) -> np.ndarray:
+    """L (n, n) with (1/ω_i) ∫₀^T K(t) sin(ω_i t) dt = Σ_j L_ij B(ω_j), for K from :func:`retardation`.
+
+    K is linear in B, and so is Ogilvie's integral: built once per frequency grid (the K(t) record of every DOF pair
+    took 50 ms per call, and a coefficient table asks once per node).
+    """
+    w = np.frombuffer(omegas, dtype=float)
+    t = np.arange(0.0, t_max_s + 0.5 * dt_s, dt_s)
+    k = retardation(w, np.eye(len(w)), t)  # (m, n): K(t) of a unit B at each stored ω
+    sin = np.sin(np.outer(w, t))  # (n, m)
+    return np.asarray((sin * np.gradient(t)[None, :]) @ k / w[:, None])
 
 
 # ------------------------------------------------------------------------------------------ state space

@@ -15,10 +15,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydro.conventions import incident_phase
-from hydro.database import HydroDatabase
-from hydro.farfield import depth_factor, outgoing_phase, rotate_axisymmetric
-from hydro.radiation import added_mass_infinite, fit_radiation
+from hydro.database import HydroDatabase, nearest_passive
+from hydro.farfield import depth_factor, rotate_axisymmetric
+from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation
 from hydro.simconfig import SimConfig
 
 
@@ -29,43 +28,38 @@ def _box_axis(centre: float, half: float, spacing: float, lo: float, hi: float) 
     return ax if len(ax) else np.array([centre])
 
 
-def _node_coefficients(db: HydroDatabase, p: np.ndarray, heading: float, alone: bool
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """At one node and heading, per stored ω: A, B, incident-part, scattered and outgoing envelopes, coupling.
+def node_coefficients(db: HydroDatabase, p: np.ndarray, heads: Sequence[float], alone: bool
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At one node, per stored ω: A, B; per heading, the scattered and outgoing load envelopes; the coupling.
 
+    Returns A, B (nω, 6, 6), the scattered-phase and outgoing-phase envelopes of the ship's part of the load
+    (len(heads), nω, 6) and the coupling envelope (nω, 6, 6): what :meth:`HydroDatabase.coefficients` gives at the
+    stored frequencies, split as the kernel recombines it (``blend`` model; ``alone``: the AUH alone, no ship part).
     The envelopes are what the database itself interpolates in ω, so their cubic Hermite interpolation to the
     components' frequencies (:func:`hydro.interp.hermite_axis`, the database's own weights) reproduces
-    :meth:`HydroDatabase.coefficients` at those frequencies.
+    :meth:`HydroDatabase.coefficients` at those frequencies. Each model is evaluated once per frequency for all
+    headings (:meth:`HydroDatabase.envelopes`), not once per heading.
     """
-    nw = len(db.omegas)
+    nw, nh = len(db.omegas), len(heads)
     a, b = np.empty((nw, 6, 6)), np.empty((nw, 6, 6))
-    inc, es, eo = (np.zeros((nw, 6), dtype=complex) for _ in range(3))
+    es, eo = np.zeros((nh, nw, 6), dtype=complex), np.zeros((nh, nw, 6), dtype=complex)
     cpl = np.zeros((nw, 6, 6), dtype=complex)
+    brackets = [db.heading_bracket(float(h)) for h in heads]
     w_near = 0.0 if alone else db.blend_weight(p[0], p[1])
-    for iw, w in enumerate(db.omegas):
-        w = float(w)
-        k = float(db.k[iw])
-        ip = complex(incident_phase(k, heading, p[0], p[1]))
-        sp = complex(db.scatter_phase(k, heading, p[0], p[1]))
-        op = complex(outgoing_phase(k, float(db.ship.horizontal_distance(p[0], p[1]))))
-        al = db.coefficients(p, w, heading, model="alone")
-        inc[iw] = al.excitation / ip
+    for iw in range(nw):
         if alone:
-            a[iw], b[iw] = al.added_mass, al.damping
+            a_al, b_al, _ = db.alone_coefficients(iw, float(p[2]))
+            a[iw], b[iw] = a_al, nearest_passive(b_al)
             continue
-        c = db.coefficients(p, w, heading, model="blend")
-        a[iw], b[iw] = c.added_mass, c.damping
-        cpl[iw] = c.coupling / op
-        if w_near >= 1.0:
-            es[iw] = (c.excitation - al.excitation) / sp
-        elif w_near <= 0.0:
-            eo[iw] = (c.excitation - al.excitation) / op
-        else:
-            near = db.coefficients(p, w, heading, model="near")
-            far = db.coefficients(p, w, heading, model="far")
-            es[iw] = w_near * (near.excitation - al.excitation) / sp
-            eo[iw] = (1.0 - w_near) * (far.excitation - al.excitation) / op
-    return a, b, inc, es, eo, cpl
+        aw, bw, cw = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros((6, 6), dtype=complex)
+        for model, wgt, env in (("near", w_near, es), ("far", 1.0 - w_near, eo)):
+            if wgt > 0.0:
+                ea, eb, ex, ec = db.envelopes(model, iw, p)
+                aw, bw, cw = aw + wgt * ea, bw + wgt * eb, cw + wgt * ec
+                for ih, (j0, j1, th) in enumerate(brackets):
+                    env[ih, iw] = wgt * ((1 - th) * ex[j0] + th * ex[j1])
+        a[iw], b[iw], cpl[iw] = aw, nearest_passive(bw), cw
+    return a, b, es, eo, cpl
 
 
 class NodeTable(NamedTuple):
@@ -173,8 +167,31 @@ NODE_BLOCK = 32
 _FORK_DB: list[HydroDatabase] = []
 
 
+_FITS: dict[bytes, tuple[np.ndarray, RadiationFit]] = {}
+_FITS_MAX = 4096
+
+
+def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, RadiationFit]:
+    """A∞ (symmetrised) and the shared-pole radiation fit of a node's A(ω), B(ω) (nω, 6, 6) on ``db``'s ω.
+
+    Nodes with the same A(ω), B(ω) (far from the hull: the AUH alone at that depth) share one fit, kept per process.
+    """
+    sig = a.tobytes() + b.tobytes()
+    hit = _FITS.get(sig)
+    if hit is None:
+        ainf = added_mass_infinite(db.omegas, a, b, t_max_s=60.0, dt_s=0.05).value
+        hit = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
+        if len(_FITS) >= _FITS_MAX:
+            _FITS.clear()
+        _FITS[sig] = hit
+    return hit
+
+
 def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool) -> list:
-    """Per point: None (in the hull, above the surface) or (A, B, [per heading: inc, scattered, outgoing, coupling])."""
+    """Per point: None (in the hull, above the surface) or the node's whole work, done where the block runs.
+
+    That is :func:`node_coefficients`' (A, B, env_s, env_o, cpl) followed by :func:`node_radiation`'s (A∞, fit).
+    """
     db = _FORK_DB[0]
     out: list = []
     for p in points:
@@ -183,12 +200,8 @@ def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool)
         except ValueError:
             out.append(None)
             continue
-        per_head = []
-        a = b = None
-        for h in heads:
-            a, b, inc_h, es, eo, cp = _node_coefficients(db, p, h, alone)
-            per_head.append((inc_h, es, eo, cp))
-        out.append((a, b, per_head))
+        row = node_coefficients(db, p, heads, alone)
+        out.append(row + node_radiation(db, row[0], row[1]))
     return out
 
 
@@ -217,12 +230,13 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
                         alone: bool, progress: bool) -> NodeTable:
     nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
     valid = np.zeros((nx, ny, nz), dtype=bool)
-    a_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
-    b_nodes = np.zeros((nx, ny, nz, nw, 6, 6))
     inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
     env_s = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
     env_o = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
     cpl = {h: np.zeros((nx, ny, nz, nw, 6, 6), dtype=complex) for h in heads}
+    a_inf = np.zeros((nx, ny, nz, 6, 6))
+    rad_c: np.ndarray | None = None  # (nx, ny, nz, J, 6, 6) once the first fit gives J
+    sigma = omega_c = np.zeros(0)
     idx = [(i, j, m) for i in range(nx) for j in range(ny) for m in range(nz)]
     bar = None
     if progress:
@@ -239,12 +253,16 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
                 continue
             i, j, m = idx[n]
             valid[i, j, m] = True
-            a_nodes[i, j, m], b_nodes[i, j, m] = row[0], row[1]  # A and B do not depend on the heading
-            for h, (inc_h, es, eo, cp) in zip(heads, row[2], strict=True):
-                inc[h][m], env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = inc_h, es, eo, cp
+            for ih, h in enumerate(heads):  # A, B and the coupling do not depend on it; the AUH-alone part: below
+                env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = row[2][ih], row[3][ih], row[4]
+            a_inf[i, j, m], fit = row[5], row[6]
+            if rad_c is None:
+                rad_c, sigma, omega_c = (np.zeros((nx, ny, nz, *fit.coeff.shape)), np.asarray(fit.sigma, dtype=float),
+                                         np.asarray(fit.omega_c, dtype=float))
+            rad_c[i, j, m] = fit.coeff
     if bar is not None:
         bar.close()
-    if not valid.any():
+    if not valid.any() or rad_c is None:
         raise ValueError(f"no valid node in the coefficient table x {xs[[0, -1]].tolist()}, y {ys[[0, -1]].tolist()}, "
                          f"z {zs[[0, -1]].tolist()} m: every node is in the hull or above the surface")
     # divide out the wave's depth decay f(k, z) at the stored frequencies, as the database does for its
@@ -255,26 +273,12 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         env_s[h] /= decay[None, None, :, :, None]
         env_o[h] /= decay[None, None, :, :, None]
         cpl[h] /= decay[None, None, :, :, None, None]
-    _fill_invalid(valid, (a_nodes, b_nodes, *env_s.values(), *env_o.values(), *cpl.values()))
+    _fill_invalid(valid, (a_inf, rad_c, *env_s.values(), *env_o.values(), *cpl.values()))
     for h in heads:  # the AUH-alone part needs no valid node: every depth layer, even one the hull blocks
         for m, z in enumerate(zs):
             for iw in range(nw):
                 inc[h][m, iw] = rotate_axisymmetric(db.alone_coefficients(iw, float(z))[2], h) / decay[m, iw]
-    a_inf = np.zeros((nx, ny, nz, 6, 6))
-    fits = []
-    seen: dict[bytes, tuple] = {}  # nodes with the same A(ω), B(ω) (far from the hull: the AUH alone) share a fit
-    for i, j, m in idx:
-        a, b = a_nodes[i, j, m], b_nodes[i, j, m]
-        sig = a.tobytes() + b.tobytes()
-        if sig not in seen:
-            ainf = added_mass_infinite(db.omegas, a, b, t_max_s=60.0, dt_s=0.05).value
-            seen[sig] = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
-        a_inf[i, j, m], fit = seen[sig]
-        fits.append(fit)
-    rad_c = np.stack([f.coeff for f in fits]).reshape(nx, ny, nz, len(fits[0].sigma), 6, 6)
-    return NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), np.asarray(fits[0].sigma, dtype=float),
-                     np.asarray(fits[0].omega_c, dtype=float), inc, env_s, env_o, cpl)
-
+    return NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), sigma, omega_c, inc, env_s, env_o, cpl)
 
 
 def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
