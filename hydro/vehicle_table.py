@@ -85,7 +85,8 @@ class NodeTable(NamedTuple):
     env_o: dict[float, np.ndarray]
     """heading → outgoing-phase envelope of the far model's scattered load (nx, ny, nz, nω, 6)."""
     cpl: dict[float, np.ndarray]
-    """heading → coupling envelope, force per unit ship motion (nx, ny, nz, nω, 6, 6)."""
+    """heading → coupling envelope, force per unit ship motion (nx, ny, nz, nω, 6, 6); one array for every heading
+    (the coupling does not depend on the wave's heading), held and cached once."""
 
 
 _NODE_TABLES: dict[tuple, NodeTable] = {}
@@ -233,7 +234,7 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
     inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
     env_s = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
     env_o = {h: np.zeros((nx, ny, nz, nw, 6), dtype=complex) for h in heads}
-    cpl = {h: np.zeros((nx, ny, nz, nw, 6, 6), dtype=complex) for h in heads}
+    cpl_all = np.zeros((nx, ny, nz, nw, 6, 6), dtype=complex)  # the coupling does not depend on the heading
     a_inf = np.zeros((nx, ny, nz, 6, 6))
     rad_c: np.ndarray | None = None  # (nx, ny, nz, J, 6, 6) once the first fit gives J
     sigma = omega_c = np.zeros(0)
@@ -253,8 +254,9 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
                 continue
             i, j, m = idx[n]
             valid[i, j, m] = True
-            for ih, h in enumerate(heads):  # A, B and the coupling do not depend on it; the AUH-alone part: below
-                env_s[h][i, j, m], env_o[h][i, j, m], cpl[h][i, j, m] = row[2][ih], row[3][ih], row[4]
+            cpl_all[i, j, m] = row[4]
+            for ih, h in enumerate(heads):  # the AUH-alone part (no valid node needed) is filled in below
+                env_s[h][i, j, m], env_o[h][i, j, m] = row[2][ih], row[3][ih]
             a_inf[i, j, m], fit = row[5], row[6]
             if rad_c is None:
                 rad_c, sigma, omega_c = (np.zeros((nx, ny, nz, *fit.coeff.shape)), np.asarray(fit.sigma, dtype=float),
@@ -272,8 +274,9 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
     for h in heads:
         env_s[h] /= decay[None, None, :, :, None]
         env_o[h] /= decay[None, None, :, :, None]
-        cpl[h] /= decay[None, None, :, :, None, None]
-    _fill_invalid(valid, (a_inf, rad_c, *env_s.values(), *env_o.values(), *cpl.values()))
+    cpl_all /= decay[None, None, :, :, None, None]
+    _fill_invalid(valid, (a_inf, rad_c, cpl_all, *env_s.values(), *env_o.values()))
+    cpl = dict.fromkeys(heads, cpl_all)
     for h in heads:  # the AUH-alone part needs no valid node: every depth layer, even one the hull blocks
         for m, z in enumerate(zs):
             for iw in range(nw):

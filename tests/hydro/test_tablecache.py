@@ -24,6 +24,10 @@ def test_a_cached_table_loads_equal_and_a_corrupt_one_is_recomputed(default_db, 
     for name in ("inc", "env_s", "env_o", "cpl"):
         for h in heads:
             assert np.array_equal(getattr(loaded, name)[h], getattr(made, name)[h])
+    # the coupling does not depend on the heading: one array, held and written once
+    assert made.cpl[heads[0]] is made.cpl[heads[1]] and loaded.cpl[heads[0]] is loaded.cpl[heads[1]]
+    with np.load(files[0]) as f:
+        assert "cpl" in f.files and not any(k.startswith("cpl_") for k in f.files)
     files[0].write_bytes(b"not a zip file")
     again = V.node_table(default_db, SimConfig(), None, heads, axes=AXES, cache_dir=tmp_path)
     assert np.array_equal(again.rad, made.rad)
