@@ -464,6 +464,13 @@ class HydroDatabase:
         j0, j1, th = self.heading_bracket(h)
         return a, b, (1 - th) * exc[j0] + th * exc[j1], cpl
 
+    def materialise(self) -> None:
+        """Build the lazily derived grids (near and far envelopes, the fine flow grid) now.
+
+        Call it before forking worker processes: each would otherwise build them again for itself (5–10 s each).
+        """
+        _ = self._near, self._far, self._flow
+
     def check_query(self, pos_s: Sequence[float] | np.ndarray, omega: float, heading: float, model: str
                     ) -> tuple[np.ndarray, float, float, float]:
         """Checked (position, ω, heading in [0, 2π)) of a query, and the weight of the near model for ``model``.

@@ -221,6 +221,8 @@ def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: t
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
+    db.materialise()  # the forked workers inherit the derived grids instead of each building them
+
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
         futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
         for k, fut in enumerate(futures):
