@@ -32,15 +32,16 @@ def yardstick(cfg) -> float:  # type: ignore[no-untyped-def]
     from hydro import bem
 
     ng = cfg.near_grid
-    piece = bem.Piece(bem.Task("near", (len(ng.x_m) // 2, len(ng.y_m) // 2, 0)), cfg.frequencies.count - 1)
+    task = bem.Task("near", (len(ng.x_m) // 2, len(ng.y_m) // 2, 0))
+    piece, warm = bem.Piece(task, cfg.frequencies.count - 1), bem.Piece(task, cfg.frequencies.count - 2)
     times = []
-    for _ in range(6):  # the first warms the meshes and the Green function's tables
-        bem._SOLVERS.clear()
-        bem._solver(bem.solver_method("near"))
+    for _ in range(6):  # the first also builds the meshes and the Green function's tables
+        bem.clear_solvers()
+        bem.run_piece(warm, cfg)  # a solver with its tables, but other matrices and another ship block
         t = time.perf_counter()
         bem.run_piece(piece, cfg)
         times.append(time.perf_counter() - t)
-    bem._SOLVERS.clear()
+    bem.clear_solvers()
     return min(times[1:])
 
 

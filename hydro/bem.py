@@ -30,6 +30,7 @@ from capytaine.bem.airy_waves import (  # noqa: E402, F401  (airy_waves_potentia
 )
 from capytaine.bem.engines import DefaultMatrixEngine  # noqa: E402
 
+from hydro.bem_blocks import KeptBlocks  # noqa: E402
 from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cache layer, re-exported)
     DRIFT_METHOD,
     FIELD_STEP_M,
@@ -223,110 +224,38 @@ def _split(results: list[Any], body_name: str | None, radiating_body: str | None
             "diffraction": from_capytaine(dif)}
 
 
-
-
-
-
 _SOLVERS: dict[str, Any] = {}
-
-
-class _PanelBlock:
-    """Panels ``sl`` of a mesh, with the attributes Capytaine's Green function reads from a mesh (no new Mesh)."""
-
-    def __init__(self, mesh: Any, sl: slice) -> None:
-        self.vertices = mesh.vertices
-        self.faces = mesh.faces[sl]
-        self.faces_centers, self.faces_normals = mesh.faces_centers[sl], mesh.faces_normals[sl]
-        self.faces_areas, self.faces_radiuses = mesh.faces_areas[sl], mesh.faces_radiuses[sl]
-        self.quadrature_points = tuple(q[sl] for q in mesh.quadrature_points)
-        self.nb_faces = len(self.faces_centers)
-
-
-def _panel_geometry(mesh: Any, sl: slice) -> tuple[np.ndarray, ...]:
-    """Everything Capytaine's Green function reads of panels ``sl`` (vertices per panel, centres, normals, ...)."""
-    faces = np.asarray(mesh.faces)[sl]
-    return (np.asarray(mesh.vertices)[faces], mesh.faces_centers[sl], mesh.faces_normals[sl], mesh.faces_areas[sl],
-            mesh.faces_radiuses[sl], *(q[sl] for q in mesh.quadrature_points))
 
 
 class _CachingEngine(DefaultMatrixEngine):
     """Capytaine's default engine, keeping two things it would otherwise build again.
 
-    - **The kept mesh's self-influence.** Every multibody mesh ends with the ship's panels (hull, then lid), the
-      same at every AUH position; the ship–ship blocks of S and K (its 592² of 792² panel pairs, 60 % of a
-      matrix build) depend only on the frequency. :meth:`keep` names that mesh; a mesh whose last panels match it
-      in every value the Green function reads gets its matrices assembled from the blocks, the ship's taken from
-      a cache per Green-function input. Capytaine evaluates every panel pair on its own, so the assembled
-      matrices equal the whole-mesh ones bit for bit (tests/hydro/test_bem_engine.py).
+    - **The ship's self-influence** (:class:`hydro.bem_blocks.KeptBlocks`): a plain mesh that ends with the panels
+      named by :meth:`keep` gets its S and K assembled from blocks, the ship's taken from a cache; bit for bit the
+      whole-mesh matrices.
     - **The last gradient matrix.** A forward-speed solve needs ∇Φ on the hull for every problem, and Capytaine
       3.0 rebuilds the gradient matrix (3 × panels × panels) each time although the twelve radiation problems of a
       piece share one encounter frequency: 0.37 s of a current piece's 0.43 s per problem. Kept for the same
       meshes (by identity) and parameters, the same matrix is returned.
     """
 
-    KEPT_BLOCKS = 40
-    """Ship blocks kept (S and K, 5.6 MB a frequency in single precision): more than a build's frequencies."""
-
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._last_fullk: tuple[Any, Any, dict[str, Any], Any] | None = None
-        self._kept: tuple[Any, tuple[np.ndarray, ...]] | None = None
-        self._blocks: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
-        self._split_of: tuple[Any, int | None] | None = None
-        self.block_hits = 0
+        self.blocks = KeptBlocks()
 
     def keep(self, mesh: Any) -> None:
         """Keep the self-influence blocks of ``mesh`` (a plain mesh) for meshes that end with its panels."""
-        if self._kept is not None and self._kept[0] is mesh:
-            return
-        self._kept = (mesh, _panel_geometry(mesh, slice(None)))
-        self._blocks.clear()
-        self._split_of = None
-
-    def _head_size(self, mesh: Any) -> int | None:
-        """Panels before the kept mesh's at the end of ``mesh``, or None if it does not end with them."""
-        if self._split_of is not None and self._split_of[0] is mesh:
-            return self._split_of[1]
-        n_head: int | None = None
-        if self._kept is not None and isinstance(mesh, cpt.Mesh):
-            kept, geometry = self._kept
-            n = mesh.nb_faces - kept.nb_faces
-            tail = _panel_geometry(mesh, slice(n, None)) if n >= 0 else ()
-            if n >= 0 and all(np.array_equal(a, b) for a, b in zip(tail, geometry, strict=True)):
-                n_head = n
-        self._split_of = (mesh, n_head)
-        return n_head
+        self.blocks.keep(mesh)
 
     def _build_matrices_with_symmetries(self, mesh1: Any, mesh2: Any, *, diagonal_term_in_double_layer: bool = True,
                                         **gf_params: Any) -> Any:
-        n_head = self._head_size(mesh1) if mesh1 is mesh2 and diagonal_term_in_double_layer else None
-        if n_head is None:
-            return super()._build_matrices_with_symmetries(
-                mesh1, mesh2, diagonal_term_in_double_layer=diagonal_term_in_double_layer, **gf_params)
-        gf_params.setdefault("early_dot_product", True)
-        gf = self.green_function
-        head, tail = _PanelBlock(mesh1, slice(0, n_head)), _PanelBlock(mesh1, slice(n_head, None))
-        key = tuple(sorted((k, float(v) if isinstance(v, (int, float)) else v) for k, v in gf_params.items()))
-        kept = self._blocks.pop(key, None)
-        if kept is None:
-            kept = gf.evaluate(tail, tail, diagonal_term_in_double_layer=True, **gf_params)
-        else:
-            self.block_hits += 1
-        self._blocks[key] = kept  # most recent last
-        while len(self._blocks) > self.KEPT_BLOCKS:
-            self._blocks.pop(next(iter(self._blocks)))
-        if n_head == 0:
-            return kept[0].copy(order="F"), kept[1].copy(order="F")
-        hh = gf.evaluate(head, head, diagonal_term_in_double_layer=True, **gf_params)
-        ht = gf.evaluate(head, tail, diagonal_term_in_double_layer=False, **gf_params)
-        th = gf.evaluate(tail, head, diagonal_term_in_double_layer=False, **gf_params)
-        out = []
-        for m in range(2):  # S, then K; in Capytaine's (Fortran) memory order, which its products' rounding follows
-            a = np.empty((mesh1.nb_faces, mesh1.nb_faces), dtype=kept[m].dtype, order="F")
-            a[:n_head, :n_head], a[:n_head, n_head:] = hh[m], ht[m]
-            a[n_head:, :n_head], a[n_head:, n_head:] = th[m], kept[m]
-            out.append(a)
-        return out[0], out[1]
+        if mesh1 is mesh2 and diagonal_term_in_double_layer and isinstance(mesh1, cpt.Mesh):  # not symmetric meshes
+            built = self.blocks.assemble(self.green_function, mesh1, **gf_params)
+            if built is not None:
+                return built
+        return super()._build_matrices_with_symmetries(
+            mesh1, mesh2, diagonal_term_in_double_layer=diagonal_term_in_double_layer, **gf_params)
 
     def build_fullK_matrix(self, mesh1: Any, mesh2: Any, **gf_params: Any) -> Any:  # noqa: N802 (Capytaine's name)
         hit = self._last_fullk
@@ -335,6 +264,11 @@ class _CachingEngine(DefaultMatrixEngine):
         fullk = super().build_fullK_matrix(mesh1, mesh2, **gf_params)
         self._last_fullk = (mesh1, mesh2, dict(gf_params), fullk)
         return fullk
+
+
+def clear_solvers() -> None:
+    """Forget this process's solvers, with the matrices, LUs and ship blocks their engines keep (for timings)."""
+    _SOLVERS.clear()
 
 
 def _solver(method: str) -> Any:
@@ -644,7 +578,6 @@ def _far_field(solver: Any, results: list[Any], cfg: HydroConfig) -> dict[str, n
     out["near_strain"] = np.stack([(vel[n:2 * n, :, 2] - vel[2 * n:3 * n, :, 2]) / (2 * FIELD_STEP_M),
                                    (vel[3 * n:4 * n, :, 2] - vel[4 * n:, :, 2]) / (2 * FIELD_STEP_M)], axis=-1)
     return out
-
 
 
 def mesh_provenance(cfg: HydroConfig) -> dict[str, Any]:

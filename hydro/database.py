@@ -163,6 +163,12 @@ class HydroDatabase:
         t = (h - ext[i]) / (ext[i + 1] - ext[i])
         return int(order[i]), int(order[(i + 1) % len(hs)]), float(t)
 
+    def at_heading(self, values: np.ndarray, h: float, axis: int = 0) -> np.ndarray:
+        """``values`` given per stored heading along ``axis``, linear between the stored headings around ``h`` (rad)."""
+        j0, j1, th = self.heading_bracket(h)
+        v = np.moveaxis(np.asarray(values), axis, 0)
+        return (1 - th) * v[j0] + th * v[j1]
+
     # --------------------------------------------------------------------------------------- envelopes
     @cached_property
     def _alone(self) -> dict[str, np.ndarray]:
@@ -396,10 +402,9 @@ class HydroDatabase:
         cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
                       / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
-        j0, j1, th = self.heading_bracket(float(np.mod(heading, 2 * np.pi)))
         sca = bicubic(fr["scattered_velocity"][:, :, iw], cx, cy)  # (h, 3)
         rad = bicubic(fr["radiated_velocity"][:, :, iw], cx, cy)  # (ship dof, 3)
-        env = (1 - th) * sca[j0] + th * sca[j1] + np.asarray(ship_xi, dtype=complex) @ rad
+        env = self.at_heading(sca, float(np.mod(heading, 2 * np.pi))) + np.asarray(ship_xi, dtype=complex) @ rad
         return np.asarray(env * scale * outgoing_phase(k, float(self.ship.horizontal_distance(p[0], p[1]))))
 
     def _in_flow_grid(self, x_s: float, y_s: float) -> bool:
@@ -419,7 +424,7 @@ class HydroDatabase:
         ``model`` is ``near`` or ``far``; ``iw`` a stored frequency index; ``p`` a checked position (m, ship frame).
         The excitation envelope is relative to the near model's scattered phase (:meth:`scatter_phase`) or, far, to
         e^{−ikd}; the coupling envelope (6 AUH, 6 ship) to e^{−ikd}. A heading between the stored ones is linear
-        between its two neighbours (:meth:`heading_bracket`), as :meth:`coefficients` takes it; everything else
+        between its two neighbours (:meth:`at_heading`), as :meth:`coefficients` takes it; everything else
         here is the same for every heading, so a caller wanting many headings asks once.
         """
         a_al, b_al, x0 = self._alone_at(iw, p[2])
@@ -461,8 +466,7 @@ class HydroDatabase:
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`envelopes` with the excitation envelope at heading ``h`` (6,)."""
         a, b, exc, cpl = self.envelopes(model, iw, p)
-        j0, j1, th = self.heading_bracket(h)
-        return a, b, (1 - th) * exc[j0] + th * exc[j1], cpl
+        return a, b, self.at_heading(exc, h), cpl
 
     def materialise(self) -> None:
         """Build the lazily derived grids (near and far envelopes, the fine flow grid) now.
@@ -545,11 +549,10 @@ class HydroDatabase:
         omega = self.check_omega(omega)
         h = self.check_heading(heading)
         ds = self.ds
-        j0, j1, th = self.heading_bracket(h)
         A = ds["ship_added_mass"].values.astype(float)
         B = ds["ship_radiation_damping"].values.astype(float)
         X = complex_var(ds, "ship_froude_krylov") + complex_var(ds, "ship_diffraction")
-        Xh = (1 - th) * X[:, j0] + th * X[:, j1]
+        Xh = self.at_heading(X, h, axis=1)
         wts = self._omega_weights(omega)  # cubic, as the AUH's: the ship's heave and pitch resonate in the band
         a = np.asarray(sum(wt * A[i] for i, wt in wts))
         b = nearest_passive(np.asarray(sum(wt * B[i] for i, wt in wts)))  # a cubic can dip where B is ~0

@@ -67,10 +67,7 @@ def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
     try:
         with np.load(path) as f:
             per_head = {name: {h: f[f"{name}_{i}"] for i, h in enumerate(heads)} for name in ("inc", "env_s", "env_o")}
-            if "cpl" in f.files:
-                per_head["cpl"] = dict.fromkeys(heads, f["cpl"])
-            else:
-                per_head["cpl"] = {h: f[f"cpl_{i}"] for i, h in enumerate(heads)}
+            per_head["cpl"] = dict.fromkeys(heads, f["cpl"])  # one coupling array for every heading
             return NodeTable(f["xs"], f["ys"], f["zs"], f["a_inf"], f["rad"], f["sigma"], f["omc"],
                              per_head["inc"], per_head["env_s"], per_head["env_o"], per_head["cpl"])
     except (OSError, KeyError, ValueError) as exc:
@@ -89,11 +86,7 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
     for name in ("inc", "env_s", "env_o"):
         for i, h in enumerate(heads):
             arrays[f"{name}_{i}"] = getattr(table, name)[h]
-    cpl = [table.cpl[h] for h in heads]
-    if all(c is cpl[0] for c in cpl):  # one coupling array for every heading: written once
-        arrays["cpl"] = cpl[0]
-    else:
-        arrays.update({f"cpl_{i}": c for i, c in enumerate(cpl)})
+    arrays["cpl"] = table.cpl[heads[0]]  # one array for every heading (NodeTable.cpl): written once
     fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
     try:
         with os.fdopen(fd, "wb") as f:

@@ -44,7 +44,6 @@ def node_coefficients(db: HydroDatabase, p: np.ndarray, heads: Sequence[float], 
     a, b = np.empty((nw, 6, 6)), np.empty((nw, 6, 6))
     es, eo = np.zeros((nh, nw, 6), dtype=complex), np.zeros((nh, nw, 6), dtype=complex)
     cpl = np.zeros((nw, 6, 6), dtype=complex)
-    brackets = [db.heading_bracket(float(h)) for h in heads]
     w_near = 0.0 if alone else db.blend_weight(p[0], p[1])
     for iw in range(nw):
         if alone:
@@ -56,8 +55,8 @@ def node_coefficients(db: HydroDatabase, p: np.ndarray, heads: Sequence[float], 
             if wgt > 0.0:
                 ea, eb, ex, ec = db.envelopes(model, iw, p)
                 aw, bw, cw = aw + wgt * ea, bw + wgt * eb, cw + wgt * ec
-                for ih, (j0, j1, th) in enumerate(brackets):
-                    env[ih, iw] = wgt * ((1 - th) * ex[j0] + th * ex[j1])
+                for ih, h in enumerate(heads):
+                    env[ih, iw] = wgt * db.at_heading(ex, float(h))
         a[iw], b[iw], cpl[iw] = aw, nearest_passive(bw), cw
     return a, b, es, eo, cpl
 
@@ -168,8 +167,14 @@ NODE_BLOCK = 32
 _FORK_DB: list[HydroDatabase] = []
 
 
+A_INF_RECORD_S = 60.0
+"""Length (s) of the K(t) record behind a node's A∞ (Ogilvie's relation); by then K(t) is down to 0.4–1.2 % of K(0)
+(beside the hull at z = −2 m and far out at −0.6 m)."""
+A_INF_STEP_S = 0.05
+"""Time step (s) of that record: 0.18 rad of the top stored frequency, 3.5 rad/s."""
 _FITS: dict[bytes, tuple[np.ndarray, RadiationFit]] = {}
 _FITS_MAX = 4096
+"""Fits kept per process (the distinct nodes of a default table's depth layer, several times over)."""
 
 
 def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, RadiationFit]:
@@ -180,7 +185,7 @@ def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray) -> tuple[np.
     sig = a.tobytes() + b.tobytes()
     hit = _FITS.get(sig)
     if hit is None:
-        ainf = added_mass_infinite(db.omegas, a, b, t_max_s=60.0, dt_s=0.05).value
+        ainf = added_mass_infinite(db.omegas, a, b, t_max_s=A_INF_RECORD_S, dt_s=A_INF_STEP_S).value
         hit = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
         if len(_FITS) >= _FITS_MAX:
             _FITS.clear()

@@ -1,7 +1,7 @@
 """The build's matrix engine: the ship's self-influence kept across AUH positions changes no number.
 
 Every multibody mesh ends with the ship's panels, whose mutual influence depends only on the frequency, so
-:class:`hydro.bem._CachingEngine` assembles S and K from blocks with the ship's taken from a cache. The truth it
+:mod:`hydro.bem_blocks` assembles S and K from blocks with the ship's taken from a cache. The truth it
 must keep is Capytaine's own whole-mesh evaluation: the Green function of every panel pair, evaluated in one call
 over the merged mesh. Capytaine evaluates each pair on its own, so the assembled matrices must equal those bit for
 bit, and so must whole solves; a mesh whose tail differs from the kept ship in any value must not be matched.
@@ -15,6 +15,7 @@ import pytest
 from capytaine.bem.engines import DefaultMatrixEngine
 
 from hydro import bem
+from hydro.bem_blocks import KEPT_BLOCKS
 from hydro.bem_tasks import Piece, Task
 from hydro.config import ShipConfig, WaterConfig
 
@@ -48,7 +49,7 @@ def test_assembled_matrices_equal_the_whole_mesh_evaluation_bit_for_bit(tiny_cfg
             np.testing.assert_array_equal(kk, k0)
             # the memory order too: Capytaine's products (S @ sources, the LU) round along it
             assert (s.flags.f_contiguous, kk.flags.f_contiguous) == (s0.flags.f_contiguous, k0.flags.f_contiguous)
-    assert eng.block_hits == 2, "the second position at each frequency must reuse the ship's block"
+    assert eng.blocks.hits == 2, "the second position at each frequency must reuse the ship's block"
 
 
 def test_a_mesh_that_does_not_end_with_the_kept_ship_is_not_matched(tiny_cfg) -> None:
@@ -59,12 +60,12 @@ def test_a_mesh_that_does_not_end_with_the_kept_ship_is_not_matched(tiny_cfg) ->
     pos = (ng.x_m[1], ng.y_m[0], ng.z_m[0])
     for mesh in (bem._multibody(tiny_cfg.auh, other_ship, tiny_cfg.water, pos).mesh_including_lid,
                  bem._alone_body(bem.AUH(tiny_cfg.auh, tiny_cfg.water), -1.5).mesh.merged()):
-        assert eng._head_size(mesh) is None
+        assert eng.blocks.head_size(mesh) is None
         s, kk = eng._build_matrices_with_symmetries(mesh, mesh, wavenumber=0.3, adjoint_double_layer=True, **KW)
         s0, k0 = _whole(eng, mesh, wavenumber=0.3, adjoint_double_layer=True)
         np.testing.assert_array_equal(s, s0)
         np.testing.assert_array_equal(kk, k0)
-    assert eng.block_hits == 0
+    assert eng.blocks.hits == 0
 
 
 @pytest.mark.parametrize("kind", ["near", "ship"])
@@ -76,15 +77,15 @@ def test_whole_pieces_are_unchanged_by_the_kept_blocks(tiny_cfg, monkeypatch, ki
     """
     warm = Piece(Task("near", (1, 0, 0)), 3)
     piece = Piece(Task("near", (3, 1, 0)), 3) if kind == "near" else Piece(Task("ship", (3,)), None)
-    bem._SOLVERS.clear()
+    bem.clear_solvers()
     bem.run_piece(warm, tiny_cfg)
     kept = bem.run_piece(piece, tiny_cfg)
-    assert bem._solver(bem.solver_method(kind)).engine.block_hits >= 1
-    bem._SOLVERS.clear()
+    assert bem._solver(bem.solver_method(kind)).engine.blocks.hits >= 1
+    bem.clear_solvers()
     monkeypatch.setattr(bem._CachingEngine, "keep", lambda self, mesh: None)
     plain = bem.run_piece(piece, tiny_cfg)
-    assert bem._solver(bem.solver_method(kind)).engine.block_hits == 0
-    bem._SOLVERS.clear()
+    assert bem._solver(bem.solver_method(kind)).engine.blocks.hits == 0
+    bem.clear_solvers()
     assert set(kept) == set(plain)
     for key in plain:
         np.testing.assert_array_equal(kept[key], plain[key], err_msg=key)
@@ -96,6 +97,6 @@ def test_the_kept_blocks_are_bounded(tiny_cfg) -> None:
     ng = tiny_cfg.near_grid
     mesh = bem._multibody(tiny_cfg.auh, tiny_cfg.ship, WaterConfig(), (ng.x_m[1], ng.y_m[0], ng.z_m[0])
                           ).mesh_including_lid
-    for i in range(eng.KEPT_BLOCKS + 3):
+    for i in range(KEPT_BLOCKS + 3):
         eng._build_matrices_with_symmetries(mesh, mesh, wavenumber=0.1 + 0.01 * i, adjoint_double_layer=True, **KW)
-    assert len(eng._blocks) == eng.KEPT_BLOCKS
+    assert len(eng.blocks) == KEPT_BLOCKS
