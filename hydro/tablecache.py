@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 
 LOG = logging.getLogger(__name__)
 _SOURCES = ("vehicle_table.py", "radiation.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py",
-            "config.py", "interp.py", "motion.py")
+            "config.py", "interp.py", "motion.py", "sim/memory.py")
 """Modules whose code determines a table's values."""
 
 
@@ -44,12 +44,13 @@ def _code_hash() -> str:
     return h.hexdigest()
 
 
-def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...], alone: bool) -> str:
+def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...], alone: bool,
+               memory: bool = False) -> str:
     """File name of the cache entry of this table."""
     st = db.path.stat()
     h = hashlib.sha256()
     for part in (str(db.path.resolve()), str(st.st_size), str(st.st_mtime_ns), db.cfg.sha256(), repr(heads),
-                 repr(alone), _code_hash()):
+                 repr(alone), _code_hash()) + (("memory",) if memory else ()):
         h.update(part.encode())
     for ax in axes:
         h.update(np.asarray(ax, dtype=float).tobytes())
@@ -57,11 +58,11 @@ def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[flo
 
 
 def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
-         alone: bool) -> NodeTable | None:
+         alone: bool, memory: bool = False) -> NodeTable | None:
     """The cached table, or ``None`` if there is none (or it cannot be read)."""
     from hydro.vehicle_table import NodeTable
 
-    path = Path(cache_dir) / entry_name(db, axes, heads, alone)
+    path = Path(cache_dir) / entry_name(db, axes, heads, alone, memory)
     if not path.is_file():
         return None
     try:
@@ -76,11 +77,11 @@ def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
 
 
 def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
-         alone: bool, table: NodeTable) -> Path:
+         alone: bool, table: NodeTable, memory: bool = False) -> Path:
     """Write ``table`` atomically into ``cache_dir``; returns its path."""
     d = Path(cache_dir)
     d.mkdir(parents=True, exist_ok=True)
-    path = d / entry_name(db, axes, heads, alone)
+    path = d / entry_name(db, axes, heads, alone, memory)
     arrays = {"xs": table.xs, "ys": table.ys, "zs": table.zs, "a_inf": table.a_inf, "rad": table.rad,
               "sigma": table.sigma, "omc": table.omc}
     for name in ("inc", "env_s", "env_o"):

@@ -216,14 +216,14 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
                         alone: bool = False, progress: bool = False,
                         axes: Sequence[Sequence[float] | np.ndarray] | None = None,
                         cache_dir: str | Path | None = None,
-                        table_headings: Sequence[float] | None = None) -> VehicleModel:
+                        table_headings: Sequence[float] | None = None, memory: bool = False) -> VehicleModel:
     """The kernel's arrays for ``sea`` on ``cfg.table``'s box around ``start_s`` (m, ship frame).
 
     The node table (the slow part, ~16 s for the default box) is cached per box, start and heading set;
     a new sea with the same headings then costs a fraction of a second. ``axes`` and ``cache_dir`` are
     passed to :func:`node_table`; ``table_headings`` (rad, a superset of the sea's) names the table to use,
     so that seas of fewer headings (or a calm one) share one table. ``alone`` leaves the ship out (its
-    scattered and radiated waves).
+    scattered and radiated waves). ``memory``: the two-layer model's radiation fits (:mod:`hydro.sim.memory`).
     """
     db.check_band(sea.omega)
     comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
@@ -231,7 +231,8 @@ def build_vehicle_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_
     have = set(np.round(np.mod(heads, 2 * np.pi), 9).tolist())
     if not set(comp_head.tolist()) <= have:
         raise ValueError(f"table_headings {table_headings} must include every heading of the sea's components")
-    nt = node_table(db, cfg, start_s, heads, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir)
+    nt = node_table(db, cfg, start_s, heads, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir,
+                    memory=memory)
     nx, ny, nz, nc = len(nt.xs), len(nt.ys), len(nt.zs), len(sea.omega)
     xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
                np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))

@@ -18,6 +18,7 @@ import numpy as np
 from hydro.database import HydroDatabase, nearest_passive
 from hydro.farfield import depth_factor, rotate_axisymmetric
 from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation
+from hydro.sim.memory import MemoryFit, extend_band, fit_memory
 from hydro.simconfig import SimConfig
 
 
@@ -118,13 +119,15 @@ def check_table_axes(db: HydroDatabase, axes: Sequence[Sequence[float] | np.ndar
 def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.ndarray, headings: Sequence[float],
                *, alone: bool = False, progress: bool = False,
                axes: Sequence[Sequence[float] | np.ndarray] | None = None,
-               cache_dir: str | Path | None = None) -> NodeTable:
+               cache_dir: str | Path | None = None, memory: bool = False) -> NodeTable:
     """The coefficient nodes of ``cfg.table``'s box around ``start_s`` for the wave ``headings`` (rad), cached.
 
     ``axes`` (x, y, z node positions, m, ship frame) replace the box when given: an operating area that
     follows the database's own grid. Nodes the AUH cannot occupy (in the hull, above the surface) take the
     values of the nearest valid node: it cannot reach them without the collision that ends a simulation.
     Tables are kept in memory per process and, with ``cache_dir``, on disk (:mod:`hydro.tablecache`).
+    ``memory``: the radiation fits of the two-layer model (:mod:`hydro.sim.memory`; ``omc`` then holds the poles'
+    damped frequencies) instead of :func:`hydro.radiation.fit_radiation`'s.
     """
     heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
     for h in heads:
@@ -138,21 +141,21 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
         zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), table_z_top(db))
     else:
         xs, ys, zs = check_table_axes(db, axes)
-    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone)
+    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone, memory)
     hit = _NODE_TABLES.get(key)
     if hit is not None:
         return hit
     if cache_dir is not None:
         from hydro import tablecache
 
-        hit = tablecache.load(cache_dir, db, (xs, ys, zs), heads, alone)
+        hit = tablecache.load(cache_dir, db, (xs, ys, zs), heads, alone, memory)
         if hit is not None:
             _remember(key, hit)
             return hit
-    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress)
+    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress, memory)
     _remember(key, out)
     if cache_dir is not None:
-        tablecache.save(cache_dir, db, (xs, ys, zs), heads, alone, out)
+        tablecache.save(cache_dir, db, (xs, ys, zs), heads, alone, out, memory)
     return out
 
 
@@ -172,28 +175,37 @@ A_INF_RECORD_S = 60.0
 (beside the hull at z = −2 m and far out at −0.6 m)."""
 A_INF_STEP_S = 0.05
 """Time step (s) of that record: 0.18 rad of the top stored frequency, 3.5 rad/s."""
-_FITS: dict[bytes, tuple[np.ndarray, RadiationFit]] = {}
+_FITS: dict[bytes, tuple[np.ndarray, RadiationFit | MemoryFit]] = {}
 _FITS_MAX = 4096
 """Fits kept per process (the distinct nodes of a default table's depth layer, several times over)."""
 
 
-def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, RadiationFit]:
+def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray, z: float | None = None
+                   ) -> tuple[np.ndarray, RadiationFit | MemoryFit]:
     """A∞ (symmetrised) and the shared-pole radiation fit of a node's A(ω), B(ω) (nω, 6, 6) on ``db``'s ω.
 
-    Nodes with the same A(ω), B(ω) (far from the hull: the AUH alone at that depth) share one fit, kept per process.
+    With the node's depth ``z`` (m): the two-layer model's memory (:func:`hydro.sim.memory.fit_memory`, K̂(0) = 0,
+    on the band continued to 8 rad/s with the AUH alone's data and its solved A∞); without: the Ogilvie A∞ and
+    :func:`hydro.radiation.fit_radiation`. Nodes with the same A(ω), B(ω) (far from the hull: the AUH alone at that
+    depth) share one fit, kept per process.
     """
-    sig = a.tobytes() + b.tobytes()
+    sig = a.tobytes() + b.tobytes() + repr(z).encode()
     hit = _FITS.get(sig)
-    if hit is None:
+    if hit is None and z is not None:
+        w, a_x, b_x, ainf = extend_band(db.omegas, a, b, *db.alone_radiation(float(z)))
+        hit = (ainf, fit_memory(w, a_x, b_x, ainf, band_top=float(db.omegas[-1])))
+    elif hit is None:
         ainf = added_mass_infinite(db.omegas, a, b, t_max_s=A_INF_RECORD_S, dt_s=A_INF_STEP_S).value
         hit = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
-        if len(_FITS) >= _FITS_MAX:
-            _FITS.clear()
-        _FITS[sig] = hit
+    else:
+        return hit
+    if len(_FITS) >= _FITS_MAX:
+        _FITS.clear()
+    _FITS[sig] = hit
     return hit
 
 
-def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool) -> list:
+def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool, memory: bool = False) -> list:
     """Per point: None (in the hull, above the surface) or the node's whole work, done where the block runs.
 
     That is :func:`node_coefficients`' (A, B, env_s, env_o, cpl) followed by :func:`node_radiation`'s (A∞, fit).
@@ -207,11 +219,12 @@ def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool)
             out.append(None)
             continue
         row = node_coefficients(db, p, heads, alone)
-        out.append(row + node_radiation(db, row[0], row[1]))
+        out.append(row + node_radiation(db, row[0], row[1], float(p[2]) if memory else None))
     return out
 
 
-def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool):
+def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool,
+                     memory: bool = False):
     """Yield (block index list, rows) for every block: in forked worker processes when the table is large."""
     import os
 
@@ -221,7 +234,7 @@ def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: t
     _FORK_DB[:] = [db]
     if work < 400 or workers < 2:
         for k, blk in enumerate(blocks):
-            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone)
+            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone, memory)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
@@ -229,13 +242,13 @@ def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: t
     db.materialise()  # the forked workers inherit the derived grids instead of each building them
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
-        futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
+        futures = [pool.submit(_node_block, blk, heads, alone, memory) for blk in blocks]
         for k, fut in enumerate(futures):
             yield list(range(starts[k], starts[k + 1])), fut.result()
 
 
 def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
-                        alone: bool, progress: bool) -> NodeTable:
+                        alone: bool, progress: bool, memory: bool = False) -> NodeTable:
     nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
     valid = np.zeros((nx, ny, nz), dtype=bool)
     inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
@@ -253,7 +266,7 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
     points = [np.array([xs[i], ys[j], zs[m]]) for i, j, m in idx]
     blocks = [list(range(k, min(k + NODE_BLOCK, len(idx)))) for k in range(0, len(idx), NODE_BLOCK)]
-    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone):
+    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone, memory):
         for n, row in zip(block, rows, strict=True):
             if bar is not None:
                 bar.update(len(heads))
@@ -267,7 +280,7 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
             a_inf[i, j, m], fit = row[5], row[6]
             if rad_c is None:
                 rad_c, sigma, omega_c = (np.zeros((nx, ny, nz, *fit.coeff.shape)), np.asarray(fit.sigma, dtype=float),
-                                         np.asarray(fit.omega_c, dtype=float))
+                                         np.asarray(fit.omega_d if memory else fit.omega_c, dtype=float))
             rad_c[i, j, m] = fit.coeff
     if bar is not None:
         bar.close()

@@ -1,0 +1,147 @@
+"""The kernel's look-up of the coefficient table at the slow position (:func:`refresh`) and its small helpers."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def bracket(ax, v):
+    """Lower and upper node index along ``ax`` around v and the weight of the upper one (clamped to [0, 1])."""
+    n = ax.shape[0]
+    if n == 1:
+        return 0, 0, 0.0
+    i = 0
+    while i < n - 2 and v > ax[i + 1]:
+        i += 1
+    t = (v - ax[i]) / (ax[i + 1] - ax[i])
+    return i, i + 1, min(max(t, 0.0), 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def depth_decay(k, z, depth):
+    """f(z) of a linear wave's potential and f'(z)/f(z): e^{kz} (k), or cosh(k(z + h))/cosh(kh) (k tanh k(z + h))."""
+    if math.isinf(depth) or k * depth > 20.0:
+        return math.exp(k * z), k
+    return math.cosh(k * (z + depth)) / math.cosh(k * depth), k * math.tanh(k * (z + depth))
+
+
+@njit(cache=True, error_model="numpy")
+def invert6(w, out):
+    """Invert the 6×6 matrix w[:, :6] into out (Gauss–Jordan, partial pivoting; w (6, 12) is overwritten).
+
+    Written out so the kernel has no raising path: a singular matrix gives non-finite values, reported as a
+    non-finite state.
+    """
+    for d in range(6):
+        for e in range(6):
+            w[d, 6 + e] = 1.0 if d == e else 0.0
+    for col in range(6):
+        piv, big = col, abs(w[col, col])
+        for row in range(col + 1, 6):
+            if abs(w[row, col]) > big:
+                piv, big = row, abs(w[row, col])
+        if piv != col:
+            for e in range(12):
+                w[col, e], w[piv, e] = w[piv, e], w[col, e]
+        inv = 1.0 / w[col, col]
+        for e in range(12):
+            w[col, e] *= inv
+        for row in range(6):
+            if row != col:
+                f = w[row, col]
+                if f != 0.0:
+                    for e in range(12):
+                        w[row, e] -= f * w[col, e]
+    for d in range(6):
+        for e in range(6):
+            out[d, e] = w[d, 6 + e]
+
+
+@njit(cache=True, error_model="numpy")
+def refresh(m, s, b, p, wc, wi):
+    """Interpolate the table at the slow position p into simulation b's cache; False if p is outside the table.
+
+    Loads (xt) and orbital velocity (ut) per component at p, with the wave's depth decay put back, the orbital
+    velocity's vertical gradient (utz), A∞ (ship axes), the memory residues and (M_RB + A∞)⁻¹.
+    ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
+    """
+    tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
+    if ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
+            or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
+            or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > max(m.zs[-1], m.z_hold) + tol))):
+        return False
+    i0, i1, tx = bracket(m.xs, p[0])
+    j0, j1, ty = bracket(m.ys, p[1])
+    k0, k1, tz = bracket(m.zs, min(p[2], m.zs[-1]))
+    nj = m.sigma.shape[0]
+    xt, ut, utz, ainf, cr = s.xt[b], s.ut[b], s.utz[b], s.ainf[b], s.cr[b]
+    xt[:, :] = 0.0
+    ut[:, :] = 0.0
+    ainf[:, :] = 0.0
+    cr[:, :] = 0.0
+    # phases of the scattered and the radiated waves relative to the incident one at p
+    xh = min(max(p[0], -m.hull[0]), m.hull[0])
+    yh = min(max(p[1], -m.hull[1]), m.hull[1])
+    dist = math.hypot(p[0] - xh, p[1] - yh)
+    c0, c1 = s.active[b, 0], s.active[b, 1]
+    rs, ro = wc[0], wc[1]
+    for c in range(c0, c1):
+        kc = m.k[c]
+        a_s = kc * ((p[0] - xh) * m.cos_b[c] + (p[1] - yh) * m.sin_b[c]) - kc * dist
+        a_o = kc * (p[0] * m.cos_b[c] + p[1] * m.sin_b[c]) - kc * dist
+        rs[c] = complex(math.cos(a_s), math.sin(a_s))
+        ro[c] = complex(math.cos(a_o), math.sin(a_o))
+    for ii, wx in ((i0, 1.0 - tx), (i1, tx)):
+        if wx == 0.0:
+            continue
+        for jj, wy in ((j0, 1.0 - ty), (j1, ty)):
+            if wy == 0.0:
+                continue
+            for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
+                if wz == 0.0:
+                    continue
+                w = wx * wy * wz
+                es, eo = m.env_s[ii, jj, kk], m.env_o[ii, jj, kk]
+                for c in range(c0, c1):
+                    fs, fo = w * rs[c], w * ro[c]
+                    for d in range(6):
+                        xt[c, d] += fs * es[c, d] + fo * eo[c, d]
+                ai, rc = m.a_inf[ii, jj, kk], m.rad[ii, jj, kk]
+                for d in range(6):
+                    for e in range(6):
+                        ainf[d, e] += w * ai[d, e]
+                for j in range(nj):
+                    for d in range(6):
+                        for e in range(6):
+                            cr[d, 6 * j + e] += w * rc[j, d, e]
+    for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
+        if wz == 0.0:
+            continue
+        for c in range(c0, c1):
+            for d in range(6):
+                xt[c, d] += wz * m.env_inc[kk, c, d]
+            for d in range(3):
+                ut[c, d] += wz * m.vel_inc[kk, c, d]
+    for c in range(c0, c1):  # the wave's depth decay at p, divided out of the table
+        f, fz = depth_decay(m.k[c], p[2], m.depth)
+        for d in range(6):
+            xt[c, d] *= f
+        for d in range(3):
+            ut[c, d] *= f
+        # ∂u/∂z: the horizontal velocity goes like cosh k(z + h), the vertical like sinh k(z + h)
+        kc = m.k[c]
+        fv = kc * kc / fz if fz != 0.0 else kc
+        utz[c, 0] = fz * ut[c, 0]
+        utz[c, 1] = fz * ut[c, 1]
+        utz[c, 2] = fv * ut[c, 2]
+    mi = s.minv[b]
+    for d in range(6):
+        for e in range(6):
+            wi[d, e] = s.mrb[b, d, e] + ainf[d, e]
+    invert6(wi, mi)
+    for d in range(3):
+        s.ref[b, d] = p[d]
+    return True

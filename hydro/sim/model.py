@@ -1,0 +1,293 @@
+"""The two-layer model's arrays: assembled from the node table for one sea, its states, and runs from steady state.
+
+:func:`build_model` turns the database's coefficients on a box of nodes (:func:`hydro.vehicle_table.node_table`,
+with the memory of :mod:`hydro.sim.memory`) into a :class:`SimModel` for one sea; :func:`initial_state` starts a
+batch on the steady-state wave response of its initial slow state (:func:`steady_response`): no start-up
+transient, no ramp; :func:`run` advances it with the numba kernel (:mod:`hydro.sim.kernel`) and records the total
+motion. The equations are in the kernel's docstring and docs/physics.md.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from hydro.config import check_range
+from hydro.database import HydroDatabase
+from hydro.seastate import SeaState
+from hydro.sim import kernel as K
+from hydro.simconfig import SimConfig
+from hydro.vehicle import (
+    SimulationResult,
+    active_range,
+    body_velocity,
+    build_vehicle_model,
+    check_commands,
+    check_time_step,
+    euler_to_quaternion,
+    quaternion_to_euler,
+)
+
+
+class SimModel(NamedTuple):
+    """Plain arrays the kernel needs: the coefficient table, the sea's components, the vehicle and its actuators."""
+
+    xs: np.ndarray
+    ys: np.ndarray
+    zs: np.ndarray
+    """Table axes (ship frame, m)."""
+    z_hold: float
+    """Above the table's top layer and up to this z (m) the top layer's coefficients are held."""
+    hull: np.ndarray
+    """Ship half-length and half-beam, m (2,)."""
+    a_inf: np.ndarray
+    """A∞ at the nodes (nx, ny, nz, 6, 6), ship axes, about the CG (the upright AUH)."""
+    rad: np.ndarray
+    """Memory residues C_j at the nodes (nx, ny, nz, J, 6, 6) (:class:`hydro.sim.memory.MemoryFit`)."""
+    sigma: np.ndarray
+    omega_d: np.ndarray
+    """Shared poles: decay rates and damped frequencies (J,)."""
+    env_inc: np.ndarray
+    """AUH-alone wave load relative to the incident wave at the CG (nz, nc, 6) complex, depth decay divided out."""
+    vel_inc: np.ndarray
+    """Incident orbital velocity relative to the incident wave (nz, nc, 3) complex, ship axes, decay divided out."""
+    env_s: np.ndarray
+    """Ship-scattered load envelope, scattered-wave phase removed (nx, ny, nz, nc, 6) complex."""
+    env_o: np.ndarray
+    """Ship-induced load envelope, outgoing phase e^{−ikd} removed (nx, ny, nz, nc, 6) complex."""
+    omega: np.ndarray
+    k: np.ndarray
+    cos_b: np.ndarray
+    sin_b: np.ndarray
+    """Component frequencies (rad/s), wavenumbers (rad/m) and heading cosines and sines (nc,)."""
+    depth: float
+    """Water depth, m (inf: deep)."""
+    mass_rb: np.ndarray
+    """Rigid-body mass matrix about the CG (6, 6)."""
+    lin_damp: np.ndarray
+    """Linear damping (6, 6): roll and pitch as a fraction of critical plus the configured linear terms."""
+    quad: np.ndarray
+    """Quadratic drag per DOF (6,)."""
+    current: np.ndarray
+    """Current velocity, ship axes (3,), m/s."""
+    phys: np.ndarray
+    """ρ g V (N), m g (N), BG (m), ρ g (N/m³)."""
+    thr_pos: np.ndarray
+    thr_dir: np.ndarray
+    """Thruster positions and horizontal directions, body frame (4, 3)."""
+    thr_lim: np.ndarray
+    """Per thruster: max thrust (N), thrust time constant (s), max vectoring angle (rad), its time constant (4, 4)."""
+    eng_pos: np.ndarray
+    """Buoyancy-engine positions, body frame (2, 3)."""
+    eng_lim: np.ndarray
+    """Per engine: max volume change (m³), max rate (m³/s) (2, 2)."""
+    sim_dt: float
+    refresh_m: float
+    """The coefficients are re-interpolated when the slow position has moved this far, m."""
+    step_waves: np.ndarray
+    """(6, nc): cos, sin of ω dt/2 and ω dt; k cos β, k sin β (:func:`step_poles`'s sibling in hydro.vehicle)."""
+    step_poles: np.ndarray
+    """(11, J) exact propagators of the memory states (:func:`step_poles`)."""
+
+
+class SimState(NamedTuple):
+    """Per-simulation arrays (leading axis: the batch), advanced in place by :func:`hydro.sim.kernel.advance`."""
+
+    y: np.ndarray
+    """(nb, 25 + 12J): the layout of :mod:`hydro.sim.kernel`."""
+    act: np.ndarray
+    """(nb, 10): thrust (4, N), vectoring angle (4, rad), buoyancy-engine volume (2, m³)."""
+    phasor: np.ndarray
+    """(nb, nc) complex: P_c, the incident wave component at the slow position."""
+    theta: np.ndarray
+    """(nb, nc): the phase of P_c, accumulated exactly (for re-synchronisation)."""
+    amp: np.ndarray
+    """(nb, nc): component amplitudes, m."""
+    t: np.ndarray
+    steps: np.ndarray
+    status: np.ndarray
+    """(nb,): time (s), steps taken, :data:`hydro.sim.kernel.STATUS_OK` or why the simulation stopped."""
+    ref: np.ndarray
+    """(nb, 3): slow position of the last coefficient refresh (NaN: refresh now)."""
+    xt: np.ndarray
+    ut: np.ndarray
+    utz: np.ndarray
+    """(nb, nc, 6), (nb, nc, 3), (nb, nc, 3) complex: load, orbital velocity and its z derivative per unit phasor."""
+    minv: np.ndarray
+    ainf: np.ndarray
+    cr: np.ndarray
+    """(nb, 6, 6) (M_RB + A∞)⁻¹ and A∞ (ship axes), (nb, 6, 6J) memory residues cr[b, d, 6j + e] = C_j[d, e]."""
+    cur: np.ndarray
+    quad: np.ndarray
+    mrb: np.ndarray
+    lind: np.ndarray
+    phys: np.ndarray
+    """Per-simulation vehicle parameters (current (3), drag (6), M_RB, linear damping, ``phys``): randomisable."""
+    active: np.ndarray
+    """(nb, 2) int: the components [lo, hi) that carry a wave (:func:`hydro.vehicle.active_range`)."""
+
+
+def step_poles(sigma: np.ndarray, omega_d: np.ndarray, dt: float) -> np.ndarray:
+    """(11, J) propagators of the memory states, λ = −σ + iω_d.
+
+    Over dt/2, e^{λdt/2} and (e^{λdt/2} − 1)/λ (re, im each); over dt, E = e^{λdt}, G = (E − 1)/λ and
+    H = (E − 1 − λdt)/λ² (re, im each); and σ/ω_d, the weight of x_s in the memory force.
+    """
+    lam = -np.asarray(sigma, dtype=float) + 1j * np.asarray(omega_d, dtype=float)
+    eh = np.exp(0.5 * dt * lam)
+    gh = (eh - 1.0) / lam
+    ef = np.exp(dt * lam)
+    gf = (ef - 1.0) / lam
+    hf = (ef - 1.0 - lam * dt) / lam**2
+    return np.ascontiguousarray(np.stack([eh.real, eh.imag, gh.real, gh.imag, ef.real, ef.imag, gf.real, gf.imag,
+                                          hf.real, hf.imag, np.asarray(sigma) / np.asarray(omega_d)]))
+
+
+def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
+                alone: bool = False, progress: bool = False,
+                axes: Sequence[Sequence[float] | np.ndarray] | None = None,
+                cache_dir: str | Path | None = None, table_headings: Sequence[float] | None = None) -> SimModel:
+    """The kernel's arrays for ``sea`` on ``cfg.table``'s box around ``start_s`` (m, ship frame).
+
+    Arguments as :func:`hydro.vehicle.build_vehicle_model` (``alone``: no ship; ``axes``: explicit table axes;
+    ``cache_dir``: the table's disk cache; ``table_headings``: the table's headings, rad, a superset of the sea's).
+    """
+    v = build_vehicle_model(db, cfg, sea, start_s, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir,
+                            table_headings=table_headings, memory=True)
+    model = SimModel(
+        xs=v.xs, ys=v.ys, zs=v.zs, z_hold=v.z_hold, hull=v.hull, a_inf=v.a_inf, rad=v.rad, sigma=v.sigma,
+        omega_d=v.omc, env_inc=v.env_inc, vel_inc=v.vel_inc, env_s=v.env_s, env_o=v.env_o, omega=v.omega, k=v.k,
+        cos_b=v.cos_b, sin_b=v.sin_b, depth=v.depth, mass_rb=v.mass_rb, lin_damp=v.lin_damp, quad=v.quad,
+        current=v.current, phys=v.phys, thr_pos=v.thr_pos, thr_dir=v.thr_dir, thr_lim=v.thr_lim, eng_pos=v.eng_pos,
+        eng_lim=v.eng_lim, sim_dt=v.sim_dt, refresh_m=v.refresh_m, step_waves=v.step_waves,
+        step_poles=step_poles(v.sigma, v.omc, v.sim_dt))
+    check_time_step(v)
+    return model
+
+
+def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
+                euler0: np.ndarray | None = None, nu0: np.ndarray | None = None,
+                volume0_m3: np.ndarray | None = None) -> SimState:
+    """States of a batch at rest in its slow state, with no wave-frequency motion yet (see :func:`initial_state`).
+
+    Amplitudes and phases (nb, nc) of the sea's components at the ship frame's origin, starts (nb, 3) m,
+    attitudes (nb, 3) rad (roll, pitch, yaw), slow body velocities (nb, 6), engine volumes (nb, 2) m³.
+    """
+    amp = np.atleast_2d(np.asarray(sea_amplitude, dtype=float))
+    ph = np.atleast_2d(np.asarray(sea_phase, dtype=float))
+    nb, nc = amp.shape
+    start = np.broadcast_to(np.asarray(start_s, dtype=float), (nb, 3))
+    nj = len(model.sigma)
+    y = np.zeros((nb, K.RAD0 + 12 * nj))
+    y[:, :3] = start
+    e = np.zeros((nb, 3)) if euler0 is None else np.broadcast_to(np.asarray(euler0, dtype=float), (nb, 3))
+    y[:, 3:7] = euler_to_quaternion(e)
+    if nu0 is not None:
+        y[:, 7:13] = np.broadcast_to(np.asarray(nu0, dtype=float), (nb, 6))
+    act = np.zeros((nb, K.N_COMMANDS))
+    if volume0_m3 is not None:
+        act[:, 8:10] = volume0_m3
+    theta = ph - model.k[None, :] * (start[:, :1] * model.cos_b[None, :] + start[:, 1:2] * model.sin_b[None, :])
+    return SimState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
+                    t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
+                    ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
+                    ut=np.zeros((nb, nc, 3), dtype=complex), utz=np.zeros((nb, nc, 3), dtype=complex),
+                    minv=np.zeros((nb, 6, 6)), ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
+                    cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
+                    mrb=np.repeat(model.mass_rb[None], nb, axis=0), lind=np.repeat(model.lin_damp[None], nb, axis=0),
+                    phys=np.repeat(model.phys[None], nb, axis=0), active=active_range(amp))
+
+
+def steady_response(model: SimModel, state: SimState, b: int) -> tuple[np.ndarray, np.ndarray]:
+    """The seakeeping layer's frequency response at simulation b's refreshed slow position.
+
+    Returns Ξ (nc, 6) complex, the wave-frequency motion per unit phasor of each component, and the memory
+    transfers (nc, J, 2) complex of x_c and x_s per unit input: the model's own steady state,
+    Ξ = [−ω²(M_RB + A∞) + iω(K̂(iω) + D_lin) + C]⁻¹ X, K̂ = Σ_j C_j h_j(iω) (:mod:`hydro.sim.memory`).
+    """
+    w = model.omega
+    lam_s, lam_d = model.sigma[None, :], model.omega_d[None, :]
+    iw = 1j * w[:, None]
+    den = (iw + lam_s) ** 2 + lam_d**2
+    hc, hs = (iw + lam_s) / den, lam_d / den  # x_c, x_s per unit input (nc, J)
+    nj = len(model.sigma)
+    cj = state.cr[b].reshape(6, nj, 6).transpose(1, 0, 2)  # (J, 6, 6)
+    kh = np.einsum("cj,jab->cab", hc - (model.sigma / model.omega_d)[None, :] * hs, cj)
+    mass = state.mrb[b] + state.ainf[b]
+    stiff = np.zeros((6, 6))
+    stiff[3, 3] = stiff[4, 4] = state.phys[b, 0] * state.phys[b, 2]
+    lhs = (-(w**2)[:, None, None] * mass[None] + iw[:, :, None] * (kh + state.lind[b][None]) + stiff[None])
+    xi = np.linalg.solve(lhs, state.xt[b][..., None])[..., 0]
+    return xi, np.stack([hc, hs], axis=-1)
+
+
+def initial_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
+                  euler0: np.ndarray | None = None, nu0: np.ndarray | None = None,
+                  volume0_m3: np.ndarray | None = None) -> SimState:
+    """States of a batch (as :func:`blank_state`) started on the steady-state wave response of their slow state.
+
+    The wave-frequency motion, its velocity and the memory states are the model's own steady response to the
+    sea at the start (:func:`steady_response`), so a run has no start-up transient and needs no ramp.
+    """
+    state = blank_state(model, sea_amplitude, sea_phase, start_s, euler0, nu0, volume0_m3)
+    settle(model, state, range(state.y.shape[0]))
+    return state
+
+
+def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> None:
+    """Put simulations ``batch`` on the steady-state wave response of their slow state now (see :func:`initial_state`).
+
+    Raises ``ValueError`` if a slow position lies outside the coefficient table.
+    """
+    nj = len(model.sigma)
+    wc, wi = np.empty((2, len(model.omega)), dtype=complex), np.empty((6, 12))
+    for b in batch:
+        p = np.ascontiguousarray(state.y[b, :3])
+        if not K.refresh(model, state, b, p, wc, wi):
+            raise ValueError(f"start position {p.tolist()} m is outside the coefficient table x [{model.xs[0]:g}, "
+                             f"{model.xs[-1]:g}], y [{model.ys[0]:g}, {model.ys[-1]:g}], z [{model.zs[0]:g}, "
+                             f"{max(model.zs[-1], model.z_hold):g}] m")
+        xi, hcs = steady_response(model, state, b)
+        lo, hi = state.active[b]
+        ph = np.zeros(len(model.omega), dtype=complex)
+        ph[lo:hi] = state.phasor[b, lo:hi]
+        z = xi * ph[:, None]  # (nc, 6): each component's motion now
+        vel = 1j * model.omega[:, None] * z
+        y = state.y[b]
+        y[13:19] = z.real.sum(axis=0)
+        y[19:25] = vel.real.sum(axis=0)
+        for j in range(nj):
+            y[K.RAD0 + 6 * j:K.RAD0 + 6 * j + 6] = (hcs[:, j, 0, None] * vel).real.sum(axis=0)
+            y[K.RAD0 + 6 * nj + 6 * j:K.RAD0 + 6 * nj + 6 * j + 6] = (hcs[:, j, 1, None] * vel).real.sum(axis=0)
+
+
+def run(model: SimModel, state: SimState, commands: np.ndarray, duration_s: float, record_dt_s: float
+        ) -> list[SimulationResult]:
+    """Advance a batch for ``duration_s`` with ``commands`` (nb, 10) held.
+
+    Records the total motion every ``record_dt_s`` (a whole multiple of ``sim_dt``).
+    """
+    nb = state.y.shape[0]
+    cmd = check_commands(commands, nb)
+    check_range("duration_s", duration_s, 0.0, 1e7, lo_open=True)
+    every = int(round(record_dt_s / model.sim_dt))
+    if every < 1 or abs(every * model.sim_dt - record_dt_s) > 1e-9 * max(1.0, record_dt_s):
+        raise ValueError(f"record_dt_s = {record_dt_s} must be a whole multiple of sim_dt_s = {model.sim_dt}")
+    n_steps = int(round(duration_s / model.sim_dt))
+    n_rec = n_steps // every + 1
+    rec = np.full((nb, n_rec, K.N_POSE), np.nan)
+    eta = np.full((nb, n_rec), np.nan)
+    for b in range(nb):
+        K.total_pose(state.y[b], rec[b, 0])
+    eta[:, 0] = state.phasor.real.sum(axis=1)
+    K.advance(model, state, cmd, n_steps, every, rec, eta, 0)
+    t = np.arange(n_rec) * every * model.sim_dt
+    out = []
+    for b in range(nb):
+        pose = np.concatenate([rec[b, :, :3], quaternion_to_euler(rec[b, :, 3:7])], axis=1)
+        out.append(SimulationResult(t, pose, body_velocity(rec[b, :, 3:7], rec[b, :, 7:13]), eta[b],
+                                    int(state.status[b])))
+    return out

@@ -1,0 +1,68 @@
+"""The seakeeping layer's memory fit (hydro.sim.memory): zero at zero frequency, passive, stable, and a good fit."""
+
+import numpy as np
+import pytest
+
+from hydro.sim import memory as M
+
+
+def _synthetic(omega):
+    """A passive 6 × 6 radiation problem of two resonances (B ≥ 0, causal A by construction)."""
+    s, wd = np.array([0.4, 0.9]), np.array([2.0, 4.5])
+    h = M.basis(omega, s, wd)
+    c = np.zeros((2, 6, 6))
+    c[0] = np.diag([3.0, 3.0, 20.0, 0.01, 0.01, 0.0])
+    c[0][0, 4] = c[0][4, 0] = 0.1
+    c[1] = np.diag([1.0, 1.0, 8.0, 0.002, 0.002, 0.0])
+    k = np.einsum("nj,jab->nab", h, c)
+    return k.real, k.imag / omega[:, None, None]
+
+
+def test_basis_is_zero_at_zero_frequency_passive_and_decays():
+    s, wd = M.poles()
+    w = np.concatenate([[1e-12], np.geomspace(1e-3, 1e3, 400)])
+    h = M.basis(w, s, wd)
+    assert np.abs(h[0]).max() < 1e-10  # h_j(0) = 0 (|h_j| = ω/ω_j² near 0): no steady memory force
+    assert h.real.min() >= 0.0  # each band-pass is passive
+    assert np.abs(h[-1]).max() < 0.02  # and decays like 1/ω
+    assert np.all(s > 0.0)  # stable poles
+
+
+def test_fit_recovers_a_synthetic_passive_problem():
+    w = np.linspace(0.2, 8.0, 60)
+    b, a_rel = _synthetic(w)
+    a_inf = np.diag([30.0, 30.0, 280.0, 8.7, 8.7, 0.0])
+    fit = M.fit_memory(w, a_rel + a_inf, b, a_inf)
+    k = M.memory_response(fit, w)
+    # fixed poles (ζ = 0.1) against resonances of ζ ≈ 0.2: 10.5 % of the peak in heave is this fit's accuracy on
+    # coefficients (the motion RAO it gives is the real judge: tests/hydro/sim/test_model.py)
+    for d in (0, 2, 3):
+        assert np.abs(k.real[:, d, d] - b[:, d, d]).max() < 0.12 * np.abs(b[:, d, d]).max()
+    # passive everywhere, also off the fitted band, and exactly zero at zero frequency
+    wide = np.geomspace(1e-4, 1e3, 300)
+    kw = M.memory_response(fit, wide)
+    assert min(np.linalg.eigvalsh(0.5 * (x + x.T)).min() for x in kw.real) > -1e-10
+    assert np.abs(M.memory_response(fit, np.array([1e-12]))).max() < 1e-9
+    assert all(np.linalg.eigvalsh(c).min() > -1e-10 for c in fit.coeff)
+
+
+def test_extend_band_holds_the_ship_increment_and_continues_with_the_auh_alone():
+    w = np.linspace(0.5, 3.5, 7)
+    wa = np.linspace(0.5, 10.0, 20)
+    a_al = np.broadcast_to(np.eye(6) * 10.0, (20, 6, 6)).copy()
+    b_al = np.broadcast_to(np.eye(6), (20, 6, 6)) * np.exp(-((wa - 4.0) ** 2))[:, None, None]
+    a = np.broadcast_to(np.eye(6) * 11.0, (7, 6, 6)).copy()  # the ship adds 1 kg
+    b = np.interp(w, wa, np.exp(-((wa - 4.0) ** 2)))[:, None, None] * np.eye(6) * 2.0  # and doubles B at the top
+    we, ae, be, ainf = M.extend_band(w, a, b, wa, a_al, b_al, np.eye(6) * 9.5, omega_max=8.0)
+    assert we[-1] == pytest.approx(wa[wa <= 8.0][-1]) and np.all(np.diff(we) > 0)
+    assert ainf[0, 0] == pytest.approx(10.5)  # the alone A∞ plus the increment at the top of the band
+    assert ae[-1, 0, 0] == pytest.approx(11.0)
+    top = np.exp(-((we[len(w):] - 4.0) ** 2))
+    assert be[len(w):, 0, 0] == pytest.approx(2.0 * top, rel=1e-9)  # ΔB scaled with the AUH alone's damping
+
+
+def test_bad_input_is_refused():
+    with pytest.raises(ValueError, match="damping_ratio"):
+        M.poles(damping_ratio=1.0)
+    with pytest.raises(ValueError, match="omegas"):
+        M.fit_memory(np.array([1.0, 0.5, 2.0]), np.zeros((3, 6, 6)), np.zeros((3, 6, 6)), np.zeros((6, 6)))
