@@ -16,9 +16,9 @@ Manoeuvring layer (body axes, about the CG, Kirchhoff form with M = M_RB + A∞_
     M ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ_thr + τ_eng,   ẋ̄ = R̄ v̄,  q̄̇ = ½ q̄ ⊗ (0, ω̄)
 
 with ν̄_r = ν̄ − (R̄ᵀ v_c, 0) and A∞_b the upright data turned by the heading ψ̄ only (a body of revolution's
-body-fixed added mass; near the hull the upright data at its heading). d is the quadratic drag on the total
-velocity relative to the water ν_w: slow + wave-frequency motion − (orbital velocity at x̄ + ξ, to second order
-the Stokes drift, + current).
+body-fixed added mass; near the hull the upright data at its heading). d is the quadratic drag on the velocity
+relative to the water ν_w: the slow velocity against the current and the waves' slowly varying Stokes drift at x̄
+(Newman's approximation, :data:`N_WAVE`), plus the wave-frequency rotation.
 
 Seakeeping layer (ship axes, moving with x̄), linear::
 
@@ -103,8 +103,10 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, y, dy, r, wk):
     vc1 = r[0, 1] * cur[0] + r[1, 1] * cur[1] + r[2, 1] * cur[2]
     vc2 = r[0, 2] * cur[0] + r[1, 2] * cur[1] + r[2, 2] * cur[2]
     ur0, ur1, ur2 = u - vc0, v - vc1, w - vc2
-    # velocity relative to the water for the drag: slow + wave-frequency motion − (orbital + Stokes + current)
-    xd0, xd1, xd2 = y[19] - uw[0] - cur[0], y[20] - uw[1] - cur[1], y[21] - uw[2] - cur[2]
+    # velocity relative to the water for the drag: the slow velocity against the current and the waves' slowly
+    # varying Stokes drift (uw), and the wave-frequency rotation; the wave-frequency translation relative to the
+    # local water (the incident and the ship's waves) is second order for a body that follows it, as the AUH does
+    xd0, xd1, xd2 = -uw[0] - cur[0], -uw[1] - cur[1], -uw[2] - cur[2]
     uw0 = u + r[0, 0] * xd0 + r[1, 0] * xd1 + r[2, 0] * xd2
     uw1 = v + r[0, 1] * xd0 + r[1, 1] * xd1 + r[2, 1] * xd2
     uw2 = w + r[0, 2] * xd0 + r[1, 2] * xd1 + r[2, 2] * xd2
@@ -197,18 +199,20 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, y, dy, r, wk):
         dy[19 + d] = acc
 
 
-N_WAVE = 18
-"""Sums of one wave pass: load (6), orbital velocity (3), its x, y and z derivatives (3 each)."""
+N_WAVE = 12
+"""Sums of one wave pass: load (6); W = Σ s_c Q_c and V = Σ s_c (cos β_c, sin β_c) Q_c (complex, 2 + 4), s_c² the
+Stokes drift of component c per m² of amplitude: U(t) = Re(W̄ V) is Newman's slowly varying drift, with mean
+Σ a_c² s_c² e_c."""
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
+def _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
     """One sweep over the components: the mid-step sums (:data:`N_WAVE`) into ``out``; phasors to the step's end.
 
-    ``xr``/``xi`` (15, nc): load (6), orbital velocity (3) and its z derivative (3) per unit phasor, real and
-    imaginary; the x and y derivatives of the velocity are k cos β Im(u P), k sin β Im(u P). The phasor of a
-    component turns by e^{iω dt} in time and by e^{iδ}, δ = −k(cos β Δx + sin β Δy), along the slow path;
-    e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at mid-step, 3rd at the end).
+    ``xr``/``xi`` (6, nc): load per unit phasor, real and imaginary; ``sd`` (nc,): √(Stokes drift per m²); ``cb``,
+    ``sb``: heading cosines and sines. The phasor of a component turns by e^{iω dt} in time and by e^{iδ},
+    δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at
+    mid-step, 3rd at the end).
     """
     for d in range(N_WAVE):
         out[d] = 0.0
@@ -221,13 +225,15 @@ def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
         p_r, p_i = pr[c], pi[c]
         qr = p_r * br - p_i * bi
         qi = p_r * bi + p_i * br
-        for d in range(9):
+        for d in range(6):
             out[d] += xr[d, c] * qr - xi[d, c] * qi
-        for d in range(3):
-            im = xr[6 + d, c] * qi + xi[6 + d, c] * qr
-            out[9 + d] += kx[c] * im
-            out[12 + d] += ky[c] * im
-            out[15 + d] += xr[9 + d, c] * qr - xi[9 + d, c] * qi
+        wr, wi = sd[c] * qr, sd[c] * qi
+        out[6] += wr
+        out[7] += wi
+        out[8] += cb[c] * wr
+        out[9] += cb[c] * wi
+        out[10] += sb[c] * wr
+        out[11] += sb[c] * wi
         er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
         br = fr[c] * er - fi[c] * ei
         bi = fr[c] * ei + fi[c] * er
@@ -236,17 +242,13 @@ def _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _unpack(s, b, xr, xi, c0, nc):
-    """Copy the refreshed complex tables of simulation b's nc active components c0… into real (15, ≥ nc) arrays."""
+def _unpack(s, b, xr, xi, sd, c0, nc):
+    """Copy simulation b's refreshed tables of its nc active components c0… into real (6, ≥ nc) arrays and sd."""
     for c in range(nc):
         for d in range(6):
             xr[d, c] = s.xt[b, c0 + c, d].real
             xi[d, c] = s.xt[b, c0 + c, d].imag
-        for d in range(3):
-            xr[6 + d, c] = s.ut[b, c0 + c, d].real
-            xi[6 + d, c] = s.ut[b, c0 + c, d].imag
-            xr[9 + d, c] = s.utz[b, c0 + c, d].real
-            xi[9 + d, c] = s.utz[b, c0 + c, d].imag
+        sd[c] = s.sd[b, c0 + c]
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -291,8 +293,8 @@ def work_arrays(m):
     """
     nc = m.omega.shape[0]
     n6 = 6 * m.sigma.shape[0]
-    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 3 * nc + 6 + 6 + 2 * n6 + 8 + 24 + 3 + N_WORK_SCALARS)
-    return ws, np.empty((7, 3)), np.empty((2, 15, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
+    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + 2 * n6 + 8 + 24 + 3 + N_WORK_SCALARS)
+    return ws, np.empty((7, 3)), np.empty((2, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
 @njit(cache=True, error_model="numpy")
@@ -350,8 +352,10 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     frad, at = _take(ws, at, 6)
     xmid, at = _take(ws, at, n6)
     _, at = _take(ws, at, n6)
+    sd, at = _take(ws, at, nc)
+    cb, sb = m.cos_b[c0:c1], m.sin_b[c0:c1]
     if not math.isnan(s.ref[b, 0]):
-        _unpack(s, b, xr, xi, c0, nc)
+        _unpack(s, b, xr, xi, sd, c0, nc)
     lag, at = _take(ws, at, 8)
     wrk, at = _take(ws, at, 24)
     dpb, at = _take(ws, at, 3)
@@ -373,18 +377,19 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             if not refresh(m, s, b, y[0:3], wc, wi):
                 status = STATUS_LEFT_TABLE
                 break
-            _unpack(s, b, xr, xi, c0, nc)
+            _unpack(s, b, xr, xi, sd, c0, nc)
         actuate(m, act, cmd, dt, lag, trig, tau)
         # the slow position's predicted move over the step (the phasors follow x̄)
         rotation(y, 3, r)
         for d in range(3):
             dpb[d] = dt * (r[d, 0] * y[7] + r[d, 1] * y[8] + r[d, 2] * y[9])
         resync = (nstep + 1) % RESYNC_STEPS == 0
-        _wave_pass(xr, xi, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
-        # water velocity at x̄ + ξ to second order: u + (ξ·∇)u (its mean is the Stokes drift of a body that follows
-        # the water; a body held still sees none)
-        for d in range(3):
-            uw[d] = sums[6 + d] + y[13] * sums[9 + d] + y[14] * sums[12 + d] + y[15] * sums[15 + d]
+        _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
+        # the slowly varying Stokes drift at x̄ (Newman's approximation of the difference-frequency terms): the
+        # water's mean velocity that a body following the waves drifts with
+        uw[0] = sums[6] * sums[8] + sums[7] * sums[9]
+        uw[1] = sums[6] * sums[10] + sums[7] * sums[11]
+        uw[2] = 0.0
         # memory at mid-step: the states propagated exactly over dt/2 with ξ̇ held
         for d in range(6):
             nun[d] = y[19 + d]

@@ -29,6 +29,14 @@ def depth_decay(k, z, depth):
 
 
 @njit(cache=True, error_model="numpy")
+def stokes_decay(k, z, depth):
+    """Depth factor of the Stokes drift, U_s = a²ωk · this: e^{2kz}, or cosh 2k(z + h) / (2 sinh² kh)."""
+    if math.isinf(depth) or k * depth > 20.0:
+        return math.exp(2.0 * k * z)
+    return math.cosh(2.0 * k * (z + depth)) / (2.0 * math.sinh(k * depth) ** 2)
+
+
+@njit(cache=True, error_model="numpy")
 def invert6(w, out):
     """Invert the 6×6 matrix w[:, :6] into out (Gauss–Jordan, partial pivoting; w (6, 12) is overwritten).
 
@@ -64,8 +72,8 @@ def invert6(w, out):
 def refresh(m, s, b, p, wc, wi):
     """Interpolate the table at the slow position p into simulation b's cache; False if p is outside the table.
 
-    Loads (xt) and orbital velocity (ut) per component at p, with the wave's depth decay put back, the orbital
-    velocity's vertical gradient (utz), A∞ (ship axes), the memory residues and (M_RB + A∞)⁻¹.
+    Loads (xt) per component at p with the wave's depth decay put back, the square root of each component's Stokes
+    drift per m² of amplitude at p's depth (sd), A∞ (ship axes), the memory residues and (M_RB + A∞)⁻¹.
     ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
     """
     tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
@@ -77,9 +85,8 @@ def refresh(m, s, b, p, wc, wi):
     j0, j1, ty = bracket(m.ys, p[1])
     k0, k1, tz = bracket(m.zs, min(p[2], m.zs[-1]))
     nj = m.sigma.shape[0]
-    xt, ut, utz, ainf, cr = s.xt[b], s.ut[b], s.utz[b], s.ainf[b], s.cr[b]
+    xt, sd, ainf, cr = s.xt[b], s.sd[b], s.ainf[b], s.cr[b]
     xt[:, :] = 0.0
-    ut[:, :] = 0.0
     ainf[:, :] = 0.0
     cr[:, :] = 0.0
     # phases of the scattered and the radiated waves relative to the incident one at p
@@ -123,20 +130,11 @@ def refresh(m, s, b, p, wc, wi):
         for c in range(c0, c1):
             for d in range(6):
                 xt[c, d] += wz * m.env_inc[kk, c, d]
-            for d in range(3):
-                ut[c, d] += wz * m.vel_inc[kk, c, d]
     for c in range(c0, c1):  # the wave's depth decay at p, divided out of the table
-        f, fz = depth_decay(m.k[c], p[2], m.depth)
+        f, _ = depth_decay(m.k[c], p[2], m.depth)
         for d in range(6):
             xt[c, d] *= f
-        for d in range(3):
-            ut[c, d] *= f
-        # ∂u/∂z: the horizontal velocity goes like cosh k(z + h), the vertical like sinh k(z + h)
-        kc = m.k[c]
-        fv = kc * kc / fz if fz != 0.0 else kc
-        utz[c, 0] = fz * ut[c, 0]
-        utz[c, 1] = fz * ut[c, 1]
-        utz[c, 2] = fv * ut[c, 2]
+        sd[c] = math.sqrt(m.omega[c] * m.k[c] * stokes_decay(m.k[c], p[2], m.depth))
     mi = s.minv[b]
     for d in range(6):
         for e in range(6):

@@ -52,8 +52,6 @@ class SimModel(NamedTuple):
     """Shared poles: decay rates and damped frequencies (J,)."""
     env_inc: np.ndarray
     """AUH-alone wave load relative to the incident wave at the CG (nz, nc, 6) complex, depth decay divided out."""
-    vel_inc: np.ndarray
-    """Incident orbital velocity relative to the incident wave (nz, nc, 3) complex, ship axes, decay divided out."""
     env_s: np.ndarray
     """Ship-scattered load envelope, scattered-wave phase removed (nx, ny, nz, nc, 6) complex."""
     env_o: np.ndarray
@@ -113,9 +111,8 @@ class SimState(NamedTuple):
     ref: np.ndarray
     """(nb, 3): slow position of the last coefficient refresh (NaN: refresh now)."""
     xt: np.ndarray
-    ut: np.ndarray
-    utz: np.ndarray
-    """(nb, nc, 6), (nb, nc, 3), (nb, nc, 3) complex: load, orbital velocity and its z derivative per unit phasor."""
+    sd: np.ndarray
+    """(nb, nc, 6) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there."""
     minv: np.ndarray
     ainf: np.ndarray
     cr: np.ndarray
@@ -159,7 +156,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
                             table_headings=table_headings, memory=True)
     model = SimModel(
         xs=v.xs, ys=v.ys, zs=v.zs, z_hold=v.z_hold, hull=v.hull, a_inf=v.a_inf, rad=v.rad, sigma=v.sigma,
-        omega_d=v.omc, env_inc=v.env_inc, vel_inc=v.vel_inc, env_s=v.env_s, env_o=v.env_o, omega=v.omega, k=v.k,
+        omega_d=v.omc, env_inc=v.env_inc, env_s=v.env_s, env_o=v.env_o, omega=v.omega, k=v.k,
         cos_b=v.cos_b, sin_b=v.sin_b, depth=v.depth, mass_rb=v.mass_rb, lin_damp=v.lin_damp, quad=v.quad,
         current=v.current, phys=v.phys, thr_pos=v.thr_pos, thr_dir=v.thr_dir, thr_lim=v.thr_lim, eng_pos=v.eng_pos,
         eng_lim=v.eng_lim, sim_dt=v.sim_dt, refresh_m=v.refresh_m, step_waves=v.step_waves,
@@ -194,7 +191,7 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
     return SimState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
                     t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
                     ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
-                    ut=np.zeros((nb, nc, 3), dtype=complex), utz=np.zeros((nb, nc, 3), dtype=complex),
+                    sd=np.zeros((nb, nc)),
                     minv=np.zeros((nb, 6, 6)), ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
                     cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
                     mrb=np.repeat(model.mass_rb[None], nb, axis=0), lind=np.repeat(model.lin_damp[None], nb, axis=0),

@@ -60,22 +60,16 @@ def test_regular_wave_runs_on_the_frequency_domain_rao_from_the_start(default_db
     assert np.abs(early[big] / got[big] - 1.0).max() < 0.01
 
 
-BESIDE_HULL = pytest.mark.xfail(strict=True, reason="not yet: beside the hull the seakeeping layer's free translation "
-                                 "(no stiffness, no memory at zero frequency) drifts by ~1.4 m in 470 s, and the yaw "
-                                 "rate is 1.7e-4 rad/s (issue 15, open)")
-
-
-@pytest.mark.parametrize("pos, heading_deg", [((0.0, -25.0, -3.0), 45.0),
-                                               pytest.param((3.0, -2.4, -2.0), 0.0, marks=BESIDE_HULL),
-                                               pytest.param((3.0, -2.4, -2.0), 225.0, marks=BESIDE_HULL)])
+@pytest.mark.parametrize("pos, heading_deg", [((0.0, -25.0, -3.0), 45.0), ((3.0, -2.4, -2.0), 0.0),
+                                               ((3.0, -2.4, -2.0), 225.0)])
 def test_a_free_auh_in_a_pm_sea_neither_spins_nor_sinks(default_db, pos, heading_deg):
     """No moment about a body of revolution's own axis: mean yaw rate < 1e-4 rad/s over 600 s; no mean vertical
     drift beyond 0.2 m (the default drag and damping; far out and beside the hull, the waves running along it or
     away from it: it drifts with them, by its Stokes drift)."""
     sea = synthesise("pm", 0.8, 6.0, seed=3, n_components=60, omega_min_rad_s=0.3,
                      omega_max_rad_s=3.4, heading=math.radians(heading_deg))
-    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5),
-                    wave_ramp_s=0.0)
+    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5,
+                                      refresh_m=0.01), wave_ramp_s=0.0)
     model = SM.build_model(default_db, cfg, sea, pos)
     res = SM.run(model, _start(model, sea, pos), np.zeros(K.N_COMMANDS), 600.0, 0.1)[0]
     assert res.status == K.STATUS_OK
@@ -131,20 +125,25 @@ def test_energy_is_kept_in_calm_water_without_damping(default_db):
 
 @pytest.mark.parametrize("z", [-2.0, -5.0])
 def test_a_free_auh_drifts_with_the_stokes_drift(default_db, z):
-    """Far from the ship (AUH alone, ka ≈ 0.07): the mean drift velocity is a²ωk e^{2kz} within 10 %."""
+    """Far from the ship (AUH alone, ka ≈ 0.07): the mean drift velocity is a²ωk e^{2kz} within 10 %.
+
+    Started drifting at that speed, it keeps it: without the waves' drift the drag would take 80 % of it away in
+    600 s, and any other mean force would speed it up or slow it down.
+    """
     omega, a = 1.2, 0.5
     k = wavenumber(omega)
     sea = _regular(omega, math.radians(90.0), a)
     pos = (0.0, -25.0, z)
     cfg = SimConfig(table=TableConfig(half_width_m=30.0, spacing_m=10.0, half_height_m=1.0, spacing_z_m=0.5))
     model = SM.build_model(default_db, cfg, sea, pos, alone=True)
-    res = SM.run(model, _start(model, sea, pos), np.zeros(K.N_COMMANDS), 900.0, 0.1)[0]
+    stokes = a * a * omega * k * math.exp(2 * k * z)
+    res = SM.run(model, _start(model, sea, pos, nu0=np.array([0.0, stokes, 0.0, 0.0, 0.0, 0.0])),
+                 np.zeros(K.N_COMMANDS), 900.0, 0.1)[0]
     assert res.status == K.STATUS_OK
-    # the drift once the drag has brought the slow layer up to the water's mean (Lagrangian) velocity
     t, y = res.t_s, res.pose[:, 1]
-    late = t >= 600.0
+    late = t >= 300.0
     drift = np.polyfit(t[late], y[late], 1)[0]
-    assert drift == pytest.approx(a * a * omega * k * math.exp(2 * k * z), rel=0.10)
+    assert drift == pytest.approx(stokes, rel=0.10)
 
 
 def test_a_start_outside_the_table_is_refused(default_db):
