@@ -42,8 +42,7 @@ bench: bench-sim bench-env bench-calibration bench-distributed
 	$(PY) bench/bench_database_build.py
 
 bench-sim: setup
-	$(PY) bench/bench_vehicle.py
-	$(PY) bench/bench_timedomain.py
+	$(PY) bench/bench_sim.py
 
 # The synthetic calibration study: every effect hidden at two sizes and two noise levels (about 10 min).
 bench-calibration: setup

@@ -201,7 +201,7 @@ def station_axes(db_path: str | None = None, station_m: tuple[float, float, floa
     """
     from auh_gym.config import resolve
     from hydro.database import HydroDatabase
-    from hydro.simconfig import load_sim_config
+    from hydro.sim.config import load_sim_config
 
     sim = load_sim_config(resolve(sim_config))
     db = HydroDatabase(resolve(db_path or sim.database))

@@ -285,8 +285,9 @@ class EnvConfig:
     """The vehicle's simulation config (database, damping, actuators); ``sim_dt_s`` and ``wave_ramp_s``
     below override its values."""
     sim_dt_s: float = 0.02
-    wave_ramp_s: float = 5.0
-    """The waves rise smoothly over the first seconds of every episode."""
+    wave_ramp_s: float = 0.0
+    """Must be 0 (since -v3): every episode starts on the steady-state wave response of its start, vehicle and
+    ship alike. Kept so that older files load, with a clear error if they ask for a ramp."""
     ctrl_dt_s: float = 0.1
     """Control step: one env step."""
     time_limit_s: float = 300.0
@@ -312,7 +313,9 @@ class EnvConfig:
         n = self.ctrl_dt_s / self.sim_dt_s
         if abs(n - round(n)) > 1e-9 * n:
             raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")
-        check_range("wave_ramp_s", self.wave_ramp_s, 0.0, 600.0)
+        if self.wave_ramp_s != 0.0:
+            raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: episodes start on the steady-state wave response, so "
+                             "the waves are not ramped; allowed: 0")
         check_range("time_limit_s", self.time_limit_s, self.ctrl_dt_s, 1e6)
         if self.action_mode not in ("wrench", "thrusters"):
             raise ValueError(f"action_mode = {self.action_mode!r}; allowed: 'wrench', 'thrusters'")

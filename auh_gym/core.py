@@ -2,7 +2,7 @@
 
 The single env is this engine with N = 1, the vector env with N = num_envs, so the two run the same code and
 give the same trajectories for the same seeds. Per env: a scenario drawn at reset from that env's own
-generator, the vehicle state of :mod:`hydro.vehicle`, the sensors' clocks and held samples, the USBL fix in
+generator, the vehicle state of :mod:`hydro.sim.model`, the sensors' clocks and held samples, the USBL fix in
 flight, a buffer of noise draws (refilled from the env's generator every :data:`CHUNK` steps) and the hold
 timer. One control step: actions → thruster commands → ``substeps`` physics steps → ship motion → sensors
 → reward terms → termination → observation.
@@ -49,13 +49,14 @@ from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exporte
     observe_reset,
     step_parallel,
 )
-from hydro import vehicle as V
 from hydro.constants import wavenumber
 from hydro.database import HydroDatabase
 from hydro.rao import ship_rao
 from hydro.seastate import SeaState
-from hydro.simconfig import load_sim_config
-from hydro.tablecache import default_cache_dir
+from hydro.sim import kernel as SK
+from hydro.sim import model as SM
+from hydro.sim.config import load_sim_config
+from hydro.sim.table import default_cache_dir
 from hydro.waves import spectrum
 
 OPTION_KEYS = ("hs_m", "tp_s", "heading_deg", "current_speed_m_s", "current_direction_deg", "start_m", "yaw_deg",
@@ -131,15 +132,14 @@ class Engine:
         self.omega, self.dw, self.comp_heading = omega, dw, head
         self.heading_index = np.repeat(np.arange(nh), len(w1)) if not cfg.sea.calm else np.zeros(1, dtype=int)
         self.axes = table_axes(self.db, cfg.area)
-        self.model = V.build_vehicle_model(self.db, self.sim, sea, cfg.station_m, axes=self.axes,
-                                           cache_dir=default_cache_dir(), progress=progress,
-                                           table_headings=list(heads))
+        self.model = SM.build_model(self.db, self.sim, sea, cfg.station_m, axes=self.axes,
+                                    cache_dir=default_cache_dir(), progress=progress, table_headings=list(heads))
         # above the table's top layer (0.6 m deep) its coefficients are held up to the area's top (the surface)
         self.model = self.model._replace(z_hold=float(cfg.area.z_m[1]))
         xi = np.array([ship_rao(self.db, float(w), float(h)) for w, h in zip(omega, head, strict=True)])
         nb, nc = self.n, len(omega)
         start = np.tile(np.asarray(cfg.station_m, dtype=float), (nb, 1))
-        self.state = V.initial_state(self.model, np.zeros((nb, nc)), np.zeros((nb, nc)), start)
+        self.state = SM.blank_state(self.model, np.zeros((nb, nc)), np.zeros((nb, nc)), start)
         self.n_act = 5 if cfg.action_mode == "wrench" else 9
         self.n_obs = N_BASE_OBS + self.n_act + (N_PRIV_OBS if cfg.privileged else 0)
         thr = self.sim.thrusters
@@ -177,7 +177,8 @@ class Engine:
             clock=np.zeros((nb, 5)), pend=np.full((nb, 5), np.nan), fix=np.zeros((nb, 4)),
             meas=np.zeros((nb, sensors.N_MEAS)), noise=np.zeros((nb, CHUNK, sensors.N_NOISE)),
             nidx=np.full(nb, CHUNK, dtype=np.int64), last_act=np.zeros((nb, self.n_act)),
-            track=np.zeros((nb, 4)), cmd=np.zeros((nb, V.N_COMMANDS)), rec=np.zeros((1, 1, 13)), eta=np.zeros((1, 1)),
+            track=np.zeros((nb, 4)), cmd=np.zeros((nb, SK.N_COMMANDS)), rec=np.zeros((1, 1, SK.N_POSE)),
+            eta=np.zeros((1, 1)),
             weights=rewards.weights(cfg.reward), obs_lo=obs_lo, obs_hi=obs_hi,
             obs32=np.zeros((nb, self.n_obs), dtype=np.float32), reward=np.zeros(nb))
         self.weights = self.arrays.weights
@@ -188,7 +189,7 @@ class Engine:
         self.scenarios: list[Scenario | None] = [None] * nb
         # one compiled path for every batch size: a single env and a vector env give the same trajectories to the bit
         self._step = step_parallel
-        self._defaults = V.initial_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
+        self._defaults = SM.blank_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
 
     # ------------------------------------------------------------------------------------------ reset
     def _refill(self, b: int, rng: np.random.Generator) -> None:
@@ -271,9 +272,9 @@ class Engine:
             amp[sel] = np.sqrt(2.0 * spectrum(self.cfg.sea.spectrum, self.omega[sel], sc.hs_m, sc.tp_s) * self.dw[sel])
         start = np.asarray(sc.start_m, dtype=float)
         euler0 = np.array([0.0, 0.0, math.radians(sc.yaw_deg)])
-        one = V.initial_state(m, amp[None], phase[None], start[None], euler0=euler0)
-        for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "pbar", "ref", "xt", "ut",
-                     "minv", "ainf", "cr", "active"):
+        one = SM.blank_state(m, amp[None], phase[None], start[None], euler0=euler0)
+        for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "ref", "xt", "sd", "minv", "ainf",
+                     "cr", "active"):
             getattr(s, name)[b] = getattr(one, name)[0]
         cd = math.radians(sc.current_direction_deg)
         s.cur[b] = (sc.current_speed_m_s * math.cos(cd), sc.current_speed_m_s * math.sin(cd), 0.0)
@@ -285,6 +286,8 @@ class Engine:
         s.mrb[b] = mrb
         s.phys[b] = d.phys[0]
         s.phys[b, 1] = d.phys[0, 1] * sc.mass_scale
+        # the episode starts on the steady-state wave response of this vehicle at its start (no ramp needed)
+        SM.settle(m, s, [b])
         e = self.arrays
         e.phase[b] = phase
         e.qual[b] = sc.sensor_quality

@@ -1,6 +1,6 @@
 """The numba step kernel of the environments (:class:`auh_gym.core.Engine` drives it).
 
-One control step of env b: actions → thruster commands → ``substeps`` physics steps of :mod:`hydro.vehicle` →
+One control step of env b: actions → thruster commands → ``substeps`` physics steps of :mod:`hydro.sim.kernel` →
 ship motion → sensors → reward terms → termination → observation, batched and parallel over envs
 (:func:`step_parallel`). Its arrays are :class:`EnvArrays`; outcome codes and observation sizes are defined here.
 """
@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit, prange
 
 from auh_gym import rewards, sensors
-from hydro import vehicle as V
+from hydro.sim import kernel as V
 
 CHUNK = 128
 """Steps of noise drawn at once per env."""
@@ -129,7 +129,7 @@ def _euler(y):
     return roll, pitch, yaw
 
 
-POST_WORK = 38
+POST_WORK = 51
 """Length of :func:`_post`'s work array."""
 
 
@@ -176,18 +176,21 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     svx = shipv[0] + shipv[4] * st[2] - shipv[5] * st[1]
     svy = shipv[1] + shipv[5] * st[0] - shipv[3] * st[2]
     svz = shipv[2] + shipv[3] * st[1] - shipv[4] * st[0]
-    pos = y[0:3]
-    roll, pitch, yaw = _euler(y)
-    V._rot_at(y, 3, r)
+    # the total motion (slow ⊕ wave-frequency): position, attitude, ship-axes velocity
+    pose = pw[38:51]
+    V.total_pose(y, pose)
+    pos = pose[0:3]
+    roll, pitch, yaw = _euler(pose)
+    V.rotation(pose, 3, r)
     nu_b = pw[21:27]
     for d in range(3):
-        nu_b[d] = r[0, d] * y[7] + r[1, d] * y[8] + r[2, d] * y[9]
-        nu_b[3 + d] = r[0, d] * y[10] + r[1, d] * y[11] + r[2, d] * y[12]
+        nu_b[d] = r[0, d] * pose[7] + r[1, d] * pose[8] + r[2, d] * pose[9]
+        nu_b[3 + d] = r[0, d] * pose[10] + r[1, d] * pose[11] + r[2, d] * pose[12]
     rx, ry, rz = pos[0] - sx, pos[1] - sy, pos[2] - sz
     dist = math.sqrt(rx * rx + ry * ry + rz * rz)
-    vx, vy, vz = y[7] - svx, y[8] - svy, y[9] - svz
+    vx, vy, vz = pose[7] - svx, pose[8] - svy, pose[9] - svz
     rel_speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    rate = math.sqrt(y[10] ** 2 + y[11] ** 2 + y[12] ** 2)
+    rate = math.sqrt(pose[10] ** 2 + pose[11] ** 2 + pose[12] ** 2)
     # clearances: the surface (incident elevation at the AUH) above its top, the hull (box) from its rim
     eta = 0.0
     for c in range(c0, c1):
@@ -316,7 +319,7 @@ def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
     for k in range(a.shape[0]):
         e.last_act[b, k] = min(max(a[k], -1.0), 1.0)
     _commands(e, b, e.last_act[b], e.cmd[b])
-    V._advance_one(m, s, b, e.cmd[b], int(e.par[P_SUB]), 0, e.rec, e.eta, 0, wk)
+    V.advance_one(m, s, b, e.cmd[b], int(e.par[P_SUB]), 0, e.rec, e.eta, 0, wk)
     codes[b] = _post(m, s, e, b, False, obs[b], terms[b], pw, r)
     _finish(e, b, obs, terms)
 

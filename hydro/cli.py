@@ -156,8 +156,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     """Run ``auh simulate``."""
     from hydro.database import HydroDatabase
     from hydro.plots import plot_records
-    from hydro.simconfig import load_sim_config
-    from hydro.simulate import (
+    from hydro.sim.config import load_sim_config
+    from hydro.sim.kernel import STATUS_OK
+    from hydro.sim.run import (
         STATUS_TEXT,
         commands_from,
         describe,
@@ -167,7 +168,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         simulate,
         write_simulation_csv,
     )
-    from hydro.vehicle import STATUS_OK
 
     cfg = load_sim_config(args.config)
     db = HydroDatabase(_database_path(args))
@@ -190,7 +190,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     rec = simulate(db, cfg, sea, args.position, args.duration_s, commands=cmd, buoyancy_ml=args.buoyancy_ml,
                    alone=args.alone, progress=sys.stderr.isatty())
     csv_path = write_simulation_csv(args.out, rec)
-    series = {"AUH (Cummins, time domain)": rec.auh}
+    series = {"AUH (two-layer time domain)": rec.auh}
     if not args.alone:
         series["ship (RAO superposition)"] = rec.ship
     png = plot_records(rec.t_s, series, f"AUH from ({', '.join(f'{v:g}' for v in args.position)}) m, {what}, "
@@ -272,8 +272,8 @@ def _extra_damping(args: argparse.Namespace) -> ExtraDamping:
         given = [k for k, v in flags.items() if v is not None]
         if given:
             raise ValueError(f"{', '.join(given)} and --config both set the damping; give one of them")
-        from hydro.simconfig import load_sim_config
-        from hydro.simulate import rao_damping
+        from hydro.sim.config import load_sim_config
+        from hydro.sim.run import rao_damping
 
         return rao_damping(load_sim_config(args.config))
     return ExtraDamping(linear=tuple(args.linear_damping or (0.0,) * 6),
@@ -287,7 +287,7 @@ def _database_path(args: argparse.Namespace) -> Path:
     if args.db is not None:
         return Path(args.db)
     if getattr(args, "config", None) is not None:
-        from hydro.simconfig import load_sim_config
+        from hydro.sim.config import load_sim_config
 
         return Path(load_sim_config(args.config).database)
     return DEFAULT_DB

@@ -28,7 +28,7 @@ TABLE3 = ((10.0, -2.4, -2.0), (10.0, -5.0, -2.0), (10.0, -10.0, -2.0))
 RECOMMENDED = (3.0, -2.4, -2.0)
 SIM_CONFIG = Path("configs/sim/default.yaml")
 TD_DURATION_S = 300.0
-"""Length of the Cummins runs of Figs. 9-10 (the free AUH drifts slowly; the table covers ±6 m, ±1.5 m)."""
+"""Length of the time-domain runs of Figs. 9-10 (the free AUH drifts slowly; the table covers ±6 m, ±1.5 m)."""
 """The study's chosen launch and recovery position."""
 INFLUENCE_Y = (-2.4, -10.0, -20.0, -40.0, 2.4, 10.0)
 INFLUENCE_OMEGA = (1.4, 2.2, 2.6, 3.0)
@@ -188,41 +188,60 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
               f"Record of 600 s: 4σ = {4 * eta.std():.3f} m, highest crest {eta.max():.2f} m (target Hs "
               f"{SEA_HS_M:g} m; `auh waves` writes such records).", ""]
 
-    # The radiation memory's state-space fit at the recommended station: quality per DOF pair.
-    from hydro.radiation import added_mass_infinite, fit_radiation, fitted_kernel, retardation
+    # The time domain's memory fit at the recommended station, judged on the coefficients and on the motion RAO.
+    from hydro.sim.memory import memory_response
+    from hydro.sim.table import node_coefficients, node_radiation
 
-    cs = [db.coefficients(RECOMMENDED, float(w), 0.0) for w in db.omegas]
-    a_w, b_w = np.stack([c.added_mass for c in cs]), np.stack([c.damping for c in cs])
-    fit = fit_radiation(db.omegas, a_w, b_w, added_mass_infinite(db.omegas, a_w, b_w).value)
+    p_rec = np.asarray(RECOMMENDED, dtype=float)
+    a_w, b_w, *_ = node_coefficients(db, p_rec, (0.0,), False)
+    a_inf, fit = node_radiation(db, a_w, b_w, float(p_rec[2]))
+    k_fit = memory_response(fit, db.omegas)
     pairs = [(0, 0), (1, 1), (2, 2), (3, 3), (4, 4), (0, 4), (1, 3), (0, 2)]
     lines += ["## Radiation memory fit", "",
-              f"State-space fit of K(t) at {_fmt(RECOMMENDED)} m ({len(fit.sigma)} shared poles, PSD residues): "
-              "coefficient of determination on B(ω) and on A(ω) − A∞, per DOF pair.", "",
+              f"The time domain's memory at {_fmt(RECOMMENDED)} m: {len(fit.sigma)} common band-pass poles "
+              "(zero at zero frequency, passive, docs/physics.md), fitted on the database's band continued to 8 rad/s "
+              "with the AUH alone's data and its solved A∞. Coefficient of determination on B(ω) and on A(ω) − A∞ "
+              "per DOF pair, and the largest error of the motion it gives against the motion of the solved "
+              "A(ω), B(ω) (same excitation, roll/pitch damping ζ = 0.1), relative to that DOF group's largest:", "",
               "| pair | R² on B | R² on A − A∞ |", "|---|---|---|"]
     for i, j in pairs:
         lines.append(f"| {DOF_NAMES[i]}–{DOF_NAMES[j]} | {fit.r2_damping[i, j]:.3f} | {fit.r2_added_mass[i, j]:.3f} |")
-    tk = np.linspace(0.0, 30.0, 601)
-    k_num, k_fit = retardation(db.omegas, b_w, tk), fitted_kernel(fit, tk)
-    plot_lines(tk, {"K33 from B(ω)": k_num[:, 2, 2], "K33 fitted": k_fit[:, 2, 2],
-                    "K11 from B(ω)": k_num[:, 0, 0], "K11 fitted": k_fit[:, 0, 0]}, "t (s)", "K(t) (N s/m per s)",
-               f"Retardation functions at {_fmt(RECOMMENDED)} m and their state-space fit", out / "radiation_fit.png")
+    from hydro.rao import auh_roll_pitch_damping
+
+    mass = db.ds["auh_mass_matrix"].values.astype(float)
+    stiff = db.ds["auh_hydrostatic_stiffness"].values.astype(float)
+    lin = auh_roll_pitch_damping(db, float(p_rec[2]), 0.1)
+    worst = np.zeros(6)
+    for hd in (0.0, 90.0):
+        for iw, w in enumerate(db.omegas):
+            x = db.coefficients(RECOMMENDED, float(w), math.radians(hd)).excitation
+            exact = np.linalg.solve(-w**2 * (mass + a_w[iw]) + 1j * w * (b_w[iw] + lin) + stiff, x)
+            model = np.linalg.solve(-w**2 * (mass + a_inf) + 1j * w * (k_fit[iw] + lin) + stiff, x)
+            for g in (slice(0, 3), slice(3, 6)):
+                worst[g] = np.maximum(worst[g], np.abs(model[g] - exact[g]) / max(np.abs(exact[g]).max(), 1e-300))
+    lines += ["", "| DOF | " + " | ".join(DOF_NAMES) + " |", "|---" * 7 + "|",
+              "| largest motion error, headings 0° and 90° | " + " | ".join(f"{100 * v:.2f} %" for v in worst) + " |"]
+    plot_lines(db.omegas, {"B33 solved": b_w[:, 2, 2], "B33 fitted": k_fit.real[:, 2, 2],
+                           "B11 solved": b_w[:, 0, 0], "B11 fitted": k_fit.real[:, 0, 0]}, "ω (rad/s)",
+               "B(ω) (N s/m)", f"Radiation damping at {_fmt(RECOMMENDED)} m and its memory fit",
+               out / "radiation_fit.png")
     lines += ["", "![radiation fit](radiation_fit.png)", ""]
 
     # Figs. 9-10: the AUH at the recommended station in that sea: the study's RAO superposition and our
-    # force-driven Cummins model (hydro.vehicle) with the same damping (configs/sim/default.yaml).
+    # two-layer model (hydro.sim) with the same damping (configs/sim/default.yaml).
     from hydro.plots import plot_records
     from hydro.response import auh_motion_record, ship_motion_record
-    from hydro.simconfig import TableConfig, load_sim_config
-    from hydro.simulate import STATUS_TEXT, describe, rao_damping, significant, simulate, wave_frequency
+    from hydro.sim.config import TableConfig, load_sim_config
+    from hydro.sim.run import STATUS_TEXT, describe, rao_damping, significant, simulate, wave_frequency
 
     sim_cfg = load_sim_config(SIM_CONFIG)
     sim_cfg = dataclasses.replace(sim_cfg, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.5,
                                                              spacing_z_m=0.5))
     lines += ["Figs. 9-10 are drawn twice: by RAO superposition (the study's \"time domain\") and by the "
-              f"force-driven Cummins model of `auh simulate` with the damping of `{SIM_CONFIG}` (quadratic drag; "
-              "the RAO uses its equivalent linearisation), so that the two describe the same vehicle. The Cummins "
-              "AUH floats free: it also drifts slowly (partial second-order loads, see the README), so its "
-              "significant motion is taken on the wave-frequency part (a 30 s moving mean removed).", ""]
+              f"two-layer model of `auh simulate` with the damping of `{SIM_CONFIG}` (quadratic drag; the RAO uses "
+              "its equivalent linearisation), so that the two describe the same vehicle. The time-domain AUH floats "
+              "free: it also drifts slowly with the waves (their Stokes drift), so its significant motion is taken on "
+              "the wave-frequency part (a 30 s moving mean removed).", ""]
     for fig, hd in (("fig9", 0.0), ("fig10", 90.0)):
         sea_b = synthesise("pm", SEA_HS_M, tp8, seed=0, n_components=200, heading=math.radians(hd),
                            omega_min_rad_s=float(db.omegas[0]), omega_max_rad_s=float(db.omegas[-1]))
@@ -233,7 +252,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         n_td = min(len(t8), len(sim.t_s))
         td_rec[:n_td] = sim.auh[:n_td]
         tag = f"{fig}_auh_in_pm_sea_heading{hd:g}"
-        plot_records(t8, {"AUH, RAO superposition": rec, "AUH, Cummins time domain": td_rec, "ship": ship_rec},
+        plot_records(t8, {"AUH, RAO superposition": rec, "AUH, two-layer time domain": td_rec, "ship": ship_rec},
                      f"{fig.upper()}: AUH at {_fmt(RECOMMENDED)} m and the ship, P–M Hs {SEA_HS_M:g} m, heading "
                      f"{hd:g}°, roll/pitch ζ = {sim_cfg.damping.roll_pitch_damping_ratio:g}, quadratic drag",
                      out / f"{tag}.png")
@@ -244,7 +263,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         t_done = float(t8[len(done) - 1])
         lines += [f"## {tag}", "", f"![{tag}]({tag}.png)", "",
                   f"- RAO superposition, 4σ: {describe(sig_rao)}",
-                  f"- Cummins time domain, 4σ of the wave-frequency part: {describe(sig_td)}; slow drift over "
+                  f"- two-layer time domain, 4σ of the wave-frequency part: {describe(sig_td)}; slow drift over "
                   f"{t_done:.0f} s: ({', '.join(f'{v:.2f}' for v in drift)}) m"
                   + ("" if sim.status == 0 else f" (then it {STATUS_TEXT[sim.status]})"),
                   f"- Components within the database's {db.omegas[0]:g}–{db.omegas[-1]:g} rad/s (the P–M energy "

@@ -4,12 +4,12 @@
 A dish-shaped autonomous underwater hovering vehicle (AUH: 1.0 m × 0.44 m, 122.6 kg) beside a 20 m host ship
 that keeps its position in a seeded Pierson–Moskowitz sea. The vehicle feels the waves as the ship changes
 them (scattered and radiated waves, from a Capytaine multibody database), moves on a 6-DOF nonlinear Cummins
-model (:mod:`hydro.vehicle`) and must reach the recovery station (default (3, −2.4, −2) m in the ship frame,
+model (:mod:`hydro.sim`) and must reach the recovery station (default (3, −2.4, −2) m in the ship frame,
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v2`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v2``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v2`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v3`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v3``
+(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v3`` (no waves, no current).
 
 ## Action Space
 ``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
@@ -81,6 +81,12 @@ N single envs seeded ``seed, seed + 1, …``).
   interpolated cubically over frequency and position, on a far grid twice as fine and a multibody grid denser
   across the bilge (against direct solves the RAOs' errors fell from up to 100 % to up to 17 %, docs/database.md).
   Spaces, rewards and episode ends as in v1.
+- v3: the vehicle's dynamics rebuilt as the two-layer seakeeping–manoeuvring model of :mod:`hydro.sim` (a body-axes
+  manoeuvring layer with the added-mass Coriolis and Munk terms, a linear seakeeping layer at the slow position,
+  which is a state rather than a 30 s low-pass of the CG; the memory refitted with K̂(0) = 0; drag relative to the
+  water's slow motion, the Stokes drift included). A free AUH no longer spins or sinks; every episode starts on
+  the steady-state wave response of its start, so ``wave_ramp_s`` must be 0. Spaces, rewards and episode ends as
+  in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-# auh_gym/AUHRecovery-v2: from tens of metres out to the recovery station, then hold it.
+# auh_gym/AUHRecovery-v3: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines
 sim_dt_s: 0.02
 ctrl_dt_s: 0.1
-wave_ramp_s: 5.0
+wave_ramp_s: 0.0                       # episodes start on the steady-state wave response (must be 0)
 time_limit_s: 300.0
 station_m: [3.0, -2.4, -2.0]          # ship frame; the station moves with the ship
 action_mode: wrench                   # or: thrusters

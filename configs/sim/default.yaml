@@ -3,9 +3,6 @@
 database: data/hydro/default.nc
 sim_dt_s: 0.02          # physics step
 ctrl_dt_s: 0.1          # control / output step (a whole multiple of sim_dt_s)
-wave_ramp_s: 20.0      # the wave load rises smoothly over this time (0: none)
-wave_frame_filter_s: 30.0  # waves and coefficients follow the CG low-passed with this time constant
-munk_filter_s: 5.0     # the Munk (added-mass Coriolis) terms use the velocity low-passed with this time constant
 damping:
   # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README)
   quadratic: [113.0, 113.0, 483.0, 10.3, 10.3, 1.0]
@@ -30,4 +27,5 @@ table:                  # coefficients tabulated on a box around the start, inte
   spacing_m: 1.0
   half_height_m: 1.0
   spacing_z_m: 0.5
-  refresh_m: 0.05
+  refresh_m: 0.01      # re-interpolated when the slow position has moved this far (larger jumps kick the
+                       # seakeeping layer's free translation: docs/physics.md)

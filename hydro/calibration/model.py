@@ -27,7 +27,7 @@ from hydro.bodies import AUH
 from hydro.calibration.case import CaseConfig, resolve_path, wave_number
 from hydro.farfield import plane_wave_kinematics
 from hydro.motion import solve_motion_batch, viscous_damping
-from hydro.tablecache import default_cache_dir
+from hydro.sim.table import default_cache_dir
 
 LOG = logging.getLogger(__name__)
 COEFFICIENT_SCHEMA = 1

@@ -85,6 +85,14 @@ def memory_response(fit: MemoryFit, omega: np.ndarray) -> np.ndarray:
     return np.einsum("nj,jab->nab", basis(omega, fit.sigma, fit.omega_d), fit.coeff)
 
 
+def memory_kernel(fit: MemoryFit, t_s: np.ndarray) -> np.ndarray:
+    """The fitted retardation function K(t) (m, 6, 6): Σ_j C_j e^{−σ_j t}(cos ω_j t − (σ_j/ω_j) sin ω_j t)."""
+    t = np.asarray(t_s, dtype=float)[:, None]
+    phi = np.exp(-fit.sigma[None, :] * t) * (np.cos(fit.omega_d[None, :] * t)
+                                            - (fit.sigma / fit.omega_d)[None, :] * np.sin(fit.omega_d[None, :] * t))
+    return np.einsum("mj,jab->mab", phi, fit.coeff)
+
+
 def _r2(data: np.ndarray, model: np.ndarray) -> np.ndarray:
     ss = np.sum((data - data.mean(axis=0)) ** 2, axis=0)
     res = np.sum((data - model) ** 2, axis=0)

@@ -1,6 +1,6 @@
 """The two-layer model's arrays: assembled from the node table for one sea, its states, and runs from steady state.
 
-:func:`build_model` turns the database's coefficients on a box of nodes (:func:`hydro.vehicle_table.node_table`,
+:func:`build_model` turns the database's coefficients on a box of nodes (:func:`hydro.sim.table.node_table`,
 with the memory of :mod:`hydro.sim.memory`) into a :class:`SimModel` for one sea; :func:`initial_state` starts a
 batch on the steady-state wave response of its initial slow state (:func:`steady_response`): no start-up
 transient, no ramp; :func:`run` advances it with the numba kernel (:mod:`hydro.sim.kernel`) and records the total
@@ -9,6 +9,7 @@ motion. The equations are in the kernel's docstring and docs/physics.md.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -17,19 +18,18 @@ import numpy as np
 
 from hydro.config import check_range
 from hydro.database import HydroDatabase
+from hydro.interp import hermite_axis
+from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.sim import kernel as K
-from hydro.simconfig import SimConfig
-from hydro.vehicle import (
-    SimulationResult,
-    active_range,
-    body_velocity,
-    build_vehicle_model,
-    check_commands,
-    check_time_step,
-    euler_to_quaternion,
-    quaternion_to_euler,
-)
+from hydro.sim.config import SimConfig
+from hydro.sim.kinematics import body_velocity, euler_to_quaternion, quaternion_to_euler
+from hydro.sim.table import node_table
+
+MAX_PHASE_STEP = 0.5
+"""Largest ω·sim_dt (rad) accepted: the phasor recurrences and RK4 lose accuracy beyond it."""
+MAX_POLE_STEP = 0.5
+"""Largest |λ_j|·sim_dt accepted for the memory's poles."""
 
 
 class SimModel(NamedTuple):
@@ -86,7 +86,7 @@ class SimModel(NamedTuple):
     refresh_m: float
     """The coefficients are re-interpolated when the slow position has moved this far, m."""
     step_waves: np.ndarray
-    """(6, nc): cos, sin of ω dt/2 and ω dt; k cos β, k sin β (:func:`step_poles`'s sibling in hydro.vehicle)."""
+    """(6, nc): cos, sin of ω dt/2 and ω dt; k cos β, k sin β."""
     step_poles: np.ndarray
     """(11, J) exact propagators of the memory states (:func:`step_poles`)."""
 
@@ -124,7 +124,7 @@ class SimState(NamedTuple):
     phys: np.ndarray
     """Per-simulation vehicle parameters (current (3), drag (6), M_RB, linear damping, ``phys``): randomisable."""
     active: np.ndarray
-    """(nb, 2) int: the components [lo, hi) that carry a wave (:func:`hydro.vehicle.active_range`)."""
+    """(nb, 2) int: the components [lo, hi) that carry a wave (:func:`active_range`)."""
 
 
 def step_poles(sigma: np.ndarray, omega_d: np.ndarray, dt: float) -> np.ndarray:
@@ -149,20 +149,116 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
                 cache_dir: str | Path | None = None, table_headings: Sequence[float] | None = None) -> SimModel:
     """The kernel's arrays for ``sea`` on ``cfg.table``'s box around ``start_s`` (m, ship frame).
 
-    Arguments as :func:`hydro.vehicle.build_vehicle_model` (``alone``: no ship; ``axes``: explicit table axes;
-    ``cache_dir``: the table's disk cache; ``table_headings``: the table's headings, rad, a superset of the sea's).
+    The node table (the slow part) is cached per box, start and heading set (:func:`hydro.sim.table.node_table`);
+    a new sea with the same headings then costs a fraction of a second. ``axes`` (x, y, z node positions, m)
+    replace the box; ``cache_dir`` keeps the table on disk; ``table_headings`` (rad, a superset of the sea's) names
+    the table to use, so that seas of fewer headings (or a calm one) share one table. ``alone`` leaves the ship out
+    (its scattered and radiated waves).
     """
-    v = build_vehicle_model(db, cfg, sea, start_s, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir,
-                            table_headings=table_headings, memory=True)
+    db.check_band(sea.omega)
+    comp_head = np.round(np.mod(sea.heading, 2 * np.pi), 9)
+    heads = list(comp_head) if table_headings is None else list(table_headings)
+    have = set(np.round(np.mod(heads, 2 * np.pi), 9).tolist())
+    if not set(comp_head.tolist()) <= have:
+        raise ValueError(f"table_headings {table_headings} must include every heading of the sea's components")
+    nt = node_table(db, cfg, start_s, heads, alone=alone, progress=progress, axes=axes, cache_dir=cache_dir)
+    nx, ny, nz, nc = len(nt.xs), len(nt.ys), len(nt.zs), len(sea.omega)
+    xi_ship = (np.zeros((nc, 6), dtype=complex) if alone else
+               np.array([ship_rao(db, float(w), float(h)) for w, h in zip(sea.omega, sea.heading, strict=True)]))
+    env_s = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_o = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
+    env_inc = np.zeros((nz, nc, 6), dtype=complex)
+    for h in nt.inc:
+        sel = np.nonzero(comp_head == round(h, 9))[0]
+        if not len(sel):
+            continue
+        w = sea.omega[sel]
+        env_s[:, :, :, sel] = hermite_axis(nt.env_s[h], db.omegas, w, axis=3)
+        rad = np.einsum("ijkcab,cb->ijkca", hermite_axis(nt.cpl[h], db.omegas, w, axis=3), xi_ship[sel])
+        env_o[:, :, :, sel] = hermite_axis(nt.env_o[h], db.omegas, w, axis=3) + rad
+        env_inc[:, sel] = hermite_axis(nt.inc[h], db.omegas, w, axis=1)
+    water, auh = db.cfg.water, db.auh
+    rg = water.rho_kg_m3 * water.g_m_s2
+    d = cfg.damping
+    lin = np.diag(d.linear) + auh_roll_pitch_damping(db, float(np.mean(nt.zs)), d.roll_pitch_damping_ratio)
+    cd = math.radians(cfg.current.direction_deg)
+    dt = float(cfg.sim_dt_s)
+    omega, k = np.asarray(sea.omega, dtype=float), np.asarray(sea.k, dtype=float)
+    cos_b, sin_b = np.cos(sea.heading), np.sin(sea.heading)
     model = SimModel(
-        xs=v.xs, ys=v.ys, zs=v.zs, z_hold=v.z_hold, hull=v.hull, a_inf=v.a_inf, rad=v.rad, sigma=v.sigma,
-        omega_d=v.omc, env_inc=v.env_inc, env_s=v.env_s, env_o=v.env_o, omega=v.omega, k=v.k,
-        cos_b=v.cos_b, sin_b=v.sin_b, depth=v.depth, mass_rb=v.mass_rb, lin_damp=v.lin_damp, quad=v.quad,
-        current=v.current, phys=v.phys, thr_pos=v.thr_pos, thr_dir=v.thr_dir, thr_lim=v.thr_lim, eng_pos=v.eng_pos,
-        eng_lim=v.eng_lim, sim_dt=v.sim_dt, refresh_m=v.refresh_m, step_waves=v.step_waves,
-        step_poles=step_poles(v.sigma, v.omc, v.sim_dt))
-    check_time_step(v)
+        xs=np.ascontiguousarray(nt.xs, dtype=float), ys=np.ascontiguousarray(nt.ys, dtype=float),
+        zs=np.ascontiguousarray(nt.zs, dtype=float), z_hold=float(nt.zs[-1]),
+        hull=np.array([0.5 * db.cfg.ship.length_m, 0.5 * db.cfg.ship.beam_m]), a_inf=nt.a_inf,
+        rad=np.ascontiguousarray(nt.rad), sigma=nt.sigma, omega_d=nt.omc, env_inc=env_inc, env_s=env_s, env_o=env_o,
+        omega=omega, k=k, cos_b=cos_b, sin_b=sin_b, depth=float(water.depth_m),
+        mass_rb=np.asarray(db.ds["auh_mass_matrix"].values, dtype=float), lin_damp=np.ascontiguousarray(lin),
+        quad=np.asarray(d.quadratic, dtype=float),
+        current=np.array([cfg.current.speed_m_s * math.cos(cd), cfg.current.speed_m_s * math.sin(cd), 0.0]),
+        phys=np.array([rg * auh.volume, auh.mass * water.g_m_s2, db.cfg.auh.bg_m, rg]),
+        thr_pos=np.array([t.position_m for t in cfg.thrusters]), thr_dir=np.array([t.direction for t in cfg.thrusters]),
+        thr_lim=np.array([[t.max_thrust_n, t.time_constant_s, math.radians(t.max_vector_deg), t.vector_time_constant_s]
+                          for t in cfg.thrusters]),
+        eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]),
+        eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
+        sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
+        step_waves=np.ascontiguousarray(np.stack([np.cos(0.5 * dt * omega), np.sin(0.5 * dt * omega),
+                                                  np.cos(dt * omega), np.sin(dt * omega), k * cos_b, k * sin_b])),
+        step_poles=step_poles(nt.sigma, nt.omc, dt))
+    check_axisymmetric_mass(model.mass_rb)
+    check_time_step(model)
     return model
+
+
+def check_axisymmetric_mass(mass_rb: np.ndarray, field: str = "auh_mass_matrix") -> None:
+    """Raise ``ValueError`` unless the rigid-body mass matrix is unchanged by a turn about the body's z axis.
+
+    The kernel turns only A∞ with the heading (its (M_RB + A∞)⁻¹ is Tᵀ(M_RB + TA∞Tᵀ)⁻¹T), which is exact only when
+    T M_RB Tᵀ = M_RB: equal surge and sway masses, I_xx = I_yy, no x–y products. The AUH is a body of revolution.
+    """
+    c, s_ = math.cos(0.7), math.sin(0.7)
+    t3 = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+    t = np.zeros((6, 6))
+    t[:3, :3] = t[3:, 3:] = t3
+    m = np.asarray(mass_rb, dtype=float)
+    err = float(np.abs(t @ m @ t.T - m).max())
+    if err > 1e-9 * max(float(np.abs(m).max()), 1.0):
+        raise ValueError(f"{field} must be axisymmetric about the body's z axis (m11 = m22, I_xx = I_yy, no x-y "
+                         f"products); a turn of 0.7 rad changes it by {err:.3g} (allowed 1e-9 relative): "
+                         f"diagonal {np.diag(m).round(4).tolist()}")
+
+
+def check_time_step(model: SimModel) -> None:
+    """Raise ``ValueError`` if ``sim_dt`` is too large for the waves or the memory's poles."""
+    dt = model.sim_dt
+    w_max = float(np.max(model.omega)) if len(model.omega) else 0.0
+    pole = float(np.max(np.hypot(model.sigma, model.omega_d)))
+    lim = min(MAX_PHASE_STEP / max(w_max, 1e-12), MAX_POLE_STEP / pole)
+    if dt > lim:
+        raise ValueError(f"sim_dt_s = {dt:g} s is too large for the highest wave frequency ({w_max:.2f} rad/s) and "
+                         f"the fastest memory pole (|s| = {pole:.2f} rad/s); allowed sim_dt_s ≤ {lim:.4f} s")
+
+
+def active_range(amp: np.ndarray) -> np.ndarray:
+    """(nb, 2) int: per simulation the smallest component range [lo, hi) holding every non-zero amplitude."""
+    amp = np.atleast_2d(amp)
+    nz = amp != 0.0
+    lo = np.where(nz.any(axis=1), nz.argmax(axis=1), 0)
+    hi = np.where(nz.any(axis=1), amp.shape[1] - nz[:, ::-1].argmax(axis=1), 0)
+    return np.stack([lo, hi], axis=1).astype(np.int64)
+
+
+def check_commands(commands: np.ndarray, nb: int) -> np.ndarray:
+    """Commands as a (nb, 10) float array, or ``ValueError`` naming the first non-finite entry."""
+    c = np.asarray(commands, dtype=float)
+    c = np.broadcast_to(c, (nb, K.N_COMMANDS)) if c.ndim == 1 else c
+    if c.shape != (nb, K.N_COMMANDS):
+        raise ValueError(f"commands must have shape ({nb}, {K.N_COMMANDS}), got {c.shape}")
+    bad = np.argwhere(~np.isfinite(c))
+    if len(bad):
+        b, j = (int(v) for v in bad[0])
+        raise ValueError(f"commands[{b}, {j}] = {c[b, j]} is not finite; allowed: finite numbers "
+                         f"(thrust N, vectoring angle rad, buoyancy-engine rate m³/s)")
+    return np.ascontiguousarray(c)
 
 
 def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
@@ -242,6 +338,7 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
     nj = len(model.sigma)
     wc, wi = np.empty((2, len(model.omega)), dtype=complex), np.empty((6, 12))
     for b in batch:
+        check_axisymmetric_mass(state.mrb[b], f"mass matrix of simulation {b}")
         p = np.ascontiguousarray(state.y[b, :3])
         if not K.refresh(model, state, b, p, wc, wi):
             raise ValueError(f"start position {p.tolist()} m is outside the coefficient table x [{model.xs[0]:g}, "
@@ -259,6 +356,21 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
         for j in range(nj):
             y[K.RAD0 + 6 * j:K.RAD0 + 6 * j + 6] = (hcs[:, j, 0, None] * vel).real.sum(axis=0)
             y[K.RAD0 + 6 * nj + 6 * j:K.RAD0 + 6 * nj + 6 * j + 6] = (hcs[:, j, 1, None] * vel).real.sum(axis=0)
+
+
+class SimulationResult(NamedTuple):
+    """Records of one simulation: the total motion (slow ⊕ wave-frequency)."""
+
+    t_s: np.ndarray
+    """Times (n,), s."""
+    pose: np.ndarray
+    """CG position (n, 3) m (ship frame) and ZYX Euler angles (n, 3) rad → (n, 6)."""
+    nu: np.ndarray
+    """Body-frame velocities (n, 6), m/s and rad/s."""
+    eta_m: np.ndarray
+    """Incident-wave elevation at the AUH's slow horizontal position (n,), m."""
+    status: int
+    """Why it stopped (:data:`hydro.sim.kernel.STATUS_TEXT`)."""
 
 
 def run(model: SimModel, state: SimState, commands: np.ndarray, duration_s: float, record_dt_s: float

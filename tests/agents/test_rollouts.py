@@ -2,7 +2,7 @@
 
 Measured (this machine, `auh evaluate --policy P --scenarios configs/eval/ci.yaml`, 3 scenarios × 2 episodes):
 PID success 100 %, RMS position at the station 0.52 m; LQR 100 %, 0.20 m; the shipped policy
-(models/ppo_recovery, retrained on AUHRecovery-v2) 100 %, 0.21 m; none touched the hull or the surface. The
+(models/ppo_recovery, retrained on AUHRecovery-v3) 100 %, 0.21 m; none touched the hull or the surface. The
 asserted floors are those minus a stated margin: 25 points of success rate (one episode of the six may fail),
 0.15 m of RMS position, and still no collision or breach.
 """

@@ -10,8 +10,8 @@ import yaml
 
 from agents.cli import main
 from hydro.constants import wavenumber
-from hydro.simconfig import SimConfig, load_sim_config
-from hydro.simulate import CSV_COLUMNS
+from hydro.sim.config import SimConfig, load_sim_config
+from hydro.sim.run import CSV_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
 POS = ("0", "-3", "-1.5")
@@ -22,7 +22,7 @@ def sim_yaml(tmp_path, tiny_db_path):
     """The default config with the tiny database and a small coefficient table."""
     data = yaml.safe_load((ROOT / "configs" / "sim" / "default.yaml").open())
     data["database"] = str(tiny_db_path)
-    data["table"] = {"half_width_m": 1.0, "spacing_m": 1.0, "half_height_m": 0.0}
+    data["table"] = {"half_width_m": 3.0, "spacing_m": 1.0, "half_height_m": 0.0}
     path = tmp_path / "sim.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
@@ -34,7 +34,7 @@ def _rows(path):
 
 def test_simulate_csv_contract(tmp_path, sim_yaml, tiny_db):
     from hydro.response import ship_motion_record
-    from hydro.simulate import regular_sea
+    from hydro.sim.run import regular_sea
 
     out = tmp_path / "run.csv"
     assert main(["simulate", "--config", str(sim_yaml), "--regular", "--omega-rad-s", "1.2", "--amplitude-m", "0.1",
@@ -55,7 +55,10 @@ def test_simulate_csv_contract(tmp_path, sim_yaml, tiny_db):
     got = np.array([[float(r[c]) for c in CSV_COLUMNS[8:]] for r in rows])
     assert np.allclose(got[:, :3], ship[:, :3], atol=1e-5)
     assert np.allclose(got[:, 3:], np.degrees(ship[:, 3:]), atol=1e-3)
-    assert abs(float(rows[0]["heave_m"])) == 0.0 and max(abs(float(r["heave_m"])) for r in rows) > 1e-3
+    # it starts on its steady wave response: the heave swings as much in the first 5 s as in the last 5 s
+    heave = np.array([float(r["heave_m"]) for r in rows])
+    assert np.ptp(heave) > 1e-3
+    assert np.ptp(heave[:50]) == pytest.approx(np.ptp(heave[-50:]), rel=0.05)
     assert out.with_suffix(".png").stat().st_size > 10_000
 
 
@@ -104,7 +107,7 @@ def test_simulate_too_large_a_time_step(tmp_path, sim_yaml, capsys):
 
 def test_rao_with_the_simulation_config_uses_its_damping(tmp_path, sim_yaml, tiny_db):
     from hydro.rao import auh_rao
-    from hydro.simulate import rao_damping
+    from hydro.sim.run import rao_damping
 
     out = tmp_path / "rao.csv"
     assert main(["hydro", "rao", "--position", *POS, "--heading-deg", "90", "--config", str(sim_yaml),

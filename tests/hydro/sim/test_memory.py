@@ -66,3 +66,20 @@ def test_bad_input_is_refused():
         M.poles(damping_ratio=1.0)
     with pytest.raises(ValueError, match="omegas"):
         M.fit_memory(np.array([1.0, 0.5, 2.0]), np.zeros((3, 6, 6)), np.zeros((3, 6, 6)), np.zeros((6, 6)))
+
+
+def test_the_time_domain_kernel_is_the_fitted_frequency_response():
+    """K(t) of the states (what the kernel integrates), transformed by quadrature, gives h_j(iω): two routes agree."""
+    from scipy import integrate
+
+    s, wd = np.array([0.3]), np.array([2.1])
+    fit = M.MemoryFit(s, wd, np.eye(6)[None], np.zeros((6, 6)), np.ones((6, 6)), np.ones((6, 6)))
+    for w in (0.2, 1.0, 2.1, 5.0):
+        re, _ = integrate.quad(lambda t: M.memory_kernel(fit, np.array([t]))[0, 0, 0], 0, 200, weight="cos", wvar=w,
+                               limit=800)
+        im, _ = integrate.quad(lambda t: M.memory_kernel(fit, np.array([t]))[0, 0, 0], 0, 200, weight="sin", wvar=w,
+                               limit=800)
+        assert complex(re, -im) == pytest.approx(complex(M.basis(np.array([w]), s, wd)[0, 0]), rel=1e-6)
+    # and its integral over all time (the zero-frequency value) vanishes
+    total, _ = integrate.quad(lambda t: M.memory_kernel(fit, np.array([t]))[0, 0, 0], 0, 200, limit=800)
+    assert abs(total) < 1e-9

@@ -9,13 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from hydro import timedomain as td
 from hydro.constants import wavenumber
 from hydro.rao import ExtraDamping, auh_rao
 from hydro.seastate import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
-from hydro.simconfig import DampingConfig, SimConfig, TableConfig
+from hydro.sim import run as td
+from hydro.sim.config import DampingConfig, SimConfig, TableConfig
 
 SMALL = TableConfig(half_width_m=1.0, spacing_m=1.0, half_height_m=0.5, spacing_z_m=0.5)
 LINEAR = SimConfig(damping=DampingConfig(quadratic=(0.0,) * 6, roll_pitch_damping_ratio=0.1), table=SMALL,
@@ -151,3 +151,17 @@ def test_a_start_outside_the_table_is_refused(default_db):
     model = SM.build_model(default_db, LINEAR, sea, (0.0, -25.0, -3.0))
     with pytest.raises(ValueError, match="outside the coefficient table"):
         _start(model, sea, (5.0, -25.0, -3.0))
+
+
+def test_a_mass_matrix_that_is_not_axisymmetric_is_refused(default_db):
+    # the kernel turns only A-infinity with the heading: exact for a body of revolution, wrong otherwise
+    sea = _regular(1.0, 0.0, 0.01)
+    model = SM.build_model(default_db, LINEAR, sea, (0.0, -25.0, -3.0))
+    state = SM.blank_state(model, sea.amplitude[None], sea.phase[None], np.array([[0.0, -25.0, -3.0]]))
+    state.mrb[0, 4, 4] *= 1.2  # I_yy != I_xx
+    with pytest.raises(ValueError, match="axisymmetric"):
+        SM.settle(model, state, [0])
+    state.mrb[0] = model.mass_rb
+    state.mrb[0, :3, :3] *= 1.1  # scaled masses and inertias keep the symmetry
+    state.mrb[0, 3:, 3:] *= 0.9
+    SM.settle(model, state, [0])

@@ -1,13 +1,14 @@
-"""Benchmark: the 6-DOF AUH kernel (hydro.vehicle) at sim_dt = 0.02 s with 200 wave components.
+"""Benchmark: the two-layer AUH kernel (hydro.sim) at sim_dt = 0.02 s with 200 wave components.
 
-    .venv/bin/python bench/bench_vehicle.py [--batches 1 64 1024] [--duration-s 120]
+    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120]
 
 An uncontrolled AUH at the recovery station (3, −2.4, −2) m in a P–M sea (Hs 1 m, Tp 6 s, following),
 every simulation of a batch with its own random phases on one coefficient table (as the environment
 runs them). Prints physics steps per second and the real-time factor (simulated seconds per wall
-second), best of ``--repeat`` runs, against the issue-3 targets: one AUH ≥ 3,000×; a batch ≥ 20,000× in
+second), best of ``--repeat`` runs, against the targets of issue 15: one AUH ≥ 3,000×; a batch ≥ 20,000× in
 aggregate. A simulation that stops early (it left the table) would flatter the figures, so the script
-refuses to report if any did.
+refuses to report if any did. Starting each simulation on its steady state (the frequency-domain solve of every
+component) is timed apart.
 """
 
 from __future__ import annotations
@@ -30,39 +31,44 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    from hydro import vehicle as V
     from hydro.database import HydroDatabase
     from hydro.seastate import synthesise
-    from hydro.simconfig import SimConfig, TableConfig
+    from hydro.sim import kernel as K
+    from hydro.sim import model as SM
+    from hydro.sim.config import SimConfig, TableConfig
 
     db = HydroDatabase("data/hydro/default.nc")
     sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=200, omega_min_rad_s=float(db.omegas[0]),
                      omega_max_rad_s=float(db.omegas[-1]))
     cfg = SimConfig(sim_dt_s=SIM_DT, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.0))
     t0 = time.perf_counter()
-    model = V.build_vehicle_model(db, cfg, sea, START)
+    model = SM.build_model(db, cfg, sea, START)
     print(f"coefficient table {len(model.xs)}×{len(model.ys)}×{len(model.zs)} nodes built in "
-          f"{time.perf_counter() - t0:.1f} s; {len(model.sigma)} radiation poles "
-          f"({V.RAD0 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
+          f"{time.perf_counter() - t0:.1f} s; {len(model.sigma)} memory poles "
+          f"({K.RAD0 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
           f"{os.cpu_count()} cores")
     n = int(round(args.duration_s / SIM_DT))
-    rec, eta = np.zeros((1, 1, 13)), np.zeros((1, 1))
+    rec, eta = np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
 
-    def fresh(nb: int) -> V.VehicleState:
+    def fresh(nb: int) -> SM.SimState:
         rng = np.random.default_rng(nb)
-        return V.initial_state(model, np.repeat(sea.amplitude[None], nb, axis=0),
-                               rng.uniform(0.0, 2 * np.pi, (nb, len(sea.omega))), np.array(START))
+        return SM.initial_state(model, np.repeat(sea.amplitude[None], nb, axis=0),
+                                rng.uniform(0.0, 2 * np.pi, (nb, len(sea.omega))), np.array(START))
 
-    V.advance(model, fresh(2), np.zeros((2, V.N_COMMANDS)), 10, 0, rec, eta, 0)  # compile / load the cache
+    K.advance(model, fresh(2), np.zeros((2, K.N_COMMANDS)), 10, 0, rec, eta, 0)  # compile / load the cache
+    t0 = time.perf_counter()
+    fresh(64)
+    print(f"steady-state start: {1e3 * (time.perf_counter() - t0) / 64:.2f} ms per simulation "
+          f"({len(model.omega)} components)")
     for nb in args.batches:
         best = np.inf
         for _ in range(args.repeat):
             s = fresh(nb)
             t0 = time.perf_counter()
-            V.advance(model, s, np.zeros((nb, V.N_COMMANDS)), n, 0, rec, eta, 0)
+            K.advance(model, s, np.zeros((nb, K.N_COMMANDS)), n, 0, rec, eta, 0)
             best = min(best, time.perf_counter() - t0)
-            if (s.status != V.STATUS_OK).any() or (s.steps != n).any():
-                raise SystemExit(f"batch {nb}: {(s.status != V.STATUS_OK).sum()} simulations stopped early; "
+            if (s.status != K.STATUS_OK).any() or (s.steps != n).any():
+                raise SystemExit(f"batch {nb}: {(s.status != K.STATUS_OK).sum()} simulations stopped early; "
                                  "enlarge the table")
         rtf = nb * args.duration_s / best
         target = TARGET_ONE if nb == 1 else TARGET_BATCH

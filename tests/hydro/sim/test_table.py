@@ -1,6 +1,6 @@
 """The node table's per-node values against the database's public coefficients at the stored frequencies.
 
-:func:`hydro.vehicle_table.node_coefficients` evaluates each model once per frequency for every heading. The
+:func:`hydro.sim.table.node_coefficients` evaluates each model once per frequency for every heading. The
 reference here is :meth:`HydroDatabase.coefficients` itself, asked per heading, with the ship's part of the load
 split off as the kernel recombines it: scattered-phase envelope (near model), outgoing-phase envelope (far model),
 the coupling relative to e^{−ikd}.
@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from hydro import vehicle_table as vt
 from hydro.conventions import incident_phase
 from hydro.farfield import outgoing_phase
+from hydro.sim import table as vt
 
 HEADS = (0.0, math.pi / 2, 0.3, 3.5)  # stored ones and two between them
 
@@ -67,11 +67,11 @@ def test_node_values_equal_the_database_coefficients(default_db, p, alone: bool)
 def test_nodes_with_the_same_coefficients_share_one_radiation_fit(default_db) -> None:
     p = np.array([0.0, -40.0, -3.0])  # far out: the AUH alone at that depth
     a, b, *_ = vt.node_coefficients(default_db, p, (0.0,), False)
-    first = vt.node_radiation(default_db, a, b)
-    again = vt.node_radiation(default_db, a.copy(), b.copy())
+    first = vt.node_radiation(default_db, a, b, -3.0)
+    again = vt.node_radiation(default_db, a.copy(), b.copy(), -3.0)
     assert again[1] is first[1]
     other = vt.node_radiation(default_db, *vt.node_coefficients(default_db, np.array([3.0, -2.4, -2.0]), (0.0,),
-                                                               False)[:2])
+                                                               False)[:2], -2.0)
     assert other[1] is not first[1] and not np.allclose(other[0], first[0])
 
 

@@ -1,11 +1,12 @@
 """One uncontrolled (or fixed-command) AUH run beside the ship: the engine behind ``auh simulate``.
 
-The AUH runs on :mod:`hydro.vehicle`; the ship's six motions come from its RAOs in the same sea (one-way
+The AUH runs on the two-layer model of :mod:`hydro.sim.model` from the steady state of its start (no ramp, no
+start-up transient); the ship's six motions come from its RAOs in the same sea (one-way
 coupling: the 70 t ship is not disturbed by the 0.12 t AUH). The CSV contract:
 ``t_s, eta_m, surge_m, sway_m, heave_m, roll_deg, pitch_deg, yaw_deg, ship_surge_m, ship_sway_m,
-ship_heave_m, ship_roll_deg, ship_pitch_deg, ship_yaw_deg`` — η the incident elevation at the AUH (its
-slowly varying horizontal position), the AUH's motion about its start pose in the ship frame, the ship's
-about its mean pose.
+ship_heave_m, ship_roll_deg, ship_pitch_deg, ship_yaw_deg`` — η the incident elevation at the AUH (its slow
+horizontal position), the AUH's total motion (slow ⊕ wave-frequency) about its start pose in the ship frame, the
+ship's about its mean pose.
 """
 
 from __future__ import annotations
@@ -18,14 +19,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydro import vehicle as V
 from hydro.config import check_range
 from hydro.constants import DOF_NAMES, wavenumber
+from hydro.conventions import incident_phase
 from hydro.database import HydroDatabase
 from hydro.rao import ExtraDamping
 from hydro.response import ship_motion_record
 from hydro.seastate import SeaState, synthesise
-from hydro.simconfig import SimConfig
+from hydro.sim import kernel as K
+from hydro.sim import model as SM
+from hydro.sim.config import SimConfig
 
 CSV_COLUMNS = ("t_s", "eta_m", "surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg",
                "ship_surge_m", "ship_sway_m", "ship_heave_m", "ship_roll_deg", "ship_pitch_deg", "ship_yaw_deg")
@@ -41,7 +44,7 @@ class SimulationRecord(NamedTuple):
     ship: np.ndarray
     """Ship motion about its mean pose (n, 6): m, rad."""
     status: int
-    """:data:`hydro.vehicle.STATUS_OK`, or why the run stopped early (:data:`STATUS_TEXT`; rows after are NaN)."""
+    """:data:`hydro.sim.kernel.STATUS_OK`, or why the run stopped early (:data:`STATUS_TEXT`; rows after are NaN)."""
 
 
 def regular_sea(db: HydroDatabase, omega_rad_s: float, amplitude_m: float, heading: float) -> SeaState:
@@ -72,7 +75,7 @@ def irregular_sea(db: HydroDatabase, spectrum: str, hs_m: float, tp_s: float, he
 def commands_from(thrust_n: Sequence[float] | None = None, vector_deg: Sequence[float] | None = None
                   ) -> np.ndarray:
     """A fixed command vector: thrust per thruster (N) and vectoring angles (deg); buoyancy engines held."""
-    cmd = np.zeros(V.N_COMMANDS)
+    cmd = np.zeros(K.N_COMMANDS)
     for name, vals, sl, scale in (("thrust_n", thrust_n, slice(0, 4), 1.0),
                                   ("vector_deg", vector_deg, slice(4, 8), math.pi / 180)):
         if vals is None:
@@ -81,16 +84,19 @@ def commands_from(thrust_n: Sequence[float] | None = None, vector_deg: Sequence[
         if v.shape != (4,):
             raise ValueError(f"{name} must have 4 values (one per thruster), got {list(vals)}")
         cmd[sl] = v * scale
-    return V.check_commands(cmd, 1)[0]
+    return SM.check_commands(cmd, 1)[0]
 
 
 def simulate(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float], duration_s: float, *,
              commands: np.ndarray | None = None, buoyancy_ml: Sequence[float] | None = None, alone: bool = False,
              progress: bool = False) -> SimulationRecord:
-    """Run the AUH from rest at ``start_s`` (m, ship frame) for ``duration_s`` with fixed ``commands``."""
+    """Run the AUH from ``start_s`` (m, ship frame) for ``duration_s`` with fixed ``commands``.
+
+    Its slow state starts at rest and its wave-frequency motion on the steady state of the sea there.
+    """
     check_range("duration_s", duration_s, 0.0, 1e6, lo_open=True)
     start = db.check_position(start_s)
-    model = V.build_vehicle_model(db, cfg, sea, start, alone=alone, progress=progress)
+    model = SM.build_model(db, cfg, sea, start, alone=alone, progress=progress)
     vol = None
     if buoyancy_ml is not None:
         vol = np.asarray(buoyancy_ml, dtype=float) * 1e-6
@@ -98,9 +104,9 @@ def simulate(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence
         if vol.shape != (2,) or np.any(np.abs(vol) > lim) or not np.all(np.isfinite(vol)):
             raise ValueError(f"buoyancy_ml = {list(buoyancy_ml)}; allowed: 2 finite values within "
                              f"±{lim * 1e6} ml")
-    state = V.initial_state(model, sea.amplitude[None], sea.phase[None], start[None], volume0_m3=vol)
-    cmd = np.zeros(V.N_COMMANDS) if commands is None else commands
-    res = V.run(model, state, cmd, duration_s, cfg.ctrl_dt_s)[0]
+    state = SM.initial_state(model, sea.amplitude[None], sea.phase[None], start[None], volume0_m3=vol)
+    cmd = np.zeros(K.N_COMMANDS) if commands is None else commands
+    res = SM.run(model, state, cmd, duration_s, cfg.ctrl_dt_s)[0]
     status = res.status
     hit = _first_contact(db, res.pose[:, :3])
     if hit is not None:  # the record ends where the AUH touches the hull or breaks the surface
@@ -115,8 +121,8 @@ def simulate(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence
 
 
 STATUS_HULL, STATUS_SURFACE = 3, 4
-"""Why a run stopped beyond :data:`hydro.vehicle.STATUS_TEXT`: the AUH touched the hull, or broke the surface."""
-STATUS_TEXT = {**V.STATUS_TEXT, STATUS_HULL: "touched the ship's hull", STATUS_SURFACE: "broke the surface"}
+"""Why a run stopped beyond :data:`hydro.sim.kernel.STATUS_TEXT`: the AUH touched the hull, or broke the surface."""
+STATUS_TEXT = {**K.STATUS_TEXT, STATUS_HULL: "touched the ship's hull", STATUS_SURFACE: "broke the surface"}
 
 
 def _first_contact(db: HydroDatabase, pos_s: np.ndarray) -> tuple[int, int] | None:
@@ -184,3 +190,19 @@ def wave_frequency(rec: np.ndarray, dt_s: float, window_s: float = 30.0) -> np.n
     resid[len(x) - half:] = np.nan
     out[np.nonzero(ok)[0]] = resid
     return out
+
+
+def steady_amplitude(t: np.ndarray, x: np.ndarray, omega: float, t_from: float) -> np.ndarray:
+    """Complex amplitude X (…) of x ≈ Re(X e^{iωt}) + trend over t ≥ t_from (s), by least squares; x (n, …)."""
+    sel = t >= t_from
+    tt = t[sel]
+    basis = np.stack([np.cos(omega * tt), -np.sin(omega * tt), np.ones_like(tt), tt], axis=1)
+    coef, *_ = np.linalg.lstsq(basis, x[sel], rcond=None)
+    return coef[0] + 1j * coef[1]
+
+
+def origin_phase_rao(db: HydroDatabase, rao: np.ndarray, pos_s: Sequence[float], omega: float, heading: float
+                     ) -> np.ndarray:
+    """An :func:`hydro.rao.auh_rao` result (phase at the AUH) with its phase referred to the ship frame's origin."""
+    k = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
+    return rao * complex(incident_phase(k, heading, pos_s[0], pos_s[1]))

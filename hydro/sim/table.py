@@ -1,14 +1,23 @@
-"""The node table of the time-domain model: the database's coefficients on a box of nodes around the start.
+"""Node tables of the time domain: the database's coefficients on a box of nodes around the start, and their cache.
 
-At every node (ship frame, m) and heading: A∞ and the shared-pole radiation fit (:mod:`hydro.radiation`), and the
-wave-load envelopes per stored ω (incident, scattered, radiated by the ship's RAO motion), each divided by the
-wave's depth decay; :func:`hydro.vehicle.build_vehicle_model` turns a table into the kernel's arrays for one sea.
-Cached in memory here and on disk by :mod:`hydro.tablecache`.
+At every node (ship frame, m) and heading: A∞ and the memory fit of :mod:`hydro.sim.memory` (the node's A(ω), B(ω)
+continued to 8 rad/s with the AUH alone's data and its solved A∞), and the wave-load envelopes per stored ω
+(incident, scattered, radiated by the ship's RAO motion), each divided by the wave's depth decay;
+:func:`hydro.sim.model.build_model` turns a table into the kernel's arrays for one sea. Tables are kept in memory
+per process and on disk (:func:`load`, :func:`save`): a table over the environments' operating area takes a minute
+or two, every later process loads it in a second or so. A disk entry's name is a hash of everything it depends on:
+the database file (path, size, modification time and configuration hash), the node axes, the wave headings, the
+alone flag and the source of the code that computes it (:data:`SOURCES`), so that a change to that code never
+serves a stale table while a change to the kernel keeps it. Writes are atomic; a corrupt entry is recomputed.
 """
 
 from __future__ import annotations
 
+import hashlib
+import logging
 import math
+import os
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -17,9 +26,8 @@ import numpy as np
 
 from hydro.database import HydroDatabase, nearest_passive
 from hydro.farfield import depth_factor, rotate_axisymmetric
-from hydro.radiation import RadiationFit, added_mass_infinite, fit_radiation
-from hydro.sim.memory import MemoryFit, extend_band, fit_memory
-from hydro.simconfig import SimConfig
+from hydro.sim.config import SimConfig
+from hydro.sim.memory import OMEGA_MAX, MemoryFit, extend_band, fit_memory
 
 
 def _box_axis(centre: float, half: float, spacing: float, lo: float, hi: float) -> np.ndarray:
@@ -78,6 +86,7 @@ class NodeTable(NamedTuple):
     """(nx, ny, nz, J, 6, 6)."""
     sigma: np.ndarray
     omc: np.ndarray
+    """The memory's shared poles: decay rates and damped frequencies (J,)."""
     inc: dict[float, np.ndarray]
     """heading → AUH-alone load relative to the incident wave (nz, nω, 6)."""
     env_s: dict[float, np.ndarray]
@@ -119,15 +128,13 @@ def check_table_axes(db: HydroDatabase, axes: Sequence[Sequence[float] | np.ndar
 def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.ndarray, headings: Sequence[float],
                *, alone: bool = False, progress: bool = False,
                axes: Sequence[Sequence[float] | np.ndarray] | None = None,
-               cache_dir: str | Path | None = None, memory: bool = False) -> NodeTable:
+               cache_dir: str | Path | None = None) -> NodeTable:
     """The coefficient nodes of ``cfg.table``'s box around ``start_s`` for the wave ``headings`` (rad), cached.
 
     ``axes`` (x, y, z node positions, m, ship frame) replace the box when given: an operating area that
     follows the database's own grid. Nodes the AUH cannot occupy (in the hull, above the surface) take the
     values of the nearest valid node: it cannot reach them without the collision that ends a simulation.
-    Tables are kept in memory per process and, with ``cache_dir``, on disk (:mod:`hydro.tablecache`).
-    ``memory``: the radiation fits of the two-layer model (:mod:`hydro.sim.memory`; ``omc`` then holds the poles'
-    damped frequencies) instead of :func:`hydro.radiation.fit_radiation`'s.
+    Tables are kept in memory per process and, with ``cache_dir``, on disk (:func:`load`, :func:`save`).
     """
     heads = tuple(sorted({round(float(np.mod(h, 2 * np.pi)), 9) for h in headings}))
     for h in heads:
@@ -141,21 +148,19 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
         zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), table_z_top(db))
     else:
         xs, ys, zs = check_table_axes(db, axes)
-    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone, memory)
+    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone)
     hit = _NODE_TABLES.get(key)
     if hit is not None:
         return hit
     if cache_dir is not None:
-        from hydro import tablecache
-
-        hit = tablecache.load(cache_dir, db, (xs, ys, zs), heads, alone, memory)
+        hit = load(cache_dir, db, (xs, ys, zs), heads, alone)
         if hit is not None:
             _remember(key, hit)
             return hit
-    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress, memory)
+    out = _compute_node_table(db, xs, ys, zs, heads, alone, progress)
     _remember(key, out)
     if cache_dir is not None:
-        tablecache.save(cache_dir, db, (xs, ys, zs), heads, alone, out, memory)
+        save(cache_dir, db, (xs, ys, zs), heads, alone, out)
     return out
 
 
@@ -170,42 +175,33 @@ NODE_BLOCK = 32
 _FORK_DB: list[HydroDatabase] = []
 
 
-A_INF_RECORD_S = 60.0
-"""Length (s) of the K(t) record behind a node's A∞ (Ogilvie's relation); by then K(t) is down to 0.4–1.2 % of K(0)
-(beside the hull at z = −2 m and far out at −0.6 m)."""
-A_INF_STEP_S = 0.05
-"""Time step (s) of that record: 0.18 rad of the top stored frequency, 3.5 rad/s."""
-_FITS: dict[bytes, tuple[np.ndarray, RadiationFit | MemoryFit]] = {}
+_FITS: dict[bytes, tuple[np.ndarray, MemoryFit]] = {}
 _FITS_MAX = 4096
 """Fits kept per process (the distinct nodes of a default table's depth layer, several times over)."""
 
 
-def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray, z: float | None = None
-                   ) -> tuple[np.ndarray, RadiationFit | MemoryFit]:
-    """A∞ (symmetrised) and the shared-pole radiation fit of a node's A(ω), B(ω) (nω, 6, 6) on ``db``'s ω.
+def node_radiation(db: HydroDatabase, a: np.ndarray, b: np.ndarray, z: float) -> tuple[np.ndarray, MemoryFit]:
+    """A∞ and the memory fit (:func:`hydro.sim.memory.fit_memory`) of a node's A(ω), B(ω) (nω, 6, 6) at depth z (m).
 
-    With the node's depth ``z`` (m): the two-layer model's memory (:func:`hydro.sim.memory.fit_memory`, K̂(0) = 0,
-    on the band continued to 8 rad/s with the AUH alone's data and its solved A∞); without: the Ogilvie A∞ and
-    :func:`hydro.radiation.fit_radiation`. Nodes with the same A(ω), B(ω) (far from the hull: the AUH alone at that
-    depth) share one fit, kept per process.
+    The band is continued to 8 rad/s (or the AUH alone's last solved frequency, if lower) with the AUH alone's data
+    at z and its solved A∞ (:func:`extend_band`).
+    Nodes with the same A(ω), B(ω) (far from the hull: the AUH alone at that depth) share one fit, kept per process.
     """
-    sig = a.tobytes() + b.tobytes() + repr(z).encode()
+    sig = a.tobytes() + b.tobytes() + repr(float(z)).encode()
     hit = _FITS.get(sig)
-    if hit is None and z is not None:
-        w, a_x, b_x, ainf = extend_band(db.omegas, a, b, *db.alone_radiation(float(z)))
-        hit = (ainf, fit_memory(w, a_x, b_x, ainf, band_top=float(db.omegas[-1])))
-    elif hit is None:
-        ainf = added_mass_infinite(db.omegas, a, b, t_max_s=A_INF_RECORD_S, dt_s=A_INF_STEP_S).value
-        hit = (0.5 * (ainf + ainf.T), fit_radiation(db.omegas, a, b, ainf))
-    else:
+    if hit is not None:
         return hit
+    alone = db.alone_radiation(float(z))
+    top = min(OMEGA_MAX, float(alone[0][-1]))  # a database solved to less than 8 rad/s: as far as it goes
+    w, a_x, b_x, ainf = extend_band(db.omegas, a, b, *alone, omega_max=max(top, float(db.omegas[-1])))
+    hit = (ainf, fit_memory(w, a_x, b_x, ainf, band_top=float(db.omegas[-1])))
     if len(_FITS) >= _FITS_MAX:
         _FITS.clear()
     _FITS[sig] = hit
     return hit
 
 
-def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool, memory: bool = False) -> list:
+def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool) -> list:
     """Per point: None (in the hull, above the surface) or the node's whole work, done where the block runs.
 
     That is :func:`node_coefficients`' (A, B, env_s, env_o, cpl) followed by :func:`node_radiation`'s (A∞, fit).
@@ -219,12 +215,11 @@ def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool,
             out.append(None)
             continue
         row = node_coefficients(db, p, heads, alone)
-        out.append(row + node_radiation(db, row[0], row[1], float(p[2]) if memory else None))
+        out.append(row + node_radiation(db, row[0], row[1], float(p[2])))
     return out
 
 
-def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool,
-                     memory: bool = False):
+def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool):
     """Yield (block index list, rows) for every block: in forked worker processes when the table is large."""
     import os
 
@@ -234,7 +229,7 @@ def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: t
     _FORK_DB[:] = [db]
     if work < 400 or workers < 2:
         for k, blk in enumerate(blocks):
-            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone, memory)
+            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
@@ -242,13 +237,13 @@ def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: t
     db.materialise()  # the forked workers inherit the derived grids instead of each building them
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
-        futures = [pool.submit(_node_block, blk, heads, alone, memory) for blk in blocks]
+        futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
         for k, fut in enumerate(futures):
             yield list(range(starts[k], starts[k + 1])), fut.result()
 
 
 def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
-                        alone: bool, progress: bool, memory: bool = False) -> NodeTable:
+                        alone: bool, progress: bool) -> NodeTable:
     nx, ny, nz, nw = len(xs), len(ys), len(zs), len(db.omegas)
     valid = np.zeros((nx, ny, nz), dtype=bool)
     inc = {h: np.zeros((nz, nw, 6), dtype=complex) for h in heads}
@@ -266,7 +261,7 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
     points = [np.array([xs[i], ys[j], zs[m]]) for i, j, m in idx]
     blocks = [list(range(k, min(k + NODE_BLOCK, len(idx)))) for k in range(0, len(idx), NODE_BLOCK)]
-    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone, memory):
+    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone):
         for n, row in zip(block, rows, strict=True):
             if bar is not None:
                 bar.update(len(heads))
@@ -280,7 +275,7 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
             a_inf[i, j, m], fit = row[5], row[6]
             if rad_c is None:
                 rad_c, sigma, omega_c = (np.zeros((nx, ny, nz, *fit.coeff.shape)), np.asarray(fit.sigma, dtype=float),
-                                         np.asarray(fit.omega_d if memory else fit.omega_c, dtype=float))
+                                         np.asarray(fit.omega_d, dtype=float))
             rad_c[i, j, m] = fit.coeff
     if bar is not None:
         bar.close()
@@ -317,3 +312,76 @@ def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
 def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """The wave's depth decay f(z) for wavenumbers ``k`` (the numpy form of the kernel's)."""
     return np.array([float(depth_factor(float(kk), z, depth)) for kk in k])
+
+
+# ------------------------------------------------------------------------------------------ disk cache
+LOG = logging.getLogger(__name__)
+SOURCES = ("sim/table.py", "sim/memory.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py",
+           "config.py", "interp.py", "motion.py")
+"""Modules whose code determines a table's values."""
+
+
+def default_cache_dir() -> Path:
+    """``$AUH_CACHE_DIR/tables`` if set, else ``~/.cache/auh-recovery/tables``."""
+    root = os.environ.get("AUH_CACHE_DIR")
+    return (Path(root) if root else Path.home() / ".cache" / "auh-recovery") / "tables"
+
+
+def _code_hash() -> str:
+    h = hashlib.sha256()
+    here = Path(__file__).parent.parent  # hydro/
+    for name in SOURCES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...], alone: bool) -> str:
+    """File name of the cache entry of this table."""
+    st = db.path.stat()
+    h = hashlib.sha256()
+    for part in (str(db.path.resolve()), str(st.st_size), str(st.st_mtime_ns), db.cfg.sha256(), repr(heads),
+                 repr(alone), _code_hash()):
+        h.update(part.encode())
+    for ax in axes:
+        h.update(np.asarray(ax, dtype=float).tobytes())
+    return f"table-{h.hexdigest()[:24]}.npz"
+
+
+def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
+         alone: bool) -> NodeTable | None:
+    """The cached table, or ``None`` if there is none (or it cannot be read)."""
+    path = Path(cache_dir) / entry_name(db, axes, heads, alone)
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path) as f:
+            per_head = {name: {h: f[f"{name}_{i}"] for i, h in enumerate(heads)} for name in ("inc", "env_s", "env_o")}
+            per_head["cpl"] = dict.fromkeys(heads, f["cpl"])  # one coupling array for every heading
+            return NodeTable(f["xs"], f["ys"], f["zs"], f["a_inf"], f["rad"], f["sigma"], f["omc"],
+                             per_head["inc"], per_head["env_s"], per_head["env_o"], per_head["cpl"])
+    except (OSError, KeyError, ValueError) as exc:
+        LOG.warning("ignoring the unreadable coefficient-table cache %s (%s); recomputing it", path, exc)
+        return None
+
+
+def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
+         alone: bool, table: NodeTable) -> Path:
+    """Write ``table`` atomically into ``cache_dir``; returns its path."""
+    d = Path(cache_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / entry_name(db, axes, heads, alone)
+    arrays = {"xs": table.xs, "ys": table.ys, "zs": table.zs, "a_inf": table.a_inf, "rad": table.rad,
+              "sigma": table.sigma, "omc": table.omc}
+    for name in ("inc", "env_s", "env_o"):
+        for i, h in enumerate(heads):
+            arrays[f"{name}_{i}"] = getattr(table, name)[h]
+    arrays["cpl"] = table.cpl[heads[0]]  # one array for every heading (NodeTable.cpl): written once
+    fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays)  # type: ignore[arg-type]
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

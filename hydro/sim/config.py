@@ -137,7 +137,7 @@ class TableConfig:
     """Half-height of the box in z, m (0: one depth, whose coefficients then hold at any depth)."""
     spacing_z_m: float = 0.5
     """Node spacing in z, m."""
-    refresh_m: float = 0.05
+    refresh_m: float = 0.01
     """The coefficients are re-interpolated when the AUH has moved this far since the last time, m."""
 
     def __post_init__(self) -> None:
@@ -158,15 +158,15 @@ class SimConfig:
     """Physics time step, s."""
     ctrl_dt_s: float = 0.1
     """Control (and output) time step, s; a whole multiple of ``sim_dt_s``."""
-    wave_ramp_s: float = 20.0
-    """The wave load is ramped in over this time (½(1 − cos) rise) so the start does not kick the
-    free-floating AUH into a drift, s (0: none)."""
+    wave_ramp_s: float = 0.0
+    """Must be 0: runs start on the steady-state wave response of their start (:func:`hydro.sim.model.settle`), which
+    a ramp would spoil. Kept so that older files load, with a clear error if they ask for a ramp."""
     wave_frame_filter_s: float = 30.0
-    """The wave loads, their phases and the coefficients are taken at the CG position low-passed with this
-    time constant, s: manoeuvres move them (and give the encounter frequency), the wave-frequency
-    oscillation does not (that would be a partial, spurious second-order force). 0: the instantaneous CG."""
+    """Not used since the two-layer model (env ids -v3): the slow position is a state, not a low-passed copy of the
+    CG. Accepted so that older files load."""
     munk_filter_s: float = 5.0
-    """Time constant of the low-passed velocity that drives the added-mass (Munk) terms of manoeuvring, s."""
+    """Not used since the two-layer model: the Munk terms act on the slow layer's own velocity. Accepted so that
+    older files load."""
     damping: DampingConfig = field(default_factory=DampingConfig)
     current: CurrentConfig = field(default_factory=CurrentConfig)
     thrusters: tuple[ThrusterConfig, ...] = field(default_factory=_default_thrusters)
@@ -178,7 +178,9 @@ class SimConfig:
         check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
         check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
         check_range("munk_filter_s", self.munk_filter_s, 0.01, 3600.0)
-        check_range("wave_ramp_s", self.wave_ramp_s, 0.0, 3600.0)
+        if self.wave_ramp_s != 0.0:
+            raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
+                             "waves are not ramped; allowed: 0")
         ratio = self.ctrl_dt_s / self.sim_dt_s
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")

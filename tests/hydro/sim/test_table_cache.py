@@ -1,11 +1,11 @@
-"""Node tables on explicit axes and their disk cache (hydro.tablecache)."""
+"""Node tables on explicit axes and their disk cache (hydro.sim.table)."""
 
 import numpy as np
 import pytest
 
-from hydro import tablecache
-from hydro import vehicle as V
-from hydro.simconfig import SimConfig
+from hydro.sim import table as V
+from hydro.sim import table as tablecache
+from hydro.sim.config import SimConfig
 
 AXES = (np.array([2.0, 3.0]), np.array([-3.5, -2.4]), np.array([-2.5, -2.0]))
 

@@ -1,0 +1,297 @@
+"""The plain-numpy twin of the numba kernel (:mod:`hydro.sim.kernel`): one simulation's steps, written to be read.
+
+An independent check of the kernel, written from the two-layer model's equations (docs/physics.md, *Time domain*)
+as matrix products, with no numba and nothing taken from the kernel but its public constants. It follows the
+kernel's integration scheme step by step, so the two agree to rounding (``tests/hydro/sim/test_reference.py``):
+
+1. re-interpolate the coefficients (:func:`refresh`) when the slow position x̄ has moved ``refresh_m``;
+2. advance the actuators (:func:`actuate`): thrust and vectoring angle by first-order lags, engine volumes by
+   their clipped rates; their body wrench τ;
+3. the wave sums at mid-step (:func:`wave_sums`): each phasor P_c turned by e^{iω dt/2} and by e^{iδ/2},
+   δ = −k·Δx̄ the phase along x̄'s predicted move R̄v̄ dt (e^{iδ} by its Taylor series: 2nd order at mid-step, 3rd
+   at the end), the load τ_wave = Re Σ X_c P_c and Newman's slowly varying Stokes drift U_s = Re(W̄ V);
+4. the memory force μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j) of the states propagated exactly over dt/2 with ξ̇ held;
+5. RK4 of the 25 rigid-body states (:func:`rigid_rhs`) with τ_wave, U_s, μ and τ held;
+6. the memory states over the step, exact for ξ̇ linear between its ends; q̄ renormalised;
+7. the exact phases θ_c advanced by ω dt along x̄'s actual move, the phasors reset to a e^{iθ} every
+   :data:`RESYNC_STEPS` steps.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hydro.sim.kernel import N_POSE, N_RIGID, RAD0, RESYNC_STEPS, STATUS_LEFT_TABLE, STATUS_NONFINITE, STATUS_OK
+from hydro.sim.kinematics import rotation_matrix
+from hydro.sim.model import SimModel, SimState
+
+TABLE_TOL = 1e-6
+"""How far (m) the slow position may lie outside the table's axes (an axis of one node holds at any position)."""
+
+
+# ---------------------------------------------------------------------------------------------- small helpers
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a ⊗ b of quaternions (w, x, y, z)."""
+    va, vb = a[1:], b[1:]
+    return np.concatenate([[a[0] * b[0] - va @ vb], a[0] * vb + b[0] * va + np.cross(va, vb)])
+
+
+def heading_turn(rot: np.ndarray) -> np.ndarray:
+    """T(ψ̄) (6, 6): the turn about z by the heading of the body's x axis (its horizontal projection), both triads."""
+    c, s = rot[0, 0], rot[1, 0]
+    n = math.hypot(c, s)
+    c, s = (c / n, s / n) if n > 1e-9 else (1.0, 0.0)
+    t3 = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    t = np.zeros((6, 6))
+    t[:3, :3] = t[3:, 3:] = t3
+    return t
+
+
+def depth_decay(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """f(z) of a linear wave's potential: e^{kz} in deep water (kh > 20), cosh k(z + h) / cosh kh."""
+    if math.isinf(depth):
+        return np.exp(k * z)
+    deep = k * depth > 20.0
+    ks = np.where(deep, 0.0, k)  # the deep branch is taken there: no overflow in the other
+    return np.where(deep, np.exp(k * z), np.cosh(ks * (z + depth)) / np.cosh(ks * depth))
+
+
+def stokes_decay(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """Depth factor of the Stokes drift U_s = a²ωk · f_s: e^{2kz} (kh > 20), cosh 2k(z + h) / (2 sinh² kh)."""
+    if math.isinf(depth):
+        return np.exp(2.0 * k * z)
+    deep = k * depth > 20.0
+    ks = np.where(deep, 1.0 / depth, k)
+    return np.where(deep, np.exp(2.0 * k * z), np.cosh(2.0 * ks * (z + depth)) / (2.0 * np.sinh(ks * depth) ** 2))
+
+
+def axis_weights(ax: np.ndarray, v: float) -> tuple[slice, np.ndarray]:
+    """The nodes of ``ax`` around v (a slice) and their linear weights, clamped at the axis' ends."""
+    n = len(ax)
+    if n == 1:
+        return slice(0, 1), np.ones(1)
+    i = int(np.clip(np.searchsorted(ax, v, side="left") - 1, 0, n - 2))
+    t = min(max((v - ax[i]) / (ax[i + 1] - ax[i]), 0.0), 1.0)
+    return slice(i, i + 2), np.array([1.0 - t, t])
+
+
+def propagators(model: SimModel) -> dict[str, np.ndarray]:
+    """Per-step constants: the phasors' turns in time and the memory poles' exact propagators (λ = −σ + iω_d).
+
+    Over dt/2 with the input held: z ← e^{λdt/2} z + (e^{λdt/2} − 1)/λ u. Over dt for u linear: z ← E z + G u₀ +
+    H (u₁ − u₀)/dt, E = e^{λdt}, G = (E − 1)/λ, H = (E − 1 − λdt)/λ².
+    """
+    dt = model.sim_dt
+    lam = -model.sigma + 1j * model.omega_d
+    eh, ef = np.exp(0.5 * dt * lam), np.exp(dt * lam)
+    return {"half_turn": np.exp(0.5j * dt * model.omega), "full_turn": np.exp(1j * dt * model.omega),
+            "kx": model.k * model.cos_b, "ky": model.k * model.sin_b,
+            "eh": eh, "gh": (eh - 1.0) / lam, "e": ef, "g": (ef - 1.0) / lam, "h": (ef - 1.0 - lam * dt) / lam**2,
+            "ratio": model.sigma / model.omega_d}
+
+
+# ---------------------------------------------------------------------------------------------- the coefficients
+
+
+def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
+    """Interpolate the table at the slow position p into simulation b's cache (xt, sd, ainf, cr, minv, ref).
+
+    Trilinear in position: A∞, the memory residues, and the ship's parts of the load (scattered, with the phase of
+    the incident wave at the nearest hull point and e^{−ikd} put back; radiated, with e^{−ikd}), relative to the
+    incident wave at p; the AUH-alone load linear in depth only (it is exact along the horizontal), and each
+    component's depth decay f(z) put back. Above the table's top layer (to ``z_hold``) that layer is held. False,
+    with the cache untouched, if p is outside the table.
+    """
+    m = model
+    p = np.array(p, dtype=float)
+    for ax, v, top in ((m.xs, p[0], m.xs[-1]), (m.ys, p[1], m.ys[-1]), (m.zs, p[2], max(m.zs[-1], m.z_hold))):
+        if len(ax) > 1 and (v < ax[0] - TABLE_TOL or v > top + TABLE_TOL):
+            return False
+    sx, wx = axis_weights(m.xs, p[0])
+    sy, wy = axis_weights(m.ys, p[1])
+    sz, wz = axis_weights(m.zs, min(p[2], m.zs[-1]))
+    w3 = wx[:, None, None] * wy[None, :, None] * wz[None, None, :]
+    c = slice(*state.active[b])
+    k, cb, sb = m.k[c], m.cos_b[c], m.sin_b[c]
+    hull = np.clip(p[:2], -m.hull, m.hull)  # the nearest point of the hull's waterplane box
+    dist = math.hypot(p[0] - hull[0], p[1] - hull[1])
+    scattered = np.exp(1j * (k * ((p[0] - hull[0]) * cb + (p[1] - hull[1]) * sb) - k * dist))
+    outgoing = np.exp(1j * (k * (p[0] * cb + p[1] * sb) - k * dist))
+    env_s = np.einsum("ijk,ijkcd->cd", w3, m.env_s[sx, sy, sz][:, :, :, c])
+    env_o = np.einsum("ijk,ijkcd->cd", w3, m.env_o[sx, sy, sz][:, :, :, c])
+    env_inc = np.einsum("k,kcd->cd", wz, m.env_inc[sz][:, c])
+    decay = depth_decay(k, float(p[2]), m.depth)
+    state.xt[b] = 0.0
+    state.xt[b, c] = (scattered[:, None] * env_s + outgoing[:, None] * env_o + env_inc) * decay[:, None]
+    state.sd[b, c] = np.sqrt(m.omega[c] * k * stokes_decay(k, float(p[2]), m.depth))
+    state.ainf[b] = np.einsum("ijk,ijkde->de", w3, m.a_inf[sx, sy, sz])
+    residues = np.einsum("ijk,ijkqde->qde", w3, m.rad[sx, sy, sz])  # C_j (J, 6, 6)
+    state.cr[b] = residues.transpose(1, 0, 2).reshape(6, -1)  # cr[d, 6j + e] = C_j[d, e]
+    state.minv[b] = np.linalg.inv(state.mrb[b] + state.ainf[b])
+    state.ref[b] = p
+    return True
+
+
+# ---------------------------------------------------------------------------------------------- actuators
+
+
+def actuate(model: SimModel, act: np.ndarray, cmd: np.ndarray) -> np.ndarray:
+    """Advance the actuator states ``act`` (10,) one step toward ``cmd`` (10,) in place; their body wrench (6,).
+
+    Thrust and vectoring angle: clipped commands through first-order lags 1 − e^{−dt/τ}; engine volumes: the
+    clipped rate integrated, then clipped. Thruster i pushes T_i (cos α_i d_i + sin α_i e_z) at r_i; engine i
+    adds its volume's buoyancy, which :func:`rigid_rhs` turns with the attitude.
+    """
+    dt, lim = model.sim_dt, model.thr_lim
+    act[:4] += -np.expm1(-dt / lim[:, 1]) * (np.clip(cmd[:4], -lim[:, 0], lim[:, 0]) - act[:4])
+    act[4:8] += -np.expm1(-dt / lim[:, 3]) * (np.clip(cmd[4:8], -lim[:, 2], lim[:, 2]) - act[4:8])
+    rate = np.clip(cmd[8:10], -model.eng_lim[:, 1], model.eng_lim[:, 1])
+    act[8:10] = np.clip(act[8:10] + rate * dt, -model.eng_lim[:, 0], model.eng_lim[:, 0])
+    alpha = act[4:8]
+    force = act[:4, None] * (np.cos(alpha)[:, None] * model.thr_dir + np.sin(alpha)[:, None] * np.eye(3)[2])
+    return np.concatenate([force.sum(axis=0), np.cross(model.thr_pos, force).sum(axis=0)])
+
+
+# ---------------------------------------------------------------------------------------------- the equations
+
+
+def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dict[str, np.ndarray]) -> np.ndarray:
+    """dy/dt (25,) of the rigid-body states y (25,) with the mid-step loads ``held``.
+
+    ``held``: wave load "fw" and memory force "frad" (ship axes, 6), Stokes drift "us" (ship axes, 3), thruster
+    wrench "tau" (body, 6), engine volumes "vol" (2, m³). The slow layer in body axes (Kirchhoff form):
+
+        (M_RB + A_b) ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ,   A_b = Tᵀ A∞ T,
+
+    the seakeeping layer in ship axes: (M_RB + A∞) ξ̈ = τ_wave − μ − D_lin ξ̇ − C ξ.
+    """
+    rot = rotation_matrix(y[3:7])
+    v, w, nu = y[7:10], y[10:13], y[7:13]
+    xi, xi_dot = y[13:19], y[19:25]
+    mrb, lin, ainf, cur = state.mrb[b], state.lind[b], state.ainf[b], state.cur[b]
+    rho_gv, weight, bg, rg = state.phys[b]
+    t = heading_turn(rot)
+    a_b = t.T @ ainf @ t
+    v_r = v - rot.T @ cur
+    p_rb = mrb @ nu
+    p_a = a_b @ np.concatenate([v_r, w])
+    coriolis = np.concatenate([np.cross(w, p_rb[:3] + p_a[:3]),
+                               np.cross(w, p_rb[3:] + p_a[3:]) + np.cross(v, p_rb[:3]) + np.cross(v_r, p_a[:3])])
+    # drag on the velocity relative to the water's slow motion (current, Stokes drift) and the wave rotation
+    nu_w = np.concatenate([v - rot.T @ cur, w + rot.T @ xi_dot[3:]])
+    drag = state.quad[b] * np.abs(nu_w) * nu_w
+    # weight at the CG, buoyancy ρgV at BG above it, the engines' ρgΔV at their bladders; e_z in body axes
+    ez = rot.T @ np.array([0.0, 0.0, 1.0])
+    lift = rg * held["vol"]
+    restoring = np.concatenate([(rho_gv - weight + lift.sum()) * ez,
+                                rho_gv * np.cross([0.0, 0.0, bg], ez)
+                                + np.cross(model.eng_pos, lift[:, None] * ez[None]).sum(axis=0)])
+    force = restoring + held["tau"] - drag - lin @ nu - coriolis
+    stiff = np.diag([0.0, 0.0, 0.0, rho_gv * bg, rho_gv * bg, 0.0])
+    wave = held["fw"] - held["frad"] - lin @ xi_dot - stiff @ xi
+    return np.concatenate([rot @ v, 0.5 * quat_mul(y[3:7], np.concatenate([[0.0], w])),
+                           np.linalg.solve(mrb + a_b, force), xi_dot, np.linalg.solve(mrb + ainf, wave)])
+
+
+def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray,
+              half_turn: np.ndarray, full_turn: np.ndarray, delta: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mid-step wave load (6) and Stokes drift (3), ship axes, and the phasors at the step's end.
+
+    ``phasor`` (nc,) complex at the step's start, ``xt`` (nc, 6) the load per unit phasor, ``sd`` (nc,) √(Stokes
+    drift per m²), ``delta`` (nc,) the phase change −k·Δx̄ along the slow path over the step. Newman's slowly
+    varying drift: U_s = Re(W̄ V), W = Σ s_c P_c, V = Σ s_c (cos β_c, sin β_c) P_c.
+    """
+    h = 0.5 * delta
+    mid = phasor * half_turn * (1.0 - 0.5 * h * h + 1j * h)
+    load = (mid @ xt).real
+    w_sum, vx, vy = sd @ mid, (sd * cos_b) @ mid, (sd * sin_b) @ mid
+    drift = np.array([(np.conj(w_sum) * vx).real, (np.conj(w_sum) * vy).real, 0.0])
+    end = phasor * full_turn * (1.0 - 0.5 * delta**2 + 1j * (delta - delta**3 / 6.0))
+    return load, drift, end
+
+
+def total_pose(y: np.ndarray) -> np.ndarray:
+    """The total motion (13,): x̄ + ξ_t, the quaternion of exp(S(ξ_r)) R̄, and R̄v̄ + ξ̇_t, R̄ω̄ + ξ̇_r (ship axes)."""
+    a = y[16:19]
+    th = float(np.linalg.norm(a))
+    half = 0.5 if th < 1e-8 else math.sin(0.5 * th) / th
+    dq = np.concatenate([[math.cos(0.5 * th)], half * a])
+    rot = rotation_matrix(y[3:7])
+    return np.concatenate([y[:3] + y[13:16], quat_mul(dq, y[3:7]), rot @ y[7:10] + y[19:22],
+                           rot @ y[10:13] + y[22:25]])
+
+
+# ---------------------------------------------------------------------------------------------- the step
+
+
+def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int, rec_every: int = 0
+         ) -> tuple[np.ndarray, np.ndarray]:
+    """Advance simulation b of ``state`` (in place) ``n_steps`` steps with the command ``cmd`` (10,) held.
+
+    As :func:`hydro.sim.kernel.advance_one` on one simulation. Returns the total pose (:func:`total_pose`) and the
+    incident elevation at x̄ every ``rec_every`` steps (0: none), (n, 13) and (n,).
+    """
+    m, dt = model, model.sim_dt
+    pg = propagators(m)
+    lo, hi = (int(v) for v in state.active[b])
+    c = slice(lo, hi)
+    nj = len(m.sigma)
+    y, act = state.y[b], state.act[b]
+    cmd = np.asarray(cmd, dtype=float)
+    phasor, theta = state.phasor[b, c].copy(), state.theta[b, c].copy()
+    kx, ky, omega, amp = pg["kx"][c], pg["ky"][c], m.omega[c], state.amp[b, c]
+    status, t, nstep = int(state.status[b]), float(state.t[b]), int(state.steps[b])
+    poses, etas = [], []
+    for i in range(n_steps):
+        if status != STATUS_OK:
+            break
+        moved = float(np.sum((y[:3] - state.ref[b]) ** 2))
+        if not moved <= m.refresh_m**2:  # NaN ref: the first step
+            if not refresh(m, state, b, y[:3]):
+                status = STATUS_LEFT_TABLE
+                break
+        tau = actuate(m, act, cmd)
+        rot = rotation_matrix(y[3:7])
+        dx = dt * (rot @ y[7:10])  # x̄'s predicted move over the step: the phasors follow it
+        fw, us, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], m.cos_b[c], m.sin_b[c],
+                                   pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
+        # the memory at mid-step: z = x_c + i x_s propagated over dt/2 with ξ̇ held
+        xi_dot0 = y[19:25].copy()
+        z = (y[RAD0:RAD0 + 6 * nj] + 1j * y[RAD0 + 6 * nj:RAD0 + 12 * nj]).reshape(nj, 6)
+        zm = pg["eh"][:, None] * z + pg["gh"][:, None] * xi_dot0[None]
+        x_mid = zm.real - pg["ratio"][:, None] * zm.imag
+        frad = state.cr[b] @ x_mid.ravel()
+        held = {"fw": fw, "frad": frad, "us": us, "tau": tau, "vol": act[8:10].copy()}
+        y0 = y[:N_RIGID].copy()
+        k1 = rigid_rhs(m, state, b, y0, held)
+        k2 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k1, held)
+        k3 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k2, held)
+        k4 = rigid_rhs(m, state, b, y0 + dt * k3, held)
+        y[:N_RIGID] = y0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        ok = bool(np.all(np.isfinite(y[:N_RIGID])))
+        # the memory over the step, exact for ξ̇ linear between the step's ends
+        slope = (y[19:25] - xi_dot0) / dt
+        z = pg["e"][:, None] * z + pg["g"][:, None] * xi_dot0[None] + pg["h"][:, None] * slope[None]
+        y[RAD0:RAD0 + 6 * nj] = z.real.ravel()
+        y[RAD0 + 6 * nj:RAD0 + 12 * nj] = z.imag.ravel()
+        y[3:7] /= np.linalg.norm(y[3:7])
+        if not ok:
+            status = STATUS_NONFINITE
+            break
+        # the exact phases: ω dt in time, −k·Δx̄ along x̄'s actual move; the phasors reset to them now and then
+        theta += omega * dt - (kx * (y[0] - y0[0]) + ky * (y[1] - y0[1]))
+        if (nstep + 1) % RESYNC_STEPS == 0:
+            phasor = amp * np.exp(1j * theta)
+        nstep += 1
+        t += dt
+        if rec_every > 0 and (i + 1) % rec_every == 0:
+            poses.append(total_pose(y))
+            etas.append(phasor.real.sum())
+    state.status[b], state.t[b], state.steps[b] = status, t, nstep
+    state.phasor[b, c], state.theta[b, c] = phasor, theta
+    return np.reshape(poses, (-1, N_POSE)), np.asarray(etas, dtype=float)
