@@ -106,8 +106,9 @@ class PIDGains:
 
     approach_gain_s: float = 0.25
     """Desired velocity toward the station per metre of error, 1/s (a proportional guidance law)."""
-    max_speed_m_s: float = 0.5
-    """Limit of that desired horizontal speed."""
+    max_speed_m_s: float = 0.3
+    """Limit of that desired horizontal speed. The disc's Munk moment overcomes its pitch and roll restoring near
+    0.42 m/s (docs/physics.md); 0.3 m/s keeps half the restoring (env ids -v3; it was 0.5)."""
     max_vertical_speed_m_s: float = 0.25
     velocity_gain_n_s_m: float = 180.0
     """Force per m/s of velocity error (the inner PID's P), N·s/m."""
@@ -174,9 +175,10 @@ class LQRWeights:
     """Per (m·s)² of the integrated position error (removes the offsets of current and buoyancy)."""
     force: float = 1e-4
     """Per N² of force."""
-    max_error_m: float = 2.0
+    max_error_m: float = 0.8
     """The position error fed to the regulator is clipped to this length (the approach from far out then
-    runs at the regulator's speed for that error instead of saturating the thrusters)."""
+    runs at the regulator's speed for that error instead of saturating the thrusters): about 0.3 m/s, below the
+    0.42 m/s at which the disc's Munk moment overcomes its pitch restoring (env ids -v3; it was 2.0, ~0.5 m/s)."""
     drag_speed_m_s: float = 0.2
     """Speed at which the quadratic drag is linearised (8/(3π)·q·v, the describing-function value)."""
 

@@ -167,6 +167,21 @@ class SimConfig:
     munk_filter_s: float = 5.0
     """Not used since the two-layer model: the Munk terms act on the slow layer's own velocity. Accepted so that
     older files load."""
+    handover_rad_s: float = 0.03
+    """Natural frequency ω_h at which the seakeeping layer's free DOFs (translation, yaw: no restoring) hand their
+    low-frequency motion to the manoeuvring layer, rad/s (0: never). Low-frequency loads in the linear layer
+    (the slow layer's own wave-frequency motion through the waves, coefficient steps) would otherwise drift it
+    without bound; the total motion is unchanged by the hand-over (docs/physics.md)."""
+    handover_damping_ratio: float = 1.0
+    """Damping ratio ζ_h of that hand-over."""
+    handover_filter_rad_s: float = 0.15
+    """Corner ω_L of the critically damped low-pass of ξ whose motion is handed over, rad/s: at wave frequencies
+    ω ≫ ω_L the hand-over takes ≈ 2ζ_h ω_h ω_L²/ω³ of the wave-frequency motion (0.08 % at 1.2 rad/s, 1.9 % at 0.4)."""
+    reference_rad_s: float = 0.15
+    """Bandwidth ω_s of the seakeeping reference x_s, the slow position without its wave-frequency part (what a
+    controller's wave-frequency thrust adds), at which the wave loads and coefficients are taken, rad/s. Three
+    low-passes of x̄ + (3/ω_s)ẋ̄: exact at constant velocity, ≈ 3ω_s²/ω² of x̄'s motion at wave frequencies ω
+    (5 % at 1.2 rad/s), ≈ 0.84 Δv/ω_s behind x̄ at most after a step Δv in its velocity."""
     damping: DampingConfig = field(default_factory=DampingConfig)
     current: CurrentConfig = field(default_factory=CurrentConfig)
     thrusters: tuple[ThrusterConfig, ...] = field(default_factory=_default_thrusters)
@@ -178,6 +193,10 @@ class SimConfig:
         check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
         check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
         check_range("munk_filter_s", self.munk_filter_s, 0.01, 3600.0)
+        check_range("handover_rad_s", self.handover_rad_s, 0.0, 0.5)
+        check_range("handover_damping_ratio", self.handover_damping_ratio, 0.0, 5.0)
+        check_range("reference_rad_s", self.reference_rad_s, 0.001, 2.0)
+        check_range("handover_filter_rad_s", self.handover_filter_rad_s, 0.001, 2.0)
         if self.wave_ramp_s != 0.0:
             raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
                              "waves are not ramped; allowed: 0")

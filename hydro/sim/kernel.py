@@ -6,28 +6,40 @@ State of one simulation, ``y``:
 0:3     slow CG position x̄ (ship frame, m)
 3:7     slow attitude q̄ (unit quaternion w, x, y, z; body → ship axes)
 7:13    slow body velocity ν̄ = (u, v, w, p, q, r) (body axes)
-13:19   wave-frequency motion ξ (ship axes at x̄: three displacements, m, three small rotations, rad)
+13:19   wave-frequency motion ξ (ship axes at x_s: three displacements, m, three small rotations, rad)
 19:25   its velocity ξ̇
-25:     radiation states: x_c of pole j, DOF e at 25 + 6j + e; x_s at 25 + 6J + 6j + e
+25:34   the seakeeping reference's filter stages f₁, f₂, f₃ = x_s (:data:`XS_F`, :data:`XS`; ship frame, m)
+34:42   the hand-over low-pass ξ_L of ξ's free DOFs (surge, sway, heave, yaw) and its rate (:data:`HL`)
+42:     radiation states: x_c of pole j, DOF e at 42 + 6j + e; x_s at 42 + 6J + 6j + e
 ======  =====================================================================================
 
 Manoeuvring layer (body axes, about the CG, Kirchhoff form with M = M_RB + A∞_b)::
 
-    M ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ_thr + τ_eng,   ẋ̄ = R̄ v̄,  q̄̇ = ½ q̄ ⊗ (0, ω̄)
+    M ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ_thr + τ_eng (+ M R̄ᵀ h),   ẋ̄ = R̄ v̄,
+    q̄̇ = ½ q̄ ⊗ (0, ω̄)
 
 with ν̄_r = ν̄ − (R̄ᵀ v_c, 0) and A∞_b the upright data turned by the heading ψ̄ only (a body of revolution's
 body-fixed added mass; near the hull the upright data at its heading). d is the quadratic drag on the velocity
-relative to the water ν_w: the slow velocity against the current and the waves' slowly varying Stokes drift at x̄
+relative to the water ν_w: the slow velocity against the current and the waves' slowly varying Stokes drift at x_s
 (Newman's approximation, :data:`N_WAVE`), plus the wave-frequency rotation.
 
-Seakeeping layer (ship axes, moving with x̄), linear::
+Seakeeping layer (ship axes, at the seakeeping reference x_s), linear::
 
-    (M_RB + A∞) ξ̈ + μ + D_lin ξ̇ + C ξ = τ_wave(x̄, t),   μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j),  ż_j = λ_j z_j + ξ̇
+    (M_RB + A∞) ξ̈ + μ + D_lin ξ̇ + C ξ = τ_wave(x_s, t) (− M h),   μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j),
+    ż_j = λ_j z_j + ξ̇
+
+x_s is x̄ without its wave-frequency part (a controller's wave-frequency thrust moves x̄ too): f₁ a first-order
+low-pass (ω_s) of x̄ + (3/ω_s) ẋ̄, f₂ of f₁, x_s = f₃ of f₂; x_s = x̄ at constant velocity. Loads, phases and
+coefficients follow x_s, so the linear layer is driven by linear loads only: taken along x̄'s wave-frequency
+motion, their products would be low-frequency loads in a layer that has neither restoring nor low-frequency
+damping in surge, sway, heave and yaw. Whatever low-frequency motion those free DOFs still take is handed to the
+manoeuvring layer: the acceleration h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of ξ's critically damped low-pass ξ_L (corner
+ω_L) leaves the seakeeping layer and enters the manoeuvring one, so the total motion keeps it.
 
 The total motion (what sensors see) is x = x̄ + ξ_lin, R = exp(S(ξ_rot)) R̄ (:func:`total_pose`).
 
-Integration: RK4 over the 25 rigid-body states per step with the wave load, orbital velocity and memory force
-held at their mid-step values (phasors advanced by recurrence along x̄'s path, re-synchronised exactly every
+Integration: RK4 over the 42 rigid-body states per step with the wave load, orbital velocity and memory force
+held at their mid-step values (phasors advanced by recurrence along x_s's path, re-synchronised exactly every
 ``RESYNC_STEPS``; radiation states propagated exactly over half a step), then the radiation states advanced
 exactly over the step for ξ̇ linear between its ends. :func:`advance` is batched and parallel over simulations.
 """
@@ -40,12 +52,21 @@ import numpy as np
 from numba import njit, prange
 
 from hydro.sim.actuators import FASTMATH, actuate
-from hydro.sim.lookup import refresh
+from hydro.sim.lookup import inside, refresh
 
 RESYNC_STEPS = 500
 """Steps between exact re-synchronisations of the wave phasors."""
-N_RIGID = 25
-"""Rigid-body states: slow position 3, quaternion 4, slow velocity 6, wave-frequency motion 6 and velocity 6."""
+N_RIGID = 42
+"""Rigid-body states: slow position 3, quaternion 4, slow velocity 6, wave-frequency motion 6 and velocity 6, the
+seakeeping reference's three filter stages 3 × 3 (the last is x_s), the hand-over filter's 4 + 4."""
+XS_F = 25
+"""First of the seakeeping reference's filter stages f₁, f₂, f₃ = x_s (3 each, ship frame, m)."""
+XS = XS_F + 6
+"""The seakeeping reference x_s."""
+HL = XS + 3
+"""The hand-over low-pass ξ_L of the free DOFs (4), then its rate (4)."""
+FREE = (0, 1, 2, 5)
+"""The seakeeping layer's DOFs without restoring (surge, sway, heave, yaw), whose low-frequency motion is handed on."""
 RAD0 = N_RIGID
 """Index of the first radiation state."""
 N_COMMANDS = 10
@@ -54,6 +75,10 @@ N_POSE = 13
 """Total pose record: position (3, ship frame), quaternion (4), velocity in ship axes (6)."""
 STATUS_OK, STATUS_LEFT_TABLE, STATUS_NONFINITE = 0, 1, 2
 STATUS_TEXT = {STATUS_OK: "ok", STATUS_LEFT_TABLE: "left the coefficient table", STATUS_NONFINITE: "non-finite state"}
+
+SLOW_MARGIN_M = 0.1
+"""How far (m) the slow position x̄ may run past the table's edges (the coefficients are taken at x_s) before the
+simulation stops as having left the table."""
 
 N_CHUNKS = 64
 """A batch is stepped in at most this many chunks of simulations, each with its own work arrays."""
@@ -75,7 +100,7 @@ def rotation(y, i, r):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, y, dy, r, wk):
+def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r, wk):
     """dy/dt of the 25 rigid-body states.
 
     The wave load fw, water velocity uw (ship axes), memory force frad (ship axes) and thruster wrench tau (body
@@ -197,6 +222,35 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, y, dy, r, wk):
         for e in range(6):
             acc += minv[d, e] * acc6[e]
         dy[19 + d] = acc
+    # the free DOFs (translation, yaw) hand their low-frequency motion to the slow layer: the acceleration
+    # h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of ξ's low-pass ξ_L (critically damped, ω_L) leaves the seakeeping layer and
+    # enters the manoeuvring one (body axes)
+    k_h, c_h, w_l = s_transfer[0], s_transfer[1], s_transfer[3]
+    for i in range(4):
+        dy[HL + i] = y[HL + 4 + i]
+        dy[HL + 4 + i] = w_l * w_l * (y[13 + FREE[i]] - y[HL + i]) - 2.0 * w_l * y[HL + 4 + i]
+    h0 = k_h * y[HL] + c_h * y[HL + 4]
+    h1 = k_h * y[HL + 1] + c_h * y[HL + 5]
+    h2 = k_h * y[HL + 2] + c_h * y[HL + 6]
+    h5 = k_h * y[HL + 3] + c_h * y[HL + 7]
+    dy[19] -= h0
+    dy[20] -= h1
+    dy[21] -= h2
+    dy[24] -= h5
+    dy[7] += r[0, 0] * h0 + r[1, 0] * h1 + r[2, 0] * h2
+    dy[8] += r[0, 1] * h0 + r[1, 1] * h1 + r[2, 1] * h2
+    dy[9] += r[0, 2] * h0 + r[1, 2] * h1 + r[2, 2] * h2
+    dy[10] += r[2, 0] * h5
+    dy[11] += r[2, 1] * h5
+    dy[12] += r[2, 2] * h5
+    # the seakeeping reference x_s: three first-order low-passes (ω_s) of x̄ + (3/ω_s) ẋ̄, exact for x̄ at
+    # constant velocity, (1 + 3s/ω_s)/(1 + s/ω_s)³ of x̄'s wave-frequency motion
+    wf = s_transfer[2]
+    dy[XS_F] = wf * (y[0] - y[XS_F]) + 3.0 * dy[0]
+    dy[XS_F + 1] = wf * (y[1] - y[XS_F + 1]) + 3.0 * dy[1]
+    dy[XS_F + 2] = wf * (y[2] - y[XS_F + 2]) + 3.0 * dy[2]
+    for d in range(3, 9):
+        dy[XS_F + d] = wf * (y[XS_F + d - 3] - y[XS_F + d])
 
 
 N_WAVE = 12
@@ -372,17 +426,20 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             break
         moved = 0.0
         for d in range(3):
-            moved += (y[d] - s.ref[b, d]) ** 2
+            moved += (y[XS + d] - s.ref[b, d]) ** 2
         if not moved <= m.refresh_m ** 2:  # NaN ref: first step
-            if not refresh(m, s, b, y[0:3], wc, wi):
+            if not refresh(m, s, b, y[XS:XS + 3], wc, wi):
                 status = STATUS_LEFT_TABLE
                 break
             _unpack(s, b, xr, xi, sd, c0, nc)
+        if not inside(m, y[0:3], SLOW_MARGIN_M):  # the vehicle's slow position too (x_s lags it when it accelerates)
+            status = STATUS_LEFT_TABLE
+            break
         actuate(m, act, cmd, dt, lag, trig, tau)
-        # the slow position's predicted move over the step (the phasors follow x̄)
-        rotation(y, 3, r)
+        # the seakeeping reference's predicted move over the step (the phasors follow x_s)
+        wf = m.transfer[2]
         for d in range(3):
-            dpb[d] = dt * (r[d, 0] * y[7] + r[d, 1] * y[8] + r[d, 2] * y[9])
+            dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
         resync = (nstep + 1) % RESYNC_STEPS == 0
         _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
         # the slowly varying Stokes drift at x̄ (Newman's approximation of the difference-frequency terms): the
@@ -405,18 +462,18 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             for i in range(n6):
                 acc += cr[d, i] * xmid[i]
             frad[d] = acc
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, y, k1, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, y, k1, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + 0.5 * dt * k1[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, tmp, k2, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k2, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + 0.5 * dt * k2[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, tmp, k3, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k3, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + dt * k3[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, tmp, k4, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k4, r, wrk)
         ok = True
-        x0, x1 = y[0], y[1]
+        x0, x1 = y[XS], y[XS + 1]
         for j in range(N_RIGID):
             y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
             if not math.isfinite(y[j]):
@@ -438,7 +495,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             break
         nstep += 1
         t += dt
-        ax, ay = y[0] - x0, y[1] - x1  # the slow position's actual move: the exact phases follow it
+        ax, ay = y[XS] - x0, y[XS + 1] - x1  # the reference's actual move: the exact phases follow it
         for c in range(nc):
             theta[c] += omega[c] * dt - (kx[c] * ax + ky[c] * ay)
         if resync:

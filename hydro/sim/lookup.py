@@ -69,6 +69,17 @@ def invert6(w, out):
 
 
 @njit(cache=True, error_model="numpy")
+def inside(m, p, tol):
+    """Whether the position p (ship frame) lies within the table, give or take ``tol`` (m).
+
+    An axis of one node holds at any position.
+    """
+    return not ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
+                or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
+                or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > max(m.zs[-1], m.z_hold) + tol)))
+
+
+@njit(cache=True, error_model="numpy")
 def refresh(m, s, b, p, wc, wi):
     """Interpolate the table at the slow position p into simulation b's cache; False if p is outside the table.
 
@@ -76,10 +87,7 @@ def refresh(m, s, b, p, wc, wi):
     drift per m² of amplitude at p's depth (sd), A∞ (ship axes), the memory residues and (M_RB + A∞)⁻¹.
     ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
     """
-    tol = 1e-6  # an axis of one node holds its coefficients whatever the position along it
-    if ((m.xs.shape[0] > 1 and (p[0] < m.xs[0] - tol or p[0] > m.xs[-1] + tol))
-            or (m.ys.shape[0] > 1 and (p[1] < m.ys[0] - tol or p[1] > m.ys[-1] + tol))
-            or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > max(m.zs[-1], m.z_hold) + tol))):
+    if not inside(m, p, 1e-6):
         return False
     i0, i1, tx = bracket(m.xs, p[0])
     j0, j1, ty = bracket(m.ys, p[1])

@@ -23,7 +23,7 @@ from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.sim import kernel as K
 from hydro.sim.config import SimConfig
-from hydro.sim.kinematics import body_velocity, euler_to_quaternion, quaternion_to_euler
+from hydro.sim.kinematics import body_velocity, euler_to_quaternion, quaternion_to_euler, rotation_matrix
 from hydro.sim.table import node_table
 
 MAX_PHASE_STEP = 0.5
@@ -85,6 +85,10 @@ class SimModel(NamedTuple):
     sim_dt: float
     refresh_m: float
     """The coefficients are re-interpolated when the slow position has moved this far, m."""
+    transfer: np.ndarray
+    """(ω_h², 2ζ_h ω_h, ω_s, ω_L) (1/s², 1/s, rad/s, rad/s): how fast the seakeeping layer's free DOFs hand their
+    low-frequency motion on, the bandwidth of the seakeeping reference x_s that the wave loads follow, and the
+    corner of the low-pass ξ_L whose motion is handed on."""
     step_waves: np.ndarray
     """(6, nc): cos, sin of ω dt/2 and ω dt; k cos β, k sin β."""
     step_poles: np.ndarray
@@ -201,6 +205,8 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]),
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
+        transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
+                           cfg.reference_rad_s, cfg.handover_filter_rad_s]),
         step_waves=np.ascontiguousarray(np.stack([np.cos(0.5 * dt * omega), np.sin(0.5 * dt * omega),
                                                   np.cos(dt * omega), np.sin(dt * omega), k * cos_b, k * sin_b])),
         step_poles=step_poles(nt.sigma, nt.omc, dt))
@@ -280,6 +286,7 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
     y[:, 3:7] = euler_to_quaternion(e)
     if nu0 is not None:
         y[:, 7:13] = np.broadcast_to(np.asarray(nu0, dtype=float), (nb, 6))
+    start_reference(model, y)
     act = np.zeros((nb, K.N_COMMANDS))
     if volume0_m3 is not None:
         act[:, 8:10] = volume0_m3
@@ -292,6 +299,16 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
                     cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
                     mrb=np.repeat(model.mass_rb[None], nb, axis=0), lind=np.repeat(model.lin_damp[None], nb, axis=0),
                     phys=np.repeat(model.phys[None], nb, axis=0), active=active_range(amp))
+
+
+def start_reference(model: SimModel, y: np.ndarray) -> None:
+    """Start the seakeeping reference's filter stages on the slow position moving at its velocity v.
+
+    f_k = x̄ + (3 − k) v/ω_s, the stages' steady state on a ramp, so that x_s = x̄ from the start at constant velocity.
+    """
+    v = np.einsum("bij,bj->bi", rotation_matrix(y[:, 3:7]), y[:, 7:10])
+    for k in range(3):
+        y[:, K.XS_F + 3 * k:K.XS_F + 3 * k + 3] = y[:, 0:3] + (2 - k) * v / model.transfer[2]
 
 
 def steady_response(model: SimModel, state: SimState, b: int) -> tuple[np.ndarray, np.ndarray]:
@@ -339,7 +356,7 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
     wc, wi = np.empty((2, len(model.omega)), dtype=complex), np.empty((6, 12))
     for b in batch:
         check_axisymmetric_mass(state.mrb[b], f"mass matrix of simulation {b}")
-        p = np.ascontiguousarray(state.y[b, :3])
+        p = np.ascontiguousarray(state.y[b, K.XS:K.XS + 3])
         if not K.refresh(model, state, b, p, wc, wi):
             raise ValueError(f"start position {p.tolist()} m is outside the coefficient table x [{model.xs[0]:g}, "
                              f"{model.xs[-1]:g}], y [{model.ys[0]:g}, {model.ys[-1]:g}], z [{model.zs[0]:g}, "
@@ -353,6 +370,11 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
         y = state.y[b]
         y[13:19] = z.real.sum(axis=0)
         y[19:25] = vel.real.sum(axis=0)
+        # the hand-over filter's own steady state: ξ_L = ω_L²/(iω + ω_L)² ξ per component
+        w_l = model.transfer[3]
+        low = (w_l**2 / (1j * model.omega + w_l) ** 2)[:, None] * z[:, list(K.FREE)]
+        y[K.HL:K.HL + 4] = low.real.sum(axis=0)
+        y[K.HL + 4:K.HL + 8] = (1j * model.omega[:, None] * low).real.sum(axis=0)
         for j in range(nj):
             y[K.RAD0 + 6 * j:K.RAD0 + 6 * j + 6] = (hcs[:, j, 0, None] * vel).real.sum(axis=0)
             y[K.RAD0 + 6 * nj + 6 * j:K.RAD0 + 6 * nj + 6 * j + 6] = (hcs[:, j, 1, None] * vel).real.sum(axis=0)

@@ -4,16 +4,17 @@ An independent check of the kernel, written from the two-layer model's equations
 as matrix products, with no numba and nothing taken from the kernel but its public constants. It follows the
 kernel's integration scheme step by step, so the two agree to rounding (``tests/hydro/sim/test_reference.py``):
 
-1. re-interpolate the coefficients (:func:`refresh`) when the slow position x̄ has moved ``refresh_m``;
+1. re-interpolate the coefficients (:func:`refresh`) when the seakeeping reference x_s has moved ``refresh_m``;
 2. advance the actuators (:func:`actuate`): thrust and vectoring angle by first-order lags, engine volumes by
    their clipped rates; their body wrench τ;
 3. the wave sums at mid-step (:func:`wave_sums`): each phasor P_c turned by e^{iω dt/2} and by e^{iδ/2},
-   δ = −k·Δx̄ the phase along x̄'s predicted move R̄v̄ dt (e^{iδ} by its Taylor series: 2nd order at mid-step, 3rd
-   at the end), the load τ_wave = Re Σ X_c P_c and Newman's slowly varying Stokes drift U_s = Re(W̄ V);
+   δ = −k·Δx_s the phase along the seakeeping reference's predicted move ω_s (f₂ − x_s) dt (e^{iδ} by its Taylor
+   series: 2nd order at mid-step, 3rd at the end), the load τ_wave = Re Σ X_c P_c and Newman's slowly varying
+   Stokes drift U_s = Re(W̄ V);
 4. the memory force μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j) of the states propagated exactly over dt/2 with ξ̇ held;
-5. RK4 of the 25 rigid-body states (:func:`rigid_rhs`) with τ_wave, U_s, μ and τ held;
+5. RK4 of the 42 rigid-body states (:func:`rigid_rhs`) with τ_wave, U_s, μ and τ held;
 6. the memory states over the step, exact for ξ̇ linear between its ends; q̄ renormalised;
-7. the exact phases θ_c advanced by ω dt along x̄'s actual move, the phasors reset to a e^{iθ} every
+7. the exact phases θ_c advanced by ω dt along x_s's actual move, the phasors reset to a e^{iθ} every
    :data:`RESYNC_STEPS` steps.
 """
 
@@ -23,7 +24,20 @@ import math
 
 import numpy as np
 
-from hydro.sim.kernel import N_POSE, N_RIGID, RAD0, RESYNC_STEPS, STATUS_LEFT_TABLE, STATUS_NONFINITE, STATUS_OK
+from hydro.sim.kernel import (
+    FREE,
+    HL,
+    N_POSE,
+    N_RIGID,
+    RAD0,
+    RESYNC_STEPS,
+    SLOW_MARGIN_M,
+    STATUS_LEFT_TABLE,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    XS,
+    XS_F,
+)
 from hydro.sim.kinematics import rotation_matrix
 from hydro.sim.model import SimModel, SimState
 
@@ -97,6 +111,14 @@ def propagators(model: SimModel) -> dict[str, np.ndarray]:
 # ---------------------------------------------------------------------------------------------- the coefficients
 
 
+def _inside(m: SimModel, p: np.ndarray, tol: float = TABLE_TOL) -> bool:
+    """Whether p lies within the table's axes (above its top layer up to ``z_hold``), give or take ``tol`` (m)."""
+    for ax, v, top in ((m.xs, p[0], m.xs[-1]), (m.ys, p[1], m.ys[-1]), (m.zs, p[2], max(m.zs[-1], m.z_hold))):
+        if len(ax) > 1 and (v < ax[0] - tol or v > top + tol):
+            return False
+    return True
+
+
 def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
     """Interpolate the table at the slow position p into simulation b's cache (xt, sd, ainf, cr, minv, ref).
 
@@ -108,9 +130,8 @@ def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
     """
     m = model
     p = np.array(p, dtype=float)
-    for ax, v, top in ((m.xs, p[0], m.xs[-1]), (m.ys, p[1], m.ys[-1]), (m.zs, p[2], max(m.zs[-1], m.z_hold))):
-        if len(ax) > 1 and (v < ax[0] - TABLE_TOL or v > top + TABLE_TOL):
-            return False
+    if not _inside(m, p):
+        return False
     sx, wx = axis_weights(m.xs, p[0])
     sy, wy = axis_weights(m.ys, p[1])
     sz, wz = axis_weights(m.zs, min(p[2], m.zs[-1]))
@@ -160,14 +181,15 @@ def actuate(model: SimModel, act: np.ndarray, cmd: np.ndarray) -> np.ndarray:
 
 
 def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dict[str, np.ndarray]) -> np.ndarray:
-    """dy/dt (25,) of the rigid-body states y (25,) with the mid-step loads ``held``.
+    """dy/dt (42,) of the rigid-body states y (42,) with the mid-step loads ``held``.
 
     ``held``: wave load "fw" and memory force "frad" (ship axes, 6), Stokes drift "us" (ship axes, 3), thruster
     wrench "tau" (body, 6), engine volumes "vol" (2, m³). The slow layer in body axes (Kirchhoff form):
 
         (M_RB + A_b) ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ,   A_b = Tᵀ A∞ T,
 
-    the seakeeping layer in ship axes: (M_RB + A∞) ξ̈ = τ_wave − μ − D_lin ξ̇ − C ξ.
+    the seakeeping layer in ship axes: (M_RB + A∞) ξ̈ = τ_wave − μ − D_lin ξ̇ − C ξ; the acceleration
+    h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of the free DOFs' low-pass leaves it for the slow layer; the reference's stages.
     """
     rot = rotation_matrix(y[3:7])
     v, w, nu = y[7:10], y[10:13], y[7:13]
@@ -182,7 +204,7 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     coriolis = np.concatenate([np.cross(w, p_rb[:3] + p_a[:3]),
                                np.cross(w, p_rb[3:] + p_a[3:]) + np.cross(v, p_rb[:3]) + np.cross(v_r, p_a[:3])])
     # drag on the velocity relative to the water's slow motion (current, Stokes drift) and the wave rotation
-    nu_w = np.concatenate([v - rot.T @ cur, w + rot.T @ xi_dot[3:]])
+    nu_w = np.concatenate([v - rot.T @ (cur + held["us"]), w + rot.T @ xi_dot[3:]])
     drag = state.quad[b] * np.abs(nu_w) * nu_w
     # weight at the CG, buoyancy ρgV at BG above it, the engines' ρgΔV at their bladders; e_z in body axes
     ez = rot.T @ np.array([0.0, 0.0, 1.0])
@@ -193,8 +215,20 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     force = restoring + held["tau"] - drag - lin @ nu - coriolis
     stiff = np.diag([0.0, 0.0, 0.0, rho_gv * bg, rho_gv * bg, 0.0])
     wave = held["fw"] - held["frad"] - lin @ xi_dot - stiff @ xi
+    # the seakeeping layer's free DOFs (translation, yaw) hand their low-frequency motion to the manoeuvring
+    # layer: the same acceleration leaves one layer and enters the other (the total motion keeps it)
+    k_h, c_h, w_s, w_l = model.transfer
+    xi_l, xi_l_dot = y[HL:HL + 4], y[HL + 4:HL + 8]  # the low-pass of ξ's free DOFs (critically damped, ω_L)
+    handed = np.zeros(6)
+    handed[list(FREE)] = k_h * xi_l + c_h * xi_l_dot
+    slow = np.linalg.solve(mrb + a_b, force) + np.concatenate([rot.T @ handed[:3], rot.T @ handed[3:]])
+    # the seakeeping reference: f₁, f₂, f₃ = x_s, each a first-order low-pass (ω_s) of the one before, f₁ of
+    # x̄ + (3/ω_s) ẋ̄
+    f = y[XS_F:XS + 3].reshape(3, 3)
+    df = w_s * (np.stack([y[:3] + 3.0 / w_s * (rot @ v), f[0], f[1]]) - f)
     return np.concatenate([rot @ v, 0.5 * quat_mul(y[3:7], np.concatenate([[0.0], w])),
-                           np.linalg.solve(mrb + a_b, force), xi_dot, np.linalg.solve(mrb + ainf, wave)])
+                           slow, xi_dot, np.linalg.solve(mrb + ainf, wave) - handed, df.ravel(),
+                           xi_l_dot, w_l * w_l * (xi[list(FREE)] - xi_l) - 2.0 * w_l * xi_l_dot])
 
 
 def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray,
@@ -250,14 +284,16 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
     for i in range(n_steps):
         if status != STATUS_OK:
             break
-        moved = float(np.sum((y[:3] - state.ref[b]) ** 2))
+        moved = float(np.sum((y[XS:XS + 3] - state.ref[b]) ** 2))
         if not moved <= m.refresh_m**2:  # NaN ref: the first step
-            if not refresh(m, state, b, y[:3]):
+            if not refresh(m, state, b, y[XS:XS + 3]):
                 status = STATUS_LEFT_TABLE
                 break
+        if not _inside(m, y[:3], SLOW_MARGIN_M):  # the slow position too, with its margin
+            status = STATUS_LEFT_TABLE
+            break
         tau = actuate(m, act, cmd)
-        rot = rotation_matrix(y[3:7])
-        dx = dt * (rot @ y[7:10])  # x̄'s predicted move over the step: the phasors follow it
+        dx = dt * m.transfer[2] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
         fw, us, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], m.cos_b[c], m.sin_b[c],
                                    pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
         # the memory at mid-step: z = x_c + i x_s propagated over dt/2 with ξ̇ held
@@ -283,8 +319,8 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
         if not ok:
             status = STATUS_NONFINITE
             break
-        # the exact phases: ω dt in time, −k·Δx̄ along x̄'s actual move; the phasors reset to them now and then
-        theta += omega * dt - (kx * (y[0] - y0[0]) + ky * (y[1] - y0[1]))
+        # the exact phases: ω dt in time, −k·Δx_s along x_s's actual move; the phasors reset to them now and then
+        theta += omega * dt - (kx * (y[XS] - y0[XS]) + ky * (y[XS + 1] - y0[XS + 1]))
         if (nstep + 1) % RESYNC_STEPS == 0:
             phasor = amp * np.exp(1j * theta)
         nstep += 1

@@ -69,7 +69,8 @@ def _energy(model, pose, nu):
 
 
 def test_energy_does_not_grow_in_calm_water_with_damping(default_db):
-    cfg = SimConfig(table=TableConfig(half_width_m=6.0, spacing_m=2.0, half_height_m=1.0, spacing_z_m=0.5))
+    # the table covers the seakeeping reference too, which runs ahead of x̄ while it slows down
+    cfg = SimConfig(table=TableConfig(half_width_m=6.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5))
     pos = (0.0, -25.0, -3.0)
     model = SM.build_model(default_db, cfg, _calm(), pos, alone=True)
     res = _run(model, _calm(), pos, 40.0, record_dt=0.1, euler0=np.radians([8.0, -4.0, 0.0]),
