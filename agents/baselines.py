@@ -107,8 +107,10 @@ class PIDGains:
     approach_gain_s: float = 0.25
     """Desired velocity toward the station per metre of error, 1/s (a proportional guidance law)."""
     max_speed_m_s: float = 0.3
-    """Limit of that desired horizontal speed. The disc's Munk moment overcomes its pitch and roll restoring near
-    0.42 m/s (docs/physics.md); 0.3 m/s keeps half the restoring (env ids -v3; it was 0.5)."""
+    """Limit of that desired horizontal speed. For a vehicle whose velocity keeps its direction in space, as this
+    controller holds it, the disc's Munk moment overcomes its pitch and roll restoring at √(K55/(A33 − A11)) ≈
+    0.42 m/s (docs/physics.md); 0.3 m/s keeps half the restoring (env ids -v3; it was 0.5, which tilted the disc
+    into the hull)."""
     max_vertical_speed_m_s: float = 0.25
     velocity_gain_n_s_m: float = 180.0
     """Force per m/s of velocity error (the inner PID's P), N·s/m."""
@@ -178,7 +180,8 @@ class LQRWeights:
     max_error_m: float = 0.8
     """The position error fed to the regulator is clipped to this length (the approach from far out then
     runs at the regulator's speed for that error instead of saturating the thrusters): about 0.3 m/s, below the
-    0.42 m/s at which the disc's Munk moment overcomes its pitch restoring (env ids -v3; it was 2.0, ~0.5 m/s)."""
+    ≈ 0.42 m/s at which the disc's Munk moment overcomes its pitch restoring under control (env ids -v3; it was
+    2.0, ~0.5 m/s, which flipped the disc within 10 s)."""
     drag_speed_m_s: float = 0.2
     """Speed at which the quadratic drag is linearised (8/(3π)·q·v, the describing-function value)."""
 

@@ -131,7 +131,8 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
     # velocity relative to the water for the drag: the slow velocity against the current and the waves' slowly
     # varying Stokes drift (uw), and the wave-frequency rotation; the wave-frequency translation relative to the
     # local water (the incident and the ship's waves) is second order for a body that follows it, as the AUH does
-    xd0, xd1, xd2 = -uw[0] - cur[0], -uw[1] - cur[1], -uw[2] - cur[2]
+    # (and the seakeeping layer's low-frequency translation ξ̇_L: the hand-over's share, still the vehicle's motion)
+    xd0, xd1, xd2 = y[HL + 4] - uw[0] - cur[0], y[HL + 5] - uw[1] - cur[1], y[HL + 6] - uw[2] - cur[2]
     uw0 = u + r[0, 0] * xd0 + r[1, 0] * xd1 + r[2, 0] * xd2
     uw1 = v + r[0, 1] * xd0 + r[1, 1] * xd1 + r[2, 1] * xd2
     uw2 = w + r[0, 2] * xd0 + r[1, 2] * xd1 + r[2, 2] * xd2

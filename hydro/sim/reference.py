@@ -204,7 +204,8 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     coriolis = np.concatenate([np.cross(w, p_rb[:3] + p_a[:3]),
                                np.cross(w, p_rb[3:] + p_a[3:]) + np.cross(v, p_rb[:3]) + np.cross(v_r, p_a[:3])])
     # drag on the velocity relative to the water's slow motion (current, Stokes drift) and the wave rotation
-    nu_w = np.concatenate([v - rot.T @ (cur + held["us"]), w + rot.T @ xi_dot[3:]])
+    # (and the seakeeping layer's low-frequency translation ξ̇_L, y[HL + 4:HL + 7]: still the vehicle's own motion)
+    nu_w = np.concatenate([v + rot.T @ (y[HL + 4:HL + 7] - cur - held["us"]), w + rot.T @ xi_dot[3:]])
     drag = state.quad[b] * np.abs(nu_w) * nu_w
     # weight at the CG, buoyancy ρgV at BG above it, the engines' ρgΔV at their bladders; e_z in body axes
     ez = rot.T @ np.array([0.0, 0.0, 1.0])
