@@ -7,12 +7,23 @@ import numpy as np
 from auh_gym.config import AreaConfig
 from hydro.database import HydroDatabase
 
+FAR_STRIDE = 2
+"""Every FAR_STRIDE-th far-grid node is a table node: the far field's envelopes (their outgoing phase divided out)
+are smooth over the far grid's 1.25 m, and the table then takes half the time and space (docs/results.md)."""
+
 
 def _axis(near: np.ndarray, far: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """The database's near-grid nodes within [lo, hi], its far-grid nodes outside the near span, and the ends."""
+    """Nodes of one axis over [lo, hi].
+
+    The database's near-grid nodes within it, every :data:`FAR_STRIDE`-th far-grid node outside the near span
+    (counted outward from it), and the ends.
+    """
     pts = {lo, hi}
     pts.update(float(v) for v in near if lo < v < hi)
-    pts.update(float(v) for v in far if lo < v < hi and not near[0] <= v <= near[-1])
+    below = [float(v) for v in far if lo < v < near[0]][::-1]
+    above = [float(v) for v in far if near[-1] < v < hi]
+    pts.update(below[FAR_STRIDE - 1::FAR_STRIDE])
+    pts.update(above[FAR_STRIDE - 1::FAR_STRIDE])
     return np.array(sorted(pts))
 
 

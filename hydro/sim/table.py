@@ -74,7 +74,9 @@ class NodeTable(NamedTuple):
     """The sea-independent part of a coefficient table (built once per box and heading set, cached).
 
     Per node: the radiation fit and A∞; per heading: the load envelopes at the database's frequencies.
-    :func:`build_vehicle_model` turns it into a :class:`VehicleModel` for any sea in a fraction of a second.
+    :func:`hydro.sim.model.build_model` turns it into a :class:`hydro.sim.model.SimModel` for any sea in a fraction
+    of a second. Its coefficients hold single precision (:func:`single`), so that a table read from the disk cache
+    (stored in single precision, compressed) equals the one just computed.
     """
 
     xs: np.ndarray
@@ -291,12 +293,24 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         env_o[h] /= decay[None, None, :, :, None]
     cpl_all /= decay[None, None, :, :, None, None]
     _fill_invalid(valid, (a_inf, rad_c, cpl_all, *env_s.values(), *env_o.values()))
-    cpl = dict.fromkeys(heads, cpl_all)
     for h in heads:  # the AUH-alone part needs no valid node: every depth layer, even one the hull blocks
         for m, z in enumerate(zs):
             for iw in range(nw):
                 inc[h][m, iw] = rotate_axisymmetric(db.alone_coefficients(iw, float(z))[2], h) / decay[m, iw]
-    return NodeTable(xs, ys, zs, a_inf, np.ascontiguousarray(rad_c), sigma, omega_c, inc, env_s, env_o, cpl)
+    return NodeTable(xs, ys, zs, single(a_inf), single(np.ascontiguousarray(rad_c)), sigma, omega_c,
+                     {h: single(v) for h, v in inc.items()}, {h: single(v) for h, v in env_s.items()},
+                     {h: single(v) for h, v in env_o.items()}, dict.fromkeys(heads, single(cpl_all)))
+
+
+def single(a: np.ndarray) -> np.ndarray:
+    """``a`` rounded to single precision and held in double (float64, complex128): the table's precision.
+
+    Seven digits are far finer than the database's own accuracy (its BEM meshes, ~1 %); in single precision the
+    cache entry of the environments' table takes half the disk.
+    """
+    if np.iscomplexobj(a):
+        return np.asarray(a, dtype=np.complex64).astype(np.complex128)
+    return np.asarray(a, dtype=np.float32).astype(np.float64)
 
 
 def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
@@ -355,9 +369,14 @@ def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
         return None
     try:
         with np.load(path) as f:
-            per_head = {name: {h: f[f"{name}_{i}"] for i, h in enumerate(heads)} for name in ("inc", "env_s", "env_o")}
-            per_head["cpl"] = dict.fromkeys(heads, f["cpl"])  # one coupling array for every heading
-            return NodeTable(f["xs"], f["ys"], f["zs"], f["a_inf"], f["rad"], f["sigma"], f["omc"],
+            def wide(name: str) -> np.ndarray:  # stored in single precision: back to double
+                a = f[name]
+                return a.astype(np.complex128 if np.iscomplexobj(a) else np.float64)
+
+            per_head = {name: {h: wide(f"{name}_{i}") for i, h in enumerate(heads)}
+                        for name in ("inc", "env_s", "env_o")}
+            per_head["cpl"] = dict.fromkeys(heads, wide("cpl"))  # one coupling array for every heading
+            return NodeTable(f["xs"], f["ys"], f["zs"], wide("a_inf"), wide("rad"), f["sigma"], f["omc"],
                              per_head["inc"], per_head["env_s"], per_head["env_o"], per_head["cpl"])
     except (OSError, KeyError, ValueError) as exc:
         LOG.warning("ignoring the unreadable coefficient-table cache %s (%s); recomputing it", path, exc)
@@ -370,16 +389,19 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
     d = Path(cache_dir)
     d.mkdir(parents=True, exist_ok=True)
     path = d / entry_name(db, axes, heads, alone)
-    arrays = {"xs": table.xs, "ys": table.ys, "zs": table.zs, "a_inf": table.a_inf, "rad": table.rad,
+    def narrow(a: np.ndarray) -> np.ndarray:  # the table holds single precision (single): stored as such
+        return np.asarray(a, dtype=np.complex64 if np.iscomplexobj(a) else np.float32)
+
+    arrays = {"xs": table.xs, "ys": table.ys, "zs": table.zs, "a_inf": narrow(table.a_inf), "rad": narrow(table.rad),
               "sigma": table.sigma, "omc": table.omc}
     for name in ("inc", "env_s", "env_o"):
         for i, h in enumerate(heads):
-            arrays[f"{name}_{i}"] = getattr(table, name)[h]
-    arrays["cpl"] = table.cpl[heads[0]]  # one array for every heading (NodeTable.cpl): written once
+            arrays[f"{name}_{i}"] = narrow(getattr(table, name)[h])
+    arrays["cpl"] = narrow(table.cpl[heads[0]])  # one array for every heading (NodeTable.cpl): written once
     fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)  # type: ignore[arg-type]
+            np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
