@@ -181,7 +181,12 @@ class SimConfig:
     """Bandwidth ω_s of the seakeeping reference x_s, the slow position without its wave-frequency part (what a
     controller's wave-frequency thrust adds), at which the wave loads and coefficients are taken, rad/s. Three
     low-passes of x̄ + (3/ω_s)ẋ̄: exact at constant velocity, ≈ 3ω_s²/ω² of x̄'s motion at wave frequencies ω
-    (5 % at 1.2 rad/s), ≈ 0.84 Δv/ω_s behind x̄ at most after a step Δv in its velocity."""
+    (5 % at 1.2 rad/s); it would run ≈ 0.84 Δv/ω_s behind (ahead of) x̄ after a step Δv up (down) in its
+    velocity, but is held within ``reference_max_offset_m``."""
+    reference_max_offset_m: float = 0.3
+    """The seakeeping reference stays within this distance of x̄, m (its filter stages are moved back together):
+    wide enough for a controller's wave-frequency shake (~0.1 m), narrow enough that a stopping vehicle's loads
+    are not taken metres ahead, in the hull."""
     damping: DampingConfig = field(default_factory=DampingConfig)
     current: CurrentConfig = field(default_factory=CurrentConfig)
     thrusters: tuple[ThrusterConfig, ...] = field(default_factory=_default_thrusters)
@@ -197,6 +202,7 @@ class SimConfig:
         check_range("handover_damping_ratio", self.handover_damping_ratio, 0.0, 5.0)
         check_range("reference_rad_s", self.reference_rad_s, 0.001, 2.0)
         check_range("handover_filter_rad_s", self.handover_filter_rad_s, 0.001, 2.0)
+        check_range("reference_max_offset_m", self.reference_max_offset_m, 0.01, 10.0)
         if self.wave_ramp_s != 0.0:
             raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
                              "waves are not ramped; allowed: 0")

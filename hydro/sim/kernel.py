@@ -496,6 +496,21 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             break
         nstep += 1
         t += dt
+        # the reference stays within r_s of x̄: past it (it runs ahead while x̄ slows down, behind while it speeds up)
+        # its stages are moved back together, and the phasors with them
+        g0, g1, g2 = y[XS] - y[0], y[XS + 1] - y[1], y[XS + 2] - y[2]
+        gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        if gap > m.transfer[4]:
+            sc = 1.0 - m.transfer[4] / gap
+            g0, g1, g2 = sc * g0, sc * g1, sc * g2
+            for k in range(3):
+                y[XS_F + 3 * k] -= g0
+                y[XS_F + 3 * k + 1] -= g1
+                y[XS_F + 3 * k + 2] -= g2
+            for c in range(nc):
+                dl = kx[c] * g0 + ky[c] * g1  # −k·(−g)
+                cr_, ci_ = math.cos(dl), math.sin(dl)
+                pr[c], pi[c] = pr[c] * cr_ - pi[c] * ci_, pr[c] * ci_ + pi[c] * cr_
         ax, ay = y[XS] - x0, y[XS + 1] - x1  # the reference's actual move: the exact phases follow it
         for c in range(nc):
             theta[c] += omega[c] * dt - (kx[c] * ax + ky[c] * ay)

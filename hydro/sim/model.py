@@ -86,9 +86,9 @@ class SimModel(NamedTuple):
     refresh_m: float
     """The coefficients are re-interpolated when the slow position has moved this far, m."""
     transfer: np.ndarray
-    """(ω_h², 2ζ_h ω_h, ω_s, ω_L) (1/s², 1/s, rad/s, rad/s): how fast the seakeeping layer's free DOFs hand their
-    low-frequency motion on, the bandwidth of the seakeeping reference x_s that the wave loads follow, and the
-    corner of the low-pass ξ_L whose motion is handed on."""
+    """(ω_h², 2ζ_h ω_h, ω_s, ω_L, r_s) (1/s², 1/s, rad/s, rad/s, m): how fast the seakeeping layer's free DOFs hand
+    their low-frequency motion on, the bandwidth of the seakeeping reference x_s that the wave loads follow, the
+    corner of the low-pass ξ_L whose motion is handed on, and how far x_s may be from x̄."""
     step_waves: np.ndarray
     """(6, nc): cos, sin of ω dt/2 and ω dt; k cos β, k sin β."""
     step_poles: np.ndarray
@@ -206,7 +206,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
         transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
-                           cfg.reference_rad_s, cfg.handover_filter_rad_s]),
+                           cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m]),
         step_waves=np.ascontiguousarray(np.stack([np.cos(0.5 * dt * omega), np.sin(0.5 * dt * omega),
                                                   np.cos(dt * omega), np.sin(dt * omega), k * cos_b, k * sin_b])),
         step_poles=step_poles(nt.sigma, nt.omc, dt))

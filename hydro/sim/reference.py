@@ -218,7 +218,7 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     wave = held["fw"] - held["frad"] - lin @ xi_dot - stiff @ xi
     # the seakeeping layer's free DOFs (translation, yaw) hand their low-frequency motion to the manoeuvring
     # layer: the same acceleration leaves one layer and enters the other (the total motion keeps it)
-    k_h, c_h, w_s, w_l = model.transfer
+    k_h, c_h, w_s, w_l, _ = model.transfer
     xi_l, xi_l_dot = y[HL:HL + 4], y[HL + 4:HL + 8]  # the low-pass of ξ's free DOFs (critically damped, ω_L)
     handed = np.zeros(6)
     handed[list(FREE)] = k_h * xi_l + c_h * xi_l_dot
@@ -320,6 +320,14 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
         if not ok:
             status = STATUS_NONFINITE
             break
+        # the reference kept within r_s of x̄: its stages moved back together, the phasors with them
+        gap = y[XS:XS + 3] - y[:3]
+        r_s = m.transfer[4]
+        if np.linalg.norm(gap) > r_s:
+            back = (1.0 - r_s / np.linalg.norm(gap)) * gap
+            for k in range(3):
+                y[XS_F + 3 * k:XS_F + 3 * k + 3] -= back
+            phasor = phasor * np.exp(1j * (kx * back[0] + ky * back[1]))
         # the exact phases: ω dt in time, −k·Δx_s along x_s's actual move; the phasors reset to them now and then
         theta += omega * dt - (kx * (y[XS] - y0[XS]) + ky * (y[XS + 1] - y0[XS + 1]))
         if (nstep + 1) % RESYNC_STEPS == 0:
