@@ -81,12 +81,15 @@ N single envs seeded ``seed, seed + 1, …``).
   interpolated cubically over frequency and position, on a far grid twice as fine and a multibody grid denser
   across the bilge (against direct solves the RAOs' errors fell from up to 100 % to up to 17 %, docs/database.md).
   Spaces, rewards and episode ends as in v1.
-- v3: the vehicle's dynamics rebuilt as the two-layer seakeeping–manoeuvring model of :mod:`hydro.sim` (a body-axes
-  manoeuvring layer with the added-mass Coriolis and Munk terms, a linear seakeeping layer at the slow position,
-  which is a state rather than a 30 s low-pass of the CG; the memory refitted with K̂(0) = 0; drag relative to the
-  water's slow motion, the Stokes drift included). A free AUH no longer spins or sinks; every episode starts on
-  the steady-state wave response of its start, so ``wave_ramp_s`` must be 0. Spaces, rewards and episode ends as
-  in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
+- v3 (issue 15): the vehicle's dynamics rebuilt as the two-layer seakeeping–manoeuvring model of :mod:`hydro.sim`
+  (a body-axes manoeuvring layer with the added-mass Coriolis and Munk terms; a linear seakeeping layer whose loads
+  follow the seakeeping reference, the slow position without its wave-frequency part, exact at constant velocity,
+  rather than a 30 s low-pass of the CG, and whose free DOFs hand their low-frequency motion to the manoeuvring
+  layer; the memory refitted with K̂(0) = 0; drag relative to the water's slow motion, the Stokes drift
+  included). A free AUH no longer spins or sinks; every episode starts on the steady-state wave response of its
+  start, so ``wave_ramp_s`` must be 0; the coefficient table takes every other far-grid node. The disc meets its
+  Munk pitch instability near 0.42 m/s under control, so the baselines approach at 0.3 m/s. Spaces, rewards and
+  episode ends as in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ State of one simulation, ``y``:
 19:25   its velocity ξ̇
 25:34   the seakeeping reference's filter stages f₁, f₂, f₃ = x_s (:data:`XS_F`, :data:`XS`; ship frame, m)
 34:42   the hand-over low-pass ξ_L of ξ's free DOFs (surge, sway, heave, yaw) and its rate (:data:`HL`)
-42:     radiation states: x_c of pole j, DOF e at 42 + 6j + e; x_s at 42 + 6J + 6j + e
+42:45   ξ_Q, ξ_L's translation low-passed once more (at ω_h): the offset the reference adds to x̄
+45:     radiation states: x_c of pole j, DOF e at 45 + 6j + e; x_s at 45 + 6J + 6j + e
 ======  =====================================================================================
 
 Manoeuvring layer (body axes, about the CG, Kirchhoff form with M = M_RB + A∞_b)::
@@ -28,8 +29,9 @@ Seakeeping layer (ship axes, at the seakeeping reference x_s), linear::
     (M_RB + A∞) ξ̈ + μ + D_lin ξ̇ + C ξ = τ_wave(x_s, t) (− M h),   μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j),
     ż_j = λ_j z_j + ξ̇
 
-x_s is x̄ without its wave-frequency part (a controller's wave-frequency thrust moves x̄ too): f₁ a first-order
-low-pass (ω_s) of x̄ + (3/ω_s) ẋ̄, f₂ of f₁, x_s = f₃ of f₂; x_s = x̄ at constant velocity. Loads, phases and
+x_s is the vehicle's low-frequency position x̄ + ξ_Q without its wave-frequency part (a controller's wave-frequency
+thrust moves x̄ too): f₁ a first-order low-pass (ω_s) of x̄ + ξ_Q + (3/ω_s)(ẋ̄ + ξ̇_Q), f₂ of f₁, x_s = f₃ of f₂;
+x_s = x̄ at constant velocity, held within r_s of x̄ + ξ_Q. Loads, phases and
 coefficients follow x_s, so the linear layer is driven by linear loads only: taken along x̄'s wave-frequency
 motion, their products would be low-frequency loads in a layer that has neither restoring nor low-frequency
 damping in surge, sway, heave and yaw. Whatever low-frequency motion those free DOFs still take is handed to the
@@ -38,7 +40,7 @@ manoeuvring layer: the acceleration h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of ξ's 
 
 The total motion (what sensors see) is x = x̄ + ξ_lin, R = exp(S(ξ_rot)) R̄ (:func:`total_pose`).
 
-Integration: RK4 over the 42 rigid-body states per step with the wave load, orbital velocity and memory force
+Integration: RK4 over the 45 rigid-body states per step with the wave load, orbital velocity and memory force
 held at their mid-step values (phasors advanced by recurrence along x_s's path, re-synchronised exactly every
 ``RESYNC_STEPS``; radiation states propagated exactly over half a step), then the radiation states advanced
 exactly over the step for ξ̇ linear between its ends. :func:`advance` is batched and parallel over simulations.
@@ -56,15 +58,16 @@ from hydro.sim.lookup import inside, refresh
 
 RESYNC_STEPS = 500
 """Steps between exact re-synchronisations of the wave phasors."""
-N_RIGID = 42
+N_RIGID = 45
 """Rigid-body states: slow position 3, quaternion 4, slow velocity 6, wave-frequency motion 6 and velocity 6, the
-seakeeping reference's three filter stages 3 × 3 (the last is x_s), the hand-over filter's 4 + 4."""
+seakeeping reference's three filter stages 3 × 3 (the last is x_s), the hand-over filter's 4 + 4, and ξ_Q (3)."""
 XS_F = 25
 """First of the seakeeping reference's filter stages f₁, f₂, f₃ = x_s (3 each, ship frame, m)."""
 XS = XS_F + 6
 """The seakeeping reference x_s."""
 HL = XS + 3
-"""The hand-over low-pass ξ_L of the free DOFs (4), then its rate (4)."""
+"""The hand-over low-pass ξ_L of the free DOFs (4), then its rate (4), then ξ_Q (3): ξ_L's translation through a
+first-order low-pass at ω_h, the seakeeping layer's offset that the reference adds to x̄."""
 FREE = (0, 1, 2, 5)
 """The seakeeping layer's DOFs without restoring (surge, sway, heave, yaw), whose low-frequency motion is handed on."""
 RAD0 = N_RIGID
@@ -247,9 +250,12 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
     # the seakeeping reference x_s: three first-order low-passes (ω_s) of x̄ + (3/ω_s) ẋ̄, exact for x̄ at
     # constant velocity, (1 + 3s/ω_s)/(1 + s/ω_s)³ of x̄'s wave-frequency motion
     wf = s_transfer[2]
-    dy[XS_F] = wf * (y[0] - y[XS_F]) + 3.0 * dy[0]
-    dy[XS_F + 1] = wf * (y[1] - y[XS_F + 1]) + 3.0 * dy[1]
-    dy[XS_F + 2] = wf * (y[2] - y[XS_F + 2]) + 3.0 * dy[2]
+    # of the vehicle's low-frequency position x̄ + ξ_Q: the offset the seakeeping layer has not yet handed over is
+    # where the vehicle is too (ξ_Q: ξ_L once more low-passed, at ω_h, so that no wave-frequency motion gets in)
+    w_h = math.sqrt(k_h)
+    for d in range(3):
+        dy[HL + 8 + d] = w_h * (y[HL + d] - y[HL + 8 + d])
+        dy[XS_F + d] = wf * (y[d] + y[HL + 8 + d] - y[XS_F + d]) + 3.0 * (dy[d] + dy[HL + 8 + d])
     for d in range(3, 9):
         dy[XS_F + d] = wf * (y[XS_F + d - 3] - y[XS_F + d])
 
@@ -348,7 +354,7 @@ def work_arrays(m):
     """
     nc = m.omega.shape[0]
     n6 = 6 * m.sigma.shape[0]
-    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + 2 * n6 + 8 + 24 + 3 + N_WORK_SCALARS)
+    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + 2 * n6 + 8 + 24 + 3 + 3 + N_WORK_SCALARS)
     return ws, np.empty((7, 3)), np.empty((2, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
@@ -414,6 +420,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     lag, at = _take(ws, at, 8)
     wrk, at = _take(ws, at, 24)
     dpb, at = _take(ws, at, 3)
+    lowp, at = _take(ws, at, 3)
     trig = wr[3:7]
     for i in range(4):
         lag[i] = 1.0 - math.exp(-dt / m.thr_lim[i, 1])
@@ -433,7 +440,9 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
                 status = STATUS_LEFT_TABLE
                 break
             _unpack(s, b, xr, xi, sd, c0, nc)
-        if not inside(m, y[0:3], SLOW_MARGIN_M):  # the vehicle's slow position too (x_s lags it when it accelerates)
+        for d in range(3):  # the vehicle's low-frequency position too (x_s lags it when it accelerates)
+            lowp[d] = y[d] + y[HL + 8 + d]
+        if not inside(m, lowp, SLOW_MARGIN_M):
             status = STATUS_LEFT_TABLE
             break
         actuate(m, act, cmd, dt, lag, trig, tau)
@@ -496,9 +505,9 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             break
         nstep += 1
         t += dt
-        # the reference stays within r_s of x̄: past it (it runs ahead while x̄ slows down, behind while it speeds up)
-        # its stages are moved back together, and the phasors with them
-        g0, g1, g2 = y[XS] - y[0], y[XS + 1] - y[1], y[XS + 2] - y[2]
+        # the reference stays within r_s of x̄ + ξ_Q: past it (it runs ahead while the vehicle slows down, behind while
+        # it speeds up) its stages are moved back together, and the phasors with them
+        g0, g1, g2 = y[XS] - y[0] - y[HL + 8], y[XS + 1] - y[1] - y[HL + 9], y[XS + 2] - y[2] - y[HL + 10]
         gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
         if gap > m.transfer[4]:
             sc = 1.0 - m.transfer[4] / gap

@@ -375,6 +375,8 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
         low = (w_l**2 / (1j * model.omega + w_l) ** 2)[:, None] * z[:, list(K.FREE)]
         y[K.HL:K.HL + 4] = low.real.sum(axis=0)
         y[K.HL + 4:K.HL + 8] = (1j * model.omega[:, None] * low).real.sum(axis=0)
+        w_h = math.sqrt(model.transfer[0])  # and ξ_Q = ω_h/(iω + ω_h) ξ_L
+        y[K.HL + 8:K.HL + 11] = ((w_h / (1j * model.omega + w_h))[:, None] * low[:, :3]).real.sum(axis=0)
         for j in range(nj):
             y[K.RAD0 + 6 * j:K.RAD0 + 6 * j + 6] = (hcs[:, j, 0, None] * vel).real.sum(axis=0)
             y[K.RAD0 + 6 * nj + 6 * j:K.RAD0 + 6 * nj + 6 * j + 6] = (hcs[:, j, 1, None] * vel).real.sum(axis=0)

@@ -12,7 +12,7 @@ kernel's integration scheme step by step, so the two agree to rounding (``tests/
    series: 2nd order at mid-step, 3rd at the end), the load τ_wave = Re Σ X_c P_c and Newman's slowly varying
    Stokes drift U_s = Re(W̄ V);
 4. the memory force μ = Σ_j C_j (x_c,j − (σ_j/ω_j) x_s,j) of the states propagated exactly over dt/2 with ξ̇ held;
-5. RK4 of the 42 rigid-body states (:func:`rigid_rhs`) with τ_wave, U_s, μ and τ held;
+5. RK4 of the 45 rigid-body states (:func:`rigid_rhs`) with τ_wave, U_s, μ and τ held;
 6. the memory states over the step, exact for ξ̇ linear between its ends; q̄ renormalised;
 7. the exact phases θ_c advanced by ω dt along x_s's actual move, the phasors reset to a e^{iθ} every
    :data:`RESYNC_STEPS` steps.
@@ -181,7 +181,7 @@ def actuate(model: SimModel, act: np.ndarray, cmd: np.ndarray) -> np.ndarray:
 
 
 def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dict[str, np.ndarray]) -> np.ndarray:
-    """dy/dt (42,) of the rigid-body states y (42,) with the mid-step loads ``held``.
+    """dy/dt (45,) of the rigid-body states y (45,) with the mid-step loads ``held``.
 
     ``held``: wave load "fw" and memory force "frad" (ship axes, 6), Stokes drift "us" (ship axes, 3), thruster
     wrench "tau" (body, 6), engine volumes "vol" (2, m³). The slow layer in body axes (Kirchhoff form):
@@ -224,12 +224,15 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     handed[list(FREE)] = k_h * xi_l + c_h * xi_l_dot
     slow = np.linalg.solve(mrb + a_b, force) + np.concatenate([rot.T @ handed[:3], rot.T @ handed[3:]])
     # the seakeeping reference: f₁, f₂, f₃ = x_s, each a first-order low-pass (ω_s) of the one before, f₁ of
-    # x̄ + (3/ω_s) ẋ̄
+    # x̄_L + (3/ω_s) ẋ̄_L, x̄_L = x̄ + ξ_Q the low-frequency position
     f = y[XS_F:XS + 3].reshape(3, 3)
-    df = w_s * (np.stack([y[:3] + 3.0 / w_s * (rot @ v), f[0], f[1]]) - f)
+    xi_q = y[HL + 8:HL + 11]  # ξ_L's translation low-passed at ω_h: the offset not yet handed over
+    xi_q_dot = math.sqrt(k_h) * (xi_l[:3] - xi_q)
+    low = y[:3] + xi_q  # the vehicle's low-frequency position
+    df = w_s * (np.stack([low + 3.0 / w_s * (rot @ v + xi_q_dot), f[0], f[1]]) - f)
     return np.concatenate([rot @ v, 0.5 * quat_mul(y[3:7], np.concatenate([[0.0], w])),
                            slow, xi_dot, np.linalg.solve(mrb + ainf, wave) - handed, df.ravel(),
-                           xi_l_dot, w_l * w_l * (xi[list(FREE)] - xi_l) - 2.0 * w_l * xi_l_dot])
+                           xi_l_dot, w_l * w_l * (xi[list(FREE)] - xi_l) - 2.0 * w_l * xi_l_dot, xi_q_dot])
 
 
 def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray,
@@ -290,7 +293,7 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             if not refresh(m, state, b, y[XS:XS + 3]):
                 status = STATUS_LEFT_TABLE
                 break
-        if not _inside(m, y[:3], SLOW_MARGIN_M):  # the slow position too, with its margin
+        if not _inside(m, y[:3] + y[HL + 8:HL + 11], SLOW_MARGIN_M):  # the low-frequency position too, with its margin
             status = STATUS_LEFT_TABLE
             break
         tau = actuate(m, act, cmd)
@@ -321,7 +324,7 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             status = STATUS_NONFINITE
             break
         # the reference kept within r_s of x̄: its stages moved back together, the phasors with them
-        gap = y[XS:XS + 3] - y[:3]
+        gap = y[XS:XS + 3] - y[:3] - y[HL + 8:HL + 11]
         r_s = m.transfer[4]
         if np.linalg.norm(gap) > r_s:
             back = (1.0 - r_s / np.linalg.norm(gap)) * gap

@@ -39,7 +39,7 @@ def models(default_db):
     hull = SM.build_model(default_db, SimConfig(table=SMALL), sea, HULL)
     cur_cfg = SimConfig(table=SMALL, current=CurrentConfig(speed_m_s=0.3, direction_deg=30.0))
     current = SM.build_model(default_db, cur_cfg, sea, HULL)._replace(refresh_m=0.002)  # many refreshes
-    # and the seakeeping reference held within 0.1 mm of x̄: its clip (stages and phasors moved back) every step
+    # and the seakeeping reference held within 0.1 mm of x̄ + ξ_Q: its clip (stages and phasors moved back) every step
     current = current._replace(transfer=np.concatenate([current.transfer[:4], [1e-4]]))
     swell, wind = _pm(0.0, seed=5, n=12), _pm(135.0, seed=6, n=18)  # two headings: both parts of Newman's drift
     bimodal = SeaState(*(np.concatenate([getattr(swell, f), getattr(wind, f)])
@@ -174,7 +174,7 @@ def test_thrusters_and_buoyancy_engines(models):
 def test_a_current_with_tilt_spin_and_randomised_vehicles(models):
     """A 0.3 m/s current at 30°, tilted and spinning and translating; the second vehicle with its own current,
     drag, mass (still axisymmetric), linear damping and buoyancy; coefficients refreshed every 2 mm, the reference
-    clipped to 0.1 mm of x̄ at every step."""
+    clipped to 0.1 mm of x̄ + ξ_Q at every step."""
     model, sea = models["current"]
     s = _start(model, np.stack([sea.amplitude] * 2), np.stack([sea.phase] * 2), [HULL, (2.8, -2.6, -2.2)],
                euler0=np.radians([[8.0, -6.0, 30.0], [-12.0, 4.0, 170.0]]),
@@ -189,7 +189,7 @@ def test_a_current_with_tilt_spin_and_randomised_vehicles(models):
     err, ks = _compare(model, s, ((70, 0.0), (60, 0.0), (70, 0.0)))
     assert (ks.status == K.STATUS_OK).all()
     assert np.linalg.norm(ks.y[:, :3] - s.y[:, :3], axis=1).min() > 0.02  # ≥ 10 refreshes each
-    gap = np.linalg.norm(ks.y[:, K.XS:K.XS + 3] - ks.y[:, :3], axis=1)
+    gap = np.linalg.norm(ks.y[:, K.XS:K.XS + 3] - ks.y[:, :3] - ks.y[:, K.HL + 8:K.HL + 11], axis=1)
     assert np.allclose(gap, 1e-4, rtol=1e-6)  # on the clip's sphere
     assert err < TOL
 
