@@ -1,6 +1,6 @@
 """Benchmark: the two-layer AUH kernel (hydro.sim) at sim_dt = 0.02 s with 200 wave components.
 
-    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120]
+    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120] [--profile]
 
 An uncontrolled AUH at the recovery station (3, −2.4, −2) m in a P–M sea (Hs 1 m, Tp 6 s, following),
 every simulation of a batch with its own random phases on one coefficient table (as the environment
@@ -8,7 +8,8 @@ runs them). Prints physics steps per second and the real-time factor (simulated 
 second), best of ``--repeat`` runs, against the targets of issue 15: one AUH ≥ 3,000×; a batch ≥ 20,000× in
 aggregate. A simulation that stops early (it left the table) would flatter the figures, so the script
 refuses to report if any did. Starting each simulation on its steady state (the frequency-domain solve of every
-component) is timed apart.
+component) is timed apart. ``--profile`` also splits a step's cost: 24 against 200 components (the wave pass),
+the coefficients refreshed every 1 cm against every step (the refresh), 64 simulations on both cores.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def main() -> None:
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 64, 1024])
     ap.add_argument("--duration-s", type=float, default=120.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--profile", action="store_true", help="also split a step's cost (wave pass, refresh)")
     args = ap.parse_args()
 
     from hydro.database import HydroDatabase
@@ -74,6 +76,37 @@ def main() -> None:
         target = TARGET_ONE if nb == 1 else TARGET_BATCH
         print(f"batch {nb:5d}: {nb * n / best:11.0f} steps/s, {1e6 * best / (nb * n):5.2f} µs/step, "
               f"real-time factor {rtf:8.0f}× ({rtf / target:.2f} × the {target:.0f}× target)")
+    if args.profile:
+        profile(db, cfg, os.cpu_count() or 1)
+
+
+def profile(db, cfg, cores: int) -> None:  # type: ignore[no-untyped-def]
+    """Per simulation-step and core: 24 and 200 components, refreshed every 1 cm and every step."""
+    from hydro.seastate import synthesise
+    from hydro.sim import kernel as K
+    from hydro.sim import model as SM
+
+    nb, n = 64, 3000
+    rec, eta = np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
+    cost = {}
+    for nc in (24, 200):
+        sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=nc, omega_min_rad_s=float(db.omegas[0]),
+                         omega_max_rad_s=float(db.omegas[-1]))
+        model = SM.build_model(db, cfg, sea, START)
+        for every in (cfg.table.refresh_m, 0.0):
+            m = model._replace(refresh_m=every)
+            rng = np.random.default_rng(0)
+            s = SM.initial_state(m, np.repeat(sea.amplitude[None], nb, axis=0), rng.uniform(0.0, 2 * np.pi, (nb, nc)),
+                                 np.array(START))
+            K.advance(m, s, np.zeros((nb, K.N_COMMANDS)), 10, 0, rec, eta, 0)
+            t0 = time.perf_counter()
+            K.advance(m, s, np.zeros((nb, K.N_COMMANDS)), n, 0, rec, eta, 0)
+            cost[nc, every] = 1e6 * (time.perf_counter() - t0) * min(cores, nb) / (nb * n)
+    r = cfg.table.refresh_m
+    wave = (cost[200, r] - cost[24, r]) / 176
+    print(f"profile (µs per simulation-step per core): {cost[24, r]:.2f} with 24 components, {cost[200, r]:.2f} with "
+          f"200 (the wave pass {wave:.4f} a component); refreshing every step adds {cost[24, 0.0] - cost[24, r]:.2f} "
+          f"(24 components) and {cost[200, 0.0] - cost[200, r]:.2f} (200)")
 
 
 if __name__ == "__main__":
