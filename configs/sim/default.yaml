@@ -3,6 +3,12 @@
 database: data/hydro/default.nc
 sim_dt_s: 0.02          # physics step
 ctrl_dt_s: 0.1          # control / output step (a whole multiple of sim_dt_s)
+# how the two layers share the motion (docs/physics.md, "The seakeeping reference", "The hand-over")
+reference_rad_s: 0.15          # bandwidth of the seakeeping reference the wave loads follow
+reference_max_offset_m: 0.3    # it stays this close to the vehicle's low-frequency position
+handover_rad_s: 0.03           # the seakeeping layer's free DOFs hand low-frequency motion to the slow layer
+handover_damping_ratio: 1.0
+handover_filter_rad_s: 0.15    # corner of the low-pass whose motion is handed over
 damping:
   # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README)
   quadratic: [113.0, 113.0, 483.0, 10.3, 10.3, 1.0]
