@@ -39,7 +39,9 @@ def _same(a: dict, b: dict) -> None:  # type: ignore[type-arg]
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
-@pytest.mark.parametrize("policy", ["lqr", "models/ppo_recovery"])
+# The trained policy's case is the default run's longest test (~2 min: torch and the policy in every worker); it
+# runs with `make test-slow`, the LQR's keeps Ray = local in the default run (the 15-minute budget, cold 17 min).
+@pytest.mark.parametrize("policy", ["lqr", pytest.param("models/ppo_recovery", marks=pytest.mark.slow)])
 def test_ray_evaluation_equals_the_local_one(policy, scen, ray_local):
     name, make = policy_factory(policy)
     local = evaluate(name, make, scen, progress=False)
