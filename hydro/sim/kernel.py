@@ -79,6 +79,10 @@ N_POSE = 13
 STATUS_OK, STATUS_LEFT_TABLE, STATUS_NONFINITE = 0, 1, 2
 STATUS_TEXT = {STATUS_OK: "ok", STATUS_LEFT_TABLE: "left the coefficient table", STATUS_NONFINITE: "non-finite state"}
 
+TR_K, TR_C, TR_WS, TR_WL, TR_RS, TR_WH = range(6)
+"""Places in ``SimModel.transfer``: ω_h², 2ζ_h ω_h, ω_s, ω_L, r_s, ω_h (the layers' coupling,
+:mod:`hydro.sim.config`)."""
+
 SLOW_MARGIN_M = 0.1
 """How far (m) the slow position x̄ may run past the table's edges (the coefficients are taken at x_s) before the
 simulation stops as having left the table."""
@@ -229,7 +233,7 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
     # the free DOFs (translation, yaw) hand their low-frequency motion to the slow layer: the acceleration
     # h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of ξ's low-pass ξ_L (critically damped, ω_L) leaves the seakeeping layer and
     # enters the manoeuvring one (body axes)
-    k_h, c_h, w_l = s_transfer[0], s_transfer[1], s_transfer[3]
+    k_h, c_h, w_l = s_transfer[TR_K], s_transfer[TR_C], s_transfer[TR_WL]
     for i in range(4):
         dy[HL + i] = y[HL + 4 + i]
         dy[HL + 4 + i] = w_l * w_l * (y[13 + FREE[i]] - y[HL + i]) - 2.0 * w_l * y[HL + 4 + i]
@@ -249,10 +253,10 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
     dy[12] += r[2, 2] * h5
     # the seakeeping reference x_s: three first-order low-passes (ω_s) of x̄ + (3/ω_s) ẋ̄, exact for x̄ at
     # constant velocity, (1 + 3s/ω_s)/(1 + s/ω_s)³ of x̄'s wave-frequency motion
-    wf = s_transfer[2]
+    wf = s_transfer[TR_WS]
     # of the vehicle's low-frequency position x̄ + ξ_Q: the offset the seakeeping layer has not yet handed over is
     # where the vehicle is too (ξ_Q: ξ_L once more low-passed, at ω_h, so that no wave-frequency motion gets in)
-    w_h = math.sqrt(k_h)
+    w_h = s_transfer[TR_WH]
     for d in range(3):
         dy[HL + 8 + d] = w_h * (y[HL + d] - y[HL + 8 + d])
         dy[XS_F + d] = wf * (y[d] + y[HL + 8 + d] - y[XS_F + d]) + 3.0 * (dy[d] + dy[HL + 8 + d])
@@ -447,7 +451,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             break
         actuate(m, act, cmd, dt, lag, trig, tau)
         # the seakeeping reference's predicted move over the step (the phasors follow x_s)
-        wf = m.transfer[2]
+        wf = m.transfer[TR_WS]
         for d in range(3):
             dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
         resync = (nstep + 1) % RESYNC_STEPS == 0
@@ -509,8 +513,8 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         # it speeds up) its stages are moved back together, and the phasors with them
         g0, g1, g2 = y[XS] - y[0] - y[HL + 8], y[XS + 1] - y[1] - y[HL + 9], y[XS + 2] - y[2] - y[HL + 10]
         gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-        if gap > m.transfer[4]:
-            sc = 1.0 - m.transfer[4] / gap
+        if gap > m.transfer[TR_RS]:
+            sc = 1.0 - m.transfer[TR_RS] / gap
             g0, g1, g2 = sc * g0, sc * g1, sc * g2
             for k in range(3):
                 y[XS_F + 3 * k] -= g0

@@ -86,7 +86,8 @@ class SimModel(NamedTuple):
     refresh_m: float
     """The coefficients are re-interpolated when the slow position has moved this far, m."""
     transfer: np.ndarray
-    """(ω_h², 2ζ_h ω_h, ω_s, ω_L, r_s) (1/s², 1/s, rad/s, rad/s, m): how fast the seakeeping layer's free DOFs hand
+    """(ω_h², 2ζ_h ω_h, ω_s, ω_L, r_s, ω_h) (1/s², 1/s, rad/s, rad/s, m, rad/s; places :data:`hydro.sim.kernel.TR_K`
+    …): how fast the seakeeping layer's free DOFs hand
     their low-frequency motion on, the bandwidth of the seakeeping reference x_s that the wave loads follow, the
     corner of the low-pass ξ_L whose motion is handed on, and how far x_s may be from x̄."""
     step_waves: np.ndarray
@@ -206,7 +207,8 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
         transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
-                           cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m]),
+                           cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m,
+                           cfg.handover_rad_s]),
         step_waves=np.ascontiguousarray(np.stack([np.cos(0.5 * dt * omega), np.sin(0.5 * dt * omega),
                                                   np.cos(dt * omega), np.sin(dt * omega), k * cos_b, k * sin_b])),
         step_poles=step_poles(nt.sigma, nt.omc, dt))
@@ -308,7 +310,7 @@ def start_reference(model: SimModel, y: np.ndarray) -> None:
     """
     v = np.einsum("bij,bj->bi", rotation_matrix(y[:, 3:7]), y[:, 7:10])
     for k in range(3):
-        y[:, K.XS_F + 3 * k:K.XS_F + 3 * k + 3] = y[:, 0:3] + (2 - k) * v / model.transfer[2]
+        y[:, K.XS_F + 3 * k:K.XS_F + 3 * k + 3] = y[:, 0:3] + (2 - k) * v / model.transfer[K.TR_WS]
 
 
 def steady_response(model: SimModel, state: SimState, b: int) -> tuple[np.ndarray, np.ndarray]:
@@ -371,11 +373,11 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
         y[13:19] = z.real.sum(axis=0)
         y[19:25] = vel.real.sum(axis=0)
         # the hand-over filter's own steady state: ξ_L = ω_L²/(iω + ω_L)² ξ per component
-        w_l = model.transfer[3]
+        w_l = model.transfer[K.TR_WL]
         low = (w_l**2 / (1j * model.omega + w_l) ** 2)[:, None] * z[:, list(K.FREE)]
         y[K.HL:K.HL + 4] = low.real.sum(axis=0)
         y[K.HL + 4:K.HL + 8] = (1j * model.omega[:, None] * low).real.sum(axis=0)
-        w_h = math.sqrt(model.transfer[0])  # and ξ_Q = ω_h/(iω + ω_h) ξ_L
+        w_h = model.transfer[K.TR_WH]  # and ξ_Q = ω_h/(iω + ω_h) ξ_L
         y[K.HL + 8:K.HL + 11] = ((w_h / (1j * model.omega + w_h))[:, None] * low[:, :3]).real.sum(axis=0)
         for j in range(nj):
             y[K.RAD0 + 6 * j:K.RAD0 + 6 * j + 6] = (hcs[:, j, 0, None] * vel).real.sum(axis=0)

@@ -35,6 +35,8 @@ from hydro.sim.kernel import (
     STATUS_LEFT_TABLE,
     STATUS_NONFINITE,
     STATUS_OK,
+    TR_RS,
+    TR_WS,
     XS,
     XS_F,
 )
@@ -218,7 +220,7 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     wave = held["fw"] - held["frad"] - lin @ xi_dot - stiff @ xi
     # the seakeeping layer's free DOFs (translation, yaw) hand their low-frequency motion to the manoeuvring
     # layer: the same acceleration leaves one layer and enters the other (the total motion keeps it)
-    k_h, c_h, w_s, w_l, _ = model.transfer
+    k_h, c_h, w_s, w_l, _, w_h = model.transfer
     xi_l, xi_l_dot = y[HL:HL + 4], y[HL + 4:HL + 8]  # the low-pass of ξ's free DOFs (critically damped, ω_L)
     handed = np.zeros(6)
     handed[list(FREE)] = k_h * xi_l + c_h * xi_l_dot
@@ -227,7 +229,7 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     # x̄_L + (3/ω_s) ẋ̄_L, x̄_L = x̄ + ξ_Q the low-frequency position
     f = y[XS_F:XS + 3].reshape(3, 3)
     xi_q = y[HL + 8:HL + 11]  # ξ_L's translation low-passed at ω_h: the offset not yet handed over
-    xi_q_dot = math.sqrt(k_h) * (xi_l[:3] - xi_q)
+    xi_q_dot = w_h * (xi_l[:3] - xi_q)
     low = y[:3] + xi_q  # the vehicle's low-frequency position
     df = w_s * (np.stack([low + 3.0 / w_s * (rot @ v + xi_q_dot), f[0], f[1]]) - f)
     return np.concatenate([rot @ v, 0.5 * quat_mul(y[3:7], np.concatenate([[0.0], w])),
@@ -297,7 +299,7 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             status = STATUS_LEFT_TABLE
             break
         tau = actuate(m, act, cmd)
-        dx = dt * m.transfer[2] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
+        dx = dt * m.transfer[TR_WS] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
         fw, us, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], m.cos_b[c], m.sin_b[c],
                                    pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
         # the memory at mid-step: z = x_c + i x_s propagated over dt/2 with ξ̇ held
@@ -325,7 +327,7 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             break
         # the reference kept within r_s of x̄: its stages moved back together, the phasors with them
         gap = y[XS:XS + 3] - y[:3] - y[HL + 8:HL + 11]
-        r_s = m.transfer[4]
+        r_s = m.transfer[TR_RS]
         if np.linalg.norm(gap) > r_s:
             back = (1.0 - r_s / np.linalg.norm(gap)) * gap
             for k in range(3):

@@ -40,7 +40,9 @@ def models(default_db):
     cur_cfg = SimConfig(table=SMALL, current=CurrentConfig(speed_m_s=0.3, direction_deg=30.0))
     current = SM.build_model(default_db, cur_cfg, sea, HULL)._replace(refresh_m=0.002)  # many refreshes
     # and the seakeeping reference held within 0.1 mm of x̄ + ξ_Q: its clip (stages and phasors moved back) every step
-    current = current._replace(transfer=np.concatenate([current.transfer[:4], [1e-4]]))
+    transfer = current.transfer.copy()
+    transfer[K.TR_RS] = 1e-4
+    current = current._replace(transfer=transfer)
     swell, wind = _pm(0.0, seed=5, n=12), _pm(135.0, seed=6, n=18)  # two headings: both parts of Newman's drift
     bimodal = SeaState(*(np.concatenate([getattr(swell, f), getattr(wind, f)])
                          for f in ("omega", "k", "amplitude", "phase", "heading")))
