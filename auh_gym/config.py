@@ -284,7 +284,7 @@ class EnvConfig:
     sim_config: str = "configs/sim/default.yaml"
     """The vehicle's simulation config (database, damping, actuators); ``sim_dt_s`` and ``wave_ramp_s``
     below override its values."""
-    sim_dt_s: float = 0.02
+    sim_dt_s: float = 0.05
     wave_ramp_s: float = 0.0
     """Must be 0 (since -v3): every episode starts on the steady-state wave response of its start, vehicle and
     ship alike. Kept so that older files load, with a clear error if they ask for a ramp."""

@@ -48,6 +48,7 @@ from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exporte
     EnvArrays,
     observe_reset,
     step_parallel,
+    step_serial,
 )
 from hydro.constants import wavenumber
 from hydro.database import HydroDatabase
@@ -187,8 +188,9 @@ class Engine:
         self.terms = np.zeros((nb, len(rewards.TERMS)))
         self.codes = np.zeros(nb, dtype=np.int64)
         self.scenarios: list[Scenario | None] = [None] * nb
-        # one compiled path for every batch size: a single env and a vector env give the same trajectories to the bit
-        self._step = step_parallel
+        # one compiled per-env path for every batch size (_step_range): a single env and a vector env give the same
+        # trajectories to the bit; a single env steps on its own thread (waking the workers costs more than its step)
+        self._step = step_serial if nb == 1 else step_parallel
         self._defaults = SM.blank_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
 
     # ------------------------------------------------------------------------------------------ reset
@@ -273,8 +275,8 @@ class Engine:
         start = np.asarray(sc.start_m, dtype=float)
         euler0 = np.array([0.0, 0.0, math.radians(sc.yaw_deg)])
         one = SM.blank_state(m, amp[None], phase[None], start[None], euler0=euler0)
-        for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "ref", "xt", "sd", "minv", "ainf",
-                     "cr", "active"):
+        for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "ref", "ref_rad", "xt", "sd", "dr",
+                     "dre", "minv", "ainf", "cr", "active"):
             getattr(s, name)[b] = getattr(one, name)[0]
         cd = math.radians(sc.current_direction_deg)
         s.cur[b] = (sc.current_speed_m_s * math.cos(cd), sc.current_speed_m_s * math.sin(cd), 0.0)

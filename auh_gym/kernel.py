@@ -362,6 +362,19 @@ def step_parallel(m, s, e, mask, actions, obs, terms, codes):
 
 
 @njit(cache=True, error_model="numpy")
+def step_serial(m, s, e, mask, actions, obs, terms, codes):
+    """:func:`step_parallel` on this thread, with the same per-env code (:func:`_step_range`).
+
+    Waking the worker threads would cost a single env more than its step.
+    """
+    bad = _first_bad(mask, actions)
+    if bad:
+        return bad
+    _step_range(m, s, e, mask, actions, obs, terms, codes, 0, mask.shape[0])
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
 def observe_reset(m, s, e, b, obs, terms):
     """Sensors, tracking and the first observation of env b just after its reset."""
     code = _post(m, s, e, b, True, obs[b], terms[b], np.empty(POST_WORK), np.empty((3, 3)))

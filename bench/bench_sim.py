@@ -93,20 +93,24 @@ def profile(db, cfg, cores: int) -> None:  # type: ignore[no-untyped-def]
         sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=nc, omega_min_rad_s=float(db.omegas[0]),
                          omega_max_rad_s=float(db.omegas[-1]))
         model = SM.build_model(db, cfg, sea, START)
-        for every in (cfg.table.refresh_m, 0.0):
-            m = model._replace(refresh_m=every)
+        for every, rad_every in ((cfg.table.refresh_m, cfg.table.radiation_refresh_m),
+                                 (0.0, cfg.table.radiation_refresh_m), (0.0, 0.0)):
+            m = model._replace(refresh_m=every, radiation_refresh_m=rad_every)
             rng = np.random.default_rng(0)
             s = SM.initial_state(m, np.repeat(sea.amplitude[None], nb, axis=0), rng.uniform(0.0, 2 * np.pi, (nb, nc)),
                                  np.array(START))
             K.advance(m, s, np.zeros((nb, K.N_COMMANDS)), 10, 0, rec, eta, 0)
             t0 = time.perf_counter()
             K.advance(m, s, np.zeros((nb, K.N_COMMANDS)), n, 0, rec, eta, 0)
-            cost[nc, every] = 1e6 * (time.perf_counter() - t0) * min(cores, nb) / (nb * n)
-    r = cfg.table.refresh_m
-    wave = (cost[200, r] - cost[24, r]) / 176
-    print(f"profile (µs per simulation-step per core): {cost[24, r]:.2f} with 24 components, {cost[200, r]:.2f} with "
-          f"200 (the wave pass {wave:.4f} a component); refreshing every step adds {cost[24, 0.0] - cost[24, r]:.2f} "
-          f"(24 components) and {cost[200, 0.0] - cost[200, r]:.2f} (200)")
+            cost[nc, every, rad_every] = 1e6 * (time.perf_counter() - t0) * min(cores, nb) / (nb * n)
+    r = (cfg.table.refresh_m, cfg.table.radiation_refresh_m)
+    c24, c200 = (cost[nc, r[0], r[1]] for nc in (24, 200))
+    wave = (c200 - c24) / 176
+    loads = [cost[nc, 0.0, r[1]] - cost[nc, r[0], r[1]] for nc in (24, 200)]
+    both = [cost[nc, 0.0, 0.0] - cost[nc, r[0], r[1]] for nc in (24, 200)]
+    print(f"profile (µs per simulation-step per core): {c24:.2f} with 24 components, {c200:.2f} with 200 (the wave "
+          f"pass {wave:.4f} a component); refreshing the loads every step adds {loads[0]:.2f} (24 components) and "
+          f"{loads[1]:.2f} (200), A∞, the memory and the drift too {both[0]:.2f} and {both[1]:.2f}")
 
 
 if __name__ == "__main__":

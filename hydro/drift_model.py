@@ -233,7 +233,7 @@ def auh_drift(db: HydroDatabase, pos_s: Sequence[float], omegas: Sequence[float]
         c = db.coefficients(p, float(w), heading, model=model)
         xs = np.zeros(6, dtype=complex) if alone else ship_rao(db, float(w), heading)
         xi = auh_rao(db, tuple(p), float(w), heading, alone=alone, damping=damping, model="blend" if alone else model,
-                     ship_xi=None if alone else xs)
+                     ship_xi=None if alone else xs, coefficients=c)
         k = wavenumber(float(w), db.cfg.water.depth_m, db.cfg.water.g_m_s2)
         phase = complex(incident_phase(k, float(np.mod(heading, 2 * np.pi)), p[0], p[1]))
         first = (c.excitation + c.coupling @ xs) / phase + (w * w * c.added_mass - 1j * w * c.damping) @ xi

@@ -23,7 +23,7 @@ import numpy as np
 from hydro.config import check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
-from hydro.database import HydroDatabase
+from hydro.database import AUHCoefficients, HydroDatabase
 from hydro.farfield import plane_wave_kinematics
 from hydro.motion import solve_motion, viscous_damping
 from hydro.waves import spectrum
@@ -86,14 +86,20 @@ def ship_viscous_damping(db: HydroDatabase) -> np.ndarray:
 
 def ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
     """Ship motion per m of wave amplitude (complex, phase at the ship frame origin), shape (6,)."""
+    return _ship_rao(db, float(omega), float(heading)).copy()
+
+
+@lru_cache(maxsize=4096)
+def _ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
+    """:func:`ship_rao`, kept per database, frequency and heading (a table asks for each at every node)."""
     a, b, x = db.ship_coefficients(omega, heading)
     return solve_motion(omega, db.ds["ship_mass_matrix"].values, db.ds["ship_hydrostatic_stiffness"].values,
                         a, b + ship_viscous_damping(db), x)
 
 
 def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: float, *, alone: bool = False,
-            damping: ExtraDamping | None = None, model: str = "blend", ship_xi: np.ndarray | None = None
-            ) -> np.ndarray:
+            damping: ExtraDamping | None = None, model: str = "blend", ship_xi: np.ndarray | None = None,
+            coefficients: AUHCoefficients | None = None) -> np.ndarray:
     """AUH motion per m of wave amplitude (complex, phase relative to the incident wave at the AUH's CG).
 
     Parameters
@@ -114,13 +120,15 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
         Interpolation model of :meth:`HydroDatabase.coefficients` when not ``alone``.
     ship_xi : ndarray of complex, shape (6,), optional
         Ship RAO at (omega, heading) if already computed (see :func:`ship_rao`).
+    coefficients : AUHCoefficients, optional
+        :meth:`HydroDatabase.coefficients` at this point, frequency, heading and model, if already computed.
 
     Returns
     -------
     ndarray of complex, shape (6,): m/m for translations, rad/m for rotations.
     """
     damping = damping or ExtraDamping()
-    c = db.coefficients(pos_s, omega, heading, model="alone" if alone else model)
+    c = coefficients or db.coefficients(pos_s, omega, heading, model="alone" if alone else model)
     rhs = c.excitation
     if not alone:
         rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)

@@ -1,7 +1,7 @@
 # auh_gym/AUHRecovery-v3: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines
-sim_dt_s: 0.02
+sim_dt_s: 0.05
 ctrl_dt_s: 0.1
 wave_ramp_s: 0.0                       # episodes start on the steady-state wave response (must be 0)
 time_limit_s: 300.0

@@ -1,7 +1,7 @@
 # Default time-domain simulation (auh simulate, and auh hydro rao --config for the same damping).
 # Units are in the key names. Body frame: x forward, y to port, z up, origin at the AUH's CG.
 database: data/hydro/default.nc
-sim_dt_s: 0.02          # physics step
+sim_dt_s: 0.05          # physics step
 ctrl_dt_s: 0.1          # control / output step (a whole multiple of sim_dt_s)
 # how the two layers share the motion (docs/physics.md, "The seakeeping reference", "The hand-over")
 reference_rad_s: 0.15          # bandwidth of the seakeeping reference the wave loads follow
@@ -33,5 +33,6 @@ table:                  # coefficients tabulated on a box around the start, inte
   spacing_m: 1.0
   half_height_m: 1.0
   spacing_z_m: 0.5
-  refresh_m: 0.01      # re-interpolated when the slow position has moved this far (larger jumps kick the
+  refresh_m: 0.01      # loads re-interpolated when the slow position has moved this far (larger jumps kick the
                        # seakeeping layer's free translation: docs/physics.md)
+  radiation_refresh_m: 0.05  # A-infinity, the memory and the mean drift re-interpolated this far apart

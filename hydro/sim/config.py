@@ -138,7 +138,11 @@ class TableConfig:
     spacing_z_m: float = 0.5
     """Node spacing in z, m."""
     refresh_m: float = 0.01
-    """The coefficients are re-interpolated when the AUH has moved this far since the last time, m."""
+    """The loads are re-interpolated when the AUH has moved this far since the last time, m (the phases of the
+    ship's waves turn by k·refresh_m: 1.2 % at 3.4 rad/s)."""
+    radiation_refresh_m: float = 0.05
+    """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m (they vary over
+    the table's nodes, not over a wavelength, and their jumps kick nothing); at least ``refresh_m``."""
 
     def __post_init__(self) -> None:
         check_range("table.half_width_m", self.half_width_m, 0.0, 50.0)
@@ -146,6 +150,7 @@ class TableConfig:
         check_range("table.half_height_m", self.half_height_m, 0.0, 10.0)
         check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
         check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
+        check_range("table.radiation_refresh_m", self.radiation_refresh_m, self.refresh_m, 1.0)
 
 
 @dataclass(frozen=True)
@@ -154,8 +159,9 @@ class SimConfig:
 
     database: str = "data/hydro/default.nc"
     """Hydrodynamic database (netCDF)."""
-    sim_dt_s: float = 0.02
-    """Physics time step, s."""
+    sim_dt_s: float = 0.05
+    """Physics time step, s (0.05 s: the regular-wave RAO is within 0.15 % of the 0.02 s one at every checked
+    point; the memory fit, not the step, sets the model's accuracy, docs/results.md)."""
     ctrl_dt_s: float = 0.1
     """Control (and output) time step, s; a whole multiple of ``sim_dt_s``."""
     wave_ramp_s: float = 0.0

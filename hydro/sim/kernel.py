@@ -40,10 +40,11 @@ manoeuvring layer: the acceleration h = ω_h² ξ_L + 2ζ_h ω_h ξ̇_L of ξ's 
 
 The total motion (what sensors see) is x = x̄ + ξ_lin, R = exp(S(ξ_rot)) R̄ (:func:`total_pose`).
 
-Integration: RK4 over the 45 rigid-body states per step with the wave load, orbital velocity and memory force
-held at their mid-step values (phasors advanced by recurrence along x_s's path, re-synchronised exactly every
-``RESYNC_STEPS``; radiation states propagated exactly over half a step), then the radiation states advanced
-exactly over the step for ξ̇ linear between its ends. :func:`advance` is batched and parallel over simulations.
+Integration: RK4 over the 45 rigid-body states per step with the wave load and the memory force at its stages'
+times (start, middle, end; phasors advanced by recurrence along x_s's path, re-synchronised exactly every
+``RESYNC_STEPS``; the radiation states propagated exactly from the start for ξ̇ linear at the first stage's ξ̈)
+and the Stokes drift and mean drift load at mid-step, then the radiation states advanced exactly over the step for
+ξ̇ linear between its ends. :func:`advance` is batched and parallel over simulations.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ import numpy as np
 from numba import njit, prange
 
 from hydro.sim.actuators import FASTMATH, actuate
-from hydro.sim.lookup import inside, refresh
+from hydro.sim.lookup import inside, refresh_loads, refresh_radiation
 
 RESYNC_STEPS = 500
 """Steps between exact re-synchronisations of the wave phasors."""
@@ -107,11 +108,11 @@ def rotation(y, i, r):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r, wk):
-    """dy/dt of the 25 rigid-body states.
+def _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, eng_pos, s_transfer, y, dy, r, wk):
+    """dy/dt of the 45 rigid-body states.
 
-    The wave load fw, water velocity uw (ship axes), memory force frad (ship axes) and thruster wrench tau (body
-    axes) are held; ``wk`` (24,): work array. Runs four times per step.
+    The wave load fw, water velocity uw, mean drift load fd (ship axes), memory force frad (ship axes) and thruster
+    wrench tau (body axes) are held; ``wk`` (24,): work array. Runs four times per step.
     """
     rotation(y, 3, r)
     u, v, w, p, q, rr = y[7], y[8], y[9], y[10], y[11], y[12]
@@ -168,6 +169,12 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
     f3 += tau[3] - qd[3] * abs(ww0) * ww0
     f4 += tau[4] - qd[4] * abs(ww1) * ww1
     f5 += tau[5] - qd[5] * abs(ww2) * ww2
+    # the mean drift load (ship axes) into body axes; none about the body's own axis (a body of revolution)
+    f0 += r[0, 0] * fd[0] + r[1, 0] * fd[1] + r[2, 0] * fd[2]
+    f1 += r[0, 1] * fd[0] + r[1, 1] * fd[1] + r[2, 1] * fd[2]
+    f2 += r[0, 2] * fd[0] + r[1, 2] * fd[1] + r[2, 2] * fd[2]
+    f3 += r[0, 0] * fd[3] + r[1, 0] * fd[4] + r[2, 0] * fd[5]
+    f4 += r[0, 1] * fd[3] + r[1, 1] * fd[4] + r[2, 1] * fd[5]
     ld = s.lind[b]
     nu = (u, v, w, p, q, rr)
     fl, pr, pa, acc6 = wk[0:6], wk[6:12], wk[12:18], wk[18:24]
@@ -264,18 +271,26 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, eng_pos, s_transfer, y, dy, r
         dy[XS_F + d] = wf * (y[XS_F + d - 3] - y[XS_F + d])
 
 
-N_WAVE = 12
-"""Sums of one wave pass: load (6); W = Σ s_c Q_c and V = Σ s_c (cos β_c, sin β_c) Q_c (complex, 2 + 4), s_c² the
-Stokes drift of component c per m² of amplitude: U(t) = Re(W̄ V) is Newman's slowly varying drift, with mean
-Σ a_c² s_c² e_c."""
+N_WAVE = 38
+"""Sums of one wave pass: load at mid-step (6); W = Σ s_c Q_c and V = Σ s_c (cos β_c, sin β_c) Q_c (complex,
+2 + 4), s_c² the Stokes drift of component c per m² of amplitude: U(t) = Re(W̄ V) is Newman's slowly varying
+drift, with mean Σ a_c² s_c² e_c; D = Σ T_c Q_c (complex, 6 × 2) and P = Σ Q_c (complex, 2), T_c the mean drift
+load per m² of component c: F(t) = Re(D P̄) is Newman's slowly varying drift load, with mean Σ a_c² T_c
+(:data:`DRIFT`); the load at the step's start and end (:data:`LOAD0`, :data:`LOAD1`)."""
+DRIFT = 12
+"""Where D starts in the wave pass's sums (then P at DRIFT + 12)."""
+LOAD0, LOAD1 = 26, 32
+"""Where the wave load at the step's start and at its end (6 each) are in the sums, after the mid-step ones: RK4's
+first stage takes the start's, its last the end's."""
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
-    """One sweep over the components: the mid-step sums (:data:`N_WAVE`) into ``out``; phasors to the step's end.
+def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
+    """One sweep over the components: the step's sums (:data:`N_WAVE`) into ``out``; phasors to the step's end.
 
-    ``xr``/``xi`` (6, nc): load per unit phasor, real and imaginary; ``sd`` (nc,): √(Stokes drift per m²); ``cb``,
-    ``sb``: heading cosines and sines. The phasor of a component turns by e^{iω dt} in time and by e^{iδ},
+    ``xr``/``xi`` (6, nc): load per unit phasor, real and imaginary; ``sd`` (nc,): √(Stokes drift per m²); ``dr``
+    (6, nc): mean drift load per m² (summed only if ``drift``); ``cb``, ``sb``: heading cosines and sines. The
+    phasor of a component turns by e^{iω dt} in time and by e^{iδ},
     δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at
     mid-step, 3rd at the end).
     """
@@ -292,6 +307,7 @@ def _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
         qi = p_r * bi + p_i * br
         for d in range(6):
             out[d] += xr[d, c] * qr - xi[d, c] * qi
+            out[LOAD0 + d] += xr[d, c] * p_r - xi[d, c] * p_i
         wr, wi = sd[c] * qr, sd[c] * qi
         out[6] += wr
         out[7] += wi
@@ -299,20 +315,53 @@ def _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
         out[9] += cb[c] * wi
         out[10] += sb[c] * wr
         out[11] += sb[c] * wi
+        if drift:
+            for d in range(6):
+                out[DRIFT + 2 * d] += dr[d, c] * qr
+                out[DRIFT + 2 * d + 1] += dr[d, c] * qi
+            out[DRIFT + 12] += qr
+            out[DRIFT + 13] += qi
         er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
         br = fr[c] * er - fi[c] * ei
         bi = fr[c] * ei + fi[c] * er
-        pr[c] = p_r * br - p_i * bi
-        pi[c] = p_r * bi + p_i * br
+        qr = p_r * br - p_i * bi
+        qi = p_r * bi + p_i * br
+        pr[c], pi[c] = qr, qi
+        for d in range(6):
+            out[LOAD1 + d] += xr[d, c] * qr - xi[d, c] * qi
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _memory(y, nj, a_r, a_i, b_r, b_i, c_r, c_i, ratio, u, acc, cr, xw, out):
+    """The memory force (6, ship axes) of the radiation states propagated to a stage of the step, into ``out``.
+
+    Per pole j and DOF e, z' = A_j z + B_j ξ̇₀ + C_j ξ̈₀ (z = x_c + i x_s the states at the step's start, ``u`` = ξ̇₀,
+    ``acc`` = ξ̈₀: the exact propagation for ξ̇ linear over the stage), then μ = Σ_j C_j (Re z' − (σ_j/ω_j) Im z').
+    ``xw`` (6J): work array.
+    """
+    n6 = 6 * nj
+    for j in range(nj):
+        for e in range(6):
+            ic = RAD0 + 6 * j + e
+            zr, zi = y[ic], y[ic + n6]
+            xc = a_r[j] * zr - a_i[j] * zi + b_r[j] * u[e] + c_r[j] * acc[e]
+            xs = a_r[j] * zi + a_i[j] * zr + b_i[j] * u[e] + c_i[j] * acc[e]
+            xw[6 * j + e] = xc - ratio[j] * xs
+    for d in range(6):
+        sm = 0.0
+        for i in range(n6):
+            sm += cr[d, i] * xw[i]
+        out[d] = sm
 
 
 @njit(cache=True, error_model="numpy")
-def _unpack(s, b, xr, xi, sd, c0, nc):
+def _unpack(s, b, xr, xi, dr, sd, c0, nc):
     """Copy simulation b's refreshed tables of its nc active components c0… into real (6, ≥ nc) arrays and sd."""
     for c in range(nc):
         for d in range(6):
             xr[d, c] = s.xt[b, c0 + c, d].real
             xi[d, c] = s.xt[b, c0 + c, d].imag
+            dr[d, c] = s.dr[b, c0 + c, d]
         sd[c] = s.sd[b, c0 + c]
 
 
@@ -358,8 +407,8 @@ def work_arrays(m):
     """
     nc = m.omega.shape[0]
     n6 = 6 * m.sigma.shape[0]
-    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + 2 * n6 + 8 + 24 + 3 + 3 + N_WORK_SCALARS)
-    return ws, np.empty((7, 3)), np.empty((2, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
+    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + n6 + 18 + 8 + 24 + 3 + 3 + 6 + N_WORK_SCALARS)
+    return ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
 @njit(cache=True, error_model="numpy")
@@ -407,24 +456,31 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     c1 = c0 + nc
     hr, hi, fr, fi = sw[0, c0:c1], sw[1, c0:c1], sw[2, c0:c1], sw[3, c0:c1]
     kx, ky = sw[4, c0:c1], sw[5, c0:c1]
-    xr, xi = wx[0], wx[1]
+    xr, xi, dr = wx[0], wx[1], wx[2]
+    has_drift = m.drift.shape[0] > 0
     nj = m.sigma.shape[0]
     n6 = 6 * nj
     sq = m.step_poles
     eh_r, eh_i, gh_r, gh_i = sq[0], sq[1], sq[2], sq[3]
     e_r, e_i, g_r, g_i, h_r, h_i, ratio = sq[4], sq[5], sq[6], sq[7], sq[8], sq[9], sq[10]
+    hh_r, hh_i, one, zero = sq[11], sq[12], sq[13], sq[14]
     nun, at = _take(ws, at, 6)
     frad, at = _take(ws, at, 6)
     xmid, at = _take(ws, at, n6)
-    _, at = _take(ws, at, n6)
+    acc0, at = _take(ws, at, 6)
+    fr0, at = _take(ws, at, 6)
+    fr1, at = _take(ws, at, 6)
     sd, at = _take(ws, at, nc)
     cb, sb = m.cos_b[c0:c1], m.sin_b[c0:c1]
     if not math.isnan(s.ref[b, 0]):
-        _unpack(s, b, xr, xi, sd, c0, nc)
+        _unpack(s, b, xr, xi, dr, sd, c0, nc)
     lag, at = _take(ws, at, 8)
     wrk, at = _take(ws, at, 24)
     dpb, at = _take(ws, at, 3)
     lowp, at = _take(ws, at, 3)
+    fd, at = _take(ws, at, 6)
+    for d in range(6):
+        fd[d] = 0.0
     trig = wr[3:7]
     for i in range(4):
         lag[i] = 1.0 - math.exp(-dt / m.thr_lim[i, 1])
@@ -440,10 +496,17 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         for d in range(3):
             moved += (y[XS + d] - s.ref[b, d]) ** 2
         if not moved <= m.refresh_m ** 2:  # NaN ref: first step
-            if not refresh(m, s, b, y[XS:XS + 3], wc, wi):
+            moved = 0.0  # A∞, the memory and the mean drift: every radiation_refresh_m (they vary over metres)
+            for d in range(3):
+                moved += (y[XS + d] - s.ref_rad[b, d]) ** 2
+            if not moved <= m.radiation_refresh_m ** 2:
+                if not refresh_radiation(m, s, b, y[XS:XS + 3], wi):
+                    status = STATUS_LEFT_TABLE
+                    break
+            if not refresh_loads(m, s, b, y[XS:XS + 3], wc):  # each jump of the loads kicks the free translation
                 status = STATUS_LEFT_TABLE
                 break
-            _unpack(s, b, xr, xi, sd, c0, nc)
+            _unpack(s, b, xr, xi, dr, sd, c0, nc)
         for d in range(3):  # the vehicle's low-frequency position too (x_s lags it when it accelerates)
             lowp[d] = y[d] + y[HL + 8 + d]
         if not inside(m, lowp, SLOW_MARGIN_M):
@@ -455,37 +518,37 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         for d in range(3):
             dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
         resync = (nstep + 1) % RESYNC_STEPS == 0
-        _wave_pass(xr, xi, sd, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
+        _wave_pass(xr, xi, sd, dr, has_drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
+        if has_drift:  # the ship's share of the slowly varying mean drift load (ship axes, Newman's approximation)
+            for d in range(6):
+                fd[d] = sums[DRIFT + 2 * d] * sums[DRIFT + 12] + sums[DRIFT + 2 * d + 1] * sums[DRIFT + 13]
         # the slowly varying Stokes drift at x̄ (Newman's approximation of the difference-frequency terms): the
         # water's mean velocity that a body following the waves drifts with
         uw[0] = sums[6] * sums[8] + sums[7] * sums[9]
         uw[1] = sums[6] * sums[10] + sums[7] * sums[11]
         uw[2] = 0.0
-        # memory at mid-step: the states propagated exactly over dt/2 with ξ̇ held
+        # RK4 with the loads at its stages' times: the wave load at the step's start, middle and end (the phasors'
+        # path); the memory force of the states at the start, then propagated exactly to the middle and the end for
+        # ξ̇ linear at its start's rate of change ξ̈₀ (the first stage's)
         for d in range(6):
             nun[d] = y[19 + d]
-        for j in range(nj):
-            for e in range(6):
-                ic = RAD0 + 6 * j + e
-                zr, zi = y[ic], y[ic + n6]
-                xc = eh_r[j] * zr - eh_i[j] * zi + gh_r[j] * nun[e]
-                xs = eh_r[j] * zi + eh_i[j] * zr + gh_i[j] * nun[e]
-                xmid[6 * j + e] = xc - ratio[j] * xs
+            acc0[d] = 0.0
+        _memory(y, nj, one, zero, zero, zero, zero, zero, ratio, nun, acc0, cr, xmid, fr0)
+        _rhs(s, b, minv, ainf, fr0, sums[LOAD0:LOAD0 + 6], uw, fd, tau, vol, m.eng_pos, m.transfer, y, k1, r, wrk)
         for d in range(6):
-            acc = 0.0
-            for i in range(n6):
-                acc += cr[d, i] * xmid[i]
-            frad[d] = acc
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, y, k1, r, wrk)
+            acc0[d] = k1[19 + d]
+        _memory(y, nj, eh_r, eh_i, gh_r, gh_i, hh_r, hh_i, ratio, nun, acc0, cr, xmid, frad)
+        _memory(y, nj, e_r, e_i, g_r, g_i, h_r, h_i, ratio, nun, acc0, cr, xmid, fr1)
         for j in range(N_RIGID):
             tmp[j] = y[j] + 0.5 * dt * k1[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k2, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k2, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + 0.5 * dt * k2[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k3, r, wrk)
+        _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k3, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + dt * k3[j]
-        _rhs(s, b, minv, ainf, frad, fw, uw, tau, vol, m.eng_pos, m.transfer, tmp, k4, r, wrk)
+        _rhs(s, b, minv, ainf, fr1, sums[LOAD1:LOAD1 + 6], uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k4, r,
+             wrk)
         ok = True
         x0, x1 = y[XS], y[XS + 1]
         for j in range(N_RIGID):

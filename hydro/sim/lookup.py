@@ -80,12 +80,13 @@ def inside(m, p, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def refresh(m, s, b, p, wc, wi):
-    """Interpolate the table at the slow position p into simulation b's cache; False if p is outside the table.
+def refresh_radiation(m, s, b, p, wi):
+    """Interpolate the table's radiation part at the slow position p into simulation b's cache.
 
-    Loads (xt) per component at p with the wave's depth decay put back, the square root of each component's Stokes
-    drift per m² of amplitude at p's depth (sd), A∞ (ship axes), the memory residues and (M_RB + A∞)⁻¹.
-    ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
+    A∞ (ship axes), the memory residues, (M_RB + A∞)⁻¹ and the ship's share of the mean drift per m² without its
+    f(z)² (dre); ``ref_rad`` = p. These vary over the table's nodes (the hull's metres) and kick nothing when they
+    change (the loads do: :func:`refresh_loads`), so they are refreshed every ``radiation_refresh_m``. False if p
+    is outside the table. ``wi`` (6, 12): work array.
     """
     if not inside(m, p, 1e-6):
         return False
@@ -93,10 +94,70 @@ def refresh(m, s, b, p, wc, wi):
     j0, j1, ty = bracket(m.ys, p[1])
     k0, k1, tz = bracket(m.zs, min(p[2], m.zs[-1]))
     nj = m.sigma.shape[0]
-    xt, sd, ainf, cr = s.xt[b], s.sd[b], s.ainf[b], s.cr[b]
-    xt[:, :] = 0.0
+    ainf, cr = s.ainf[b], s.cr[b]
     ainf[:, :] = 0.0
     cr[:, :] = 0.0
+    for ii, wx in ((i0, 1.0 - tx), (i1, tx)):
+        if wx == 0.0:
+            continue
+        for jj, wy in ((j0, 1.0 - ty), (j1, ty)):
+            if wy == 0.0:
+                continue
+            for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
+                if wz == 0.0:
+                    continue
+                w = wx * wy * wz
+                ai, rc = m.a_inf[ii, jj, kk], m.rad[ii, jj, kk]
+                for d in range(6):
+                    for e in range(6):
+                        ainf[d, e] += w * ai[d, e]
+                for j in range(nj):
+                    for d in range(6):
+                        for e in range(6):
+                            cr[d, 6 * j + e] += w * rc[j, d, e]
+    if m.drift.shape[0] > 0:  # the ship's share of the mean drift: bilinear on x, y, linear over its depth layers
+        c0, c1 = s.active[b, 0], s.active[b, 1]
+        dre = s.dre[b]
+        dre[:, :] = 0.0
+        l0, l1, tl = bracket(m.drift_z, p[2])
+        for ii, wx in ((i0, 1.0 - tx), (i1, tx)):
+            for jj, wy in ((j0, 1.0 - ty), (j1, ty)):
+                for ll, wl in ((l0, 1.0 - tl), (l1, tl)):
+                    w = wx * wy * wl
+                    if w == 0.0:
+                        continue
+                    tab = m.drift[ii, jj, ll]
+                    for c in range(c0, c1):
+                        for d in range(6):
+                            dre[c, d] += w * tab[c, d]
+    mi = s.minv[b]
+    for d in range(6):
+        for e in range(6):
+            wi[d, e] = s.mrb[b, d, e] + ainf[d, e]
+    invert6(wi, mi)
+    for d in range(3):
+        s.ref_rad[b, d] = p[d]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def refresh_loads(m, s, b, p, wc):
+    """Interpolate the wave loads at the slow position p into simulation b's cache; False if p is outside the table.
+
+    Per component, relative to the incident wave at p: the ship's scattered and outgoing load envelopes
+    (trilinear) with their phases put back (the scattered wave's from the nearest hull point, and e^{−ikd}), plus
+    the AUH-alone load (linear in depth), times the waves' depth decay f(z) (xt); the square root of each
+    component's Stokes drift per m² (sd); the mean drift f(z)² dre (dr); ``ref`` = p. Every jump of the loads
+    kicks the seakeeping layer's free translation, so they follow p every ``refresh_m`` (1 cm). ``wc`` (2, nc)
+    complex: work array.
+    """
+    if not inside(m, p, 1e-6):
+        return False
+    i0, i1, tx = bracket(m.xs, p[0])
+    j0, j1, ty = bracket(m.ys, p[1])
+    k0, k1, tz = bracket(m.zs, min(p[2], m.zs[-1]))
+    xt, sd = s.xt[b], s.sd[b]
+    xt[:, :] = 0.0
     # phases of the scattered and the radiated waves relative to the incident one at p
     xh = min(max(p[0], -m.hull[0]), m.hull[0])
     yh = min(max(p[1], -m.hull[1]), m.hull[1])
@@ -124,30 +185,32 @@ def refresh(m, s, b, p, wc, wi):
                     fs, fo = w * rs[c], w * ro[c]
                     for d in range(6):
                         xt[c, d] += fs * es[c, d] + fo * eo[c, d]
-                ai, rc = m.a_inf[ii, jj, kk], m.rad[ii, jj, kk]
-                for d in range(6):
-                    for e in range(6):
-                        ainf[d, e] += w * ai[d, e]
-                for j in range(nj):
-                    for d in range(6):
-                        for e in range(6):
-                            cr[d, 6 * j + e] += w * rc[j, d, e]
     for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
         if wz == 0.0:
             continue
         for c in range(c0, c1):
             for d in range(6):
                 xt[c, d] += wz * m.env_inc[kk, c, d]
+    has_drift = m.drift.shape[0] > 0
     for c in range(c0, c1):  # the wave's depth decay at p, divided out of the table
         f, _ = depth_decay(m.k[c], p[2], m.depth)
         for d in range(6):
             xt[c, d] *= f
         sd[c] = math.sqrt(m.omega[c] * m.k[c] * stokes_decay(m.k[c], p[2], m.depth))
-    mi = s.minv[b]
-    for d in range(6):
-        for e in range(6):
-            wi[d, e] = s.mrb[b, d, e] + ainf[d, e]
-    invert6(wi, mi)
+        if has_drift:
+            for d in range(6):
+                s.dr[b, c, d] = f * f * s.dre[b, c, d]
     for d in range(3):
         s.ref[b, d] = p[d]
     return True
+
+
+@njit(cache=True, error_model="numpy")
+def refresh(m, s, b, p, wc, wi):
+    """Both refreshes at p (:func:`refresh_radiation`, then :func:`refresh_loads`); False if p is outside the table.
+
+    ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
+    """
+    if not refresh_radiation(m, s, b, p, wi):
+        return False
+    return refresh_loads(m, s, b, p, wc)

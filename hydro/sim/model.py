@@ -18,12 +18,13 @@ import numpy as np
 
 from hydro.config import check_range
 from hydro.database import HydroDatabase
-from hydro.interp import hermite_axis
+from hydro.interp import hermite_axis, interp_axis
 from hydro.rao import auh_roll_pitch_damping, ship_rao
 from hydro.seastate import SeaState
 from hydro.sim import kernel as K
 from hydro.sim.config import SimConfig
 from hydro.sim.kinematics import body_velocity, euler_to_quaternion, quaternion_to_euler, rotation_matrix
+from hydro.sim.lookup import refresh
 from hydro.sim.table import node_table
 
 MAX_PHASE_STEP = 0.5
@@ -56,6 +57,11 @@ class SimModel(NamedTuple):
     """Ship-scattered load envelope, scattered-wave phase removed (nx, ny, nz, nc, 6) complex."""
     env_o: np.ndarray
     """Ship-induced load envelope, outgoing phase e^{−ikd} removed (nx, ny, nz, nc, 6) complex."""
+    drift: np.ndarray
+    """The ship's share of the free AUH's mean drift load per m² of each component's amplitude
+    (nx, ny, nzd, nc, 6) ship axes, f(z)² divided out (:mod:`hydro.sim.meandrift`); (0, 0, 0, nc, 6): none."""
+    drift_z: np.ndarray
+    """Its depth layers (nzd,), m."""
     omega: np.ndarray
     k: np.ndarray
     cos_b: np.ndarray
@@ -84,7 +90,9 @@ class SimModel(NamedTuple):
     """Per engine: max volume change (m³), max rate (m³/s) (2, 2)."""
     sim_dt: float
     refresh_m: float
-    """The coefficients are re-interpolated when the slow position has moved this far, m."""
+    """The loads are re-interpolated when the seakeeping reference has moved this far, m."""
+    radiation_refresh_m: float
+    """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m."""
     transfer: np.ndarray
     """(ω_h², 2ζ_h ω_h, ω_s, ω_L, r_s, ω_h) (1/s², 1/s, rad/s, rad/s, m, rad/s; places :data:`hydro.sim.kernel.TR_K`
     …): how fast the seakeeping layer's free DOFs hand
@@ -114,10 +122,16 @@ class SimState(NamedTuple):
     status: np.ndarray
     """(nb,): time (s), steps taken, :data:`hydro.sim.kernel.STATUS_OK` or why the simulation stopped."""
     ref: np.ndarray
-    """(nb, 3): slow position of the last coefficient refresh (NaN: refresh now)."""
+    """(nb, 3): the seakeeping reference at the last refresh of the loads (NaN: refresh now)."""
+    ref_rad: np.ndarray
+    """(nb, 3): and at the last refresh of A∞, the memory and the mean drift (NaN: refresh now)."""
+    dre: np.ndarray
+    """(nb, nc, 6): the ship's share of the mean drift per m² at ``ref_rad``, f(z)² divided out."""
     xt: np.ndarray
     sd: np.ndarray
-    """(nb, nc, 6) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there."""
+    dr: np.ndarray
+    """(nb, nc, 6) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there;
+    (nb, nc, 6): the ship's share of the mean drift load per m² of amplitude there (ship axes)."""
     minv: np.ndarray
     ainf: np.ndarray
     cr: np.ndarray
@@ -133,19 +147,22 @@ class SimState(NamedTuple):
 
 
 def step_poles(sigma: np.ndarray, omega_d: np.ndarray, dt: float) -> np.ndarray:
-    """(11, J) propagators of the memory states, λ = −σ + iω_d.
+    """(15, J) propagators of the memory states, λ = −σ + iω_d.
 
     Over dt/2, e^{λdt/2} and (e^{λdt/2} − 1)/λ (re, im each); over dt, E = e^{λdt}, G = (E − 1)/λ and
-    H = (E − 1 − λdt)/λ² (re, im each); and σ/ω_d, the weight of x_s in the memory force.
+    H = (E − 1 − λdt)/λ² (re, im each); σ/ω_d, the weight of x_s in the memory force; over dt/2,
+    (e^{λdt/2} − 1 − λdt/2)/λ² (re, im); ones and zeros (the propagator over no time).
     """
     lam = -np.asarray(sigma, dtype=float) + 1j * np.asarray(omega_d, dtype=float)
     eh = np.exp(0.5 * dt * lam)
     gh = (eh - 1.0) / lam
+    hh = (eh - 1.0 - 0.5 * dt * lam) / lam**2
     ef = np.exp(dt * lam)
     gf = (ef - 1.0) / lam
     hf = (ef - 1.0 - lam * dt) / lam**2
     return np.ascontiguousarray(np.stack([eh.real, eh.imag, gh.real, gh.imag, ef.real, ef.imag, gf.real, gf.imag,
-                                          hf.real, hf.imag, np.asarray(sigma) / np.asarray(omega_d)]))
+                                          hf.real, hf.imag, np.asarray(sigma) / np.asarray(omega_d), hh.real,
+                                          hh.imag, np.ones_like(hh.real), np.zeros_like(hh.real)]))
 
 
 def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Sequence[float] | np.ndarray, *,
@@ -173,6 +190,8 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
     env_s = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
     env_o = np.zeros((nx, ny, nz, nc, 6), dtype=complex)
     env_inc = np.zeros((nz, nc, 6), dtype=complex)
+    nzd = 0 if nt.drift is None else len(nt.drift.z)
+    drift = np.zeros((nx if nzd else 0, ny if nzd else 0, nzd, nc, 6))
     for h in nt.inc:
         sel = np.nonzero(comp_head == round(h, 9))[0]
         if not len(sel):
@@ -182,6 +201,8 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         rad = np.einsum("ijkcab,cb->ijkca", hermite_axis(nt.cpl[h], db.omegas, w, axis=3), xi_ship[sel])
         env_o[:, :, :, sel] = hermite_axis(nt.env_o[h], db.omegas, w, axis=3) + rad
         env_inc[:, sel] = hermite_axis(nt.inc[h], db.omegas, w, axis=1)
+        if nt.drift is not None:
+            drift[:, :, :, sel] = interp_axis(nt.drift.load[h], nt.drift.omega, w, axis=3)
     water, auh = db.cfg.water, db.auh
     rg = water.rho_kg_m3 * water.g_m_s2
     d = cfg.damping
@@ -195,6 +216,8 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         zs=np.ascontiguousarray(nt.zs, dtype=float), z_hold=float(nt.zs[-1]),
         hull=np.array([0.5 * db.cfg.ship.length_m, 0.5 * db.cfg.ship.beam_m]), a_inf=nt.a_inf,
         rad=np.ascontiguousarray(nt.rad), sigma=nt.sigma, omega_d=nt.omc, env_inc=env_inc, env_s=env_s, env_o=env_o,
+        drift=np.ascontiguousarray(drift),
+        drift_z=np.zeros(0) if nt.drift is None else np.ascontiguousarray(nt.drift.z, dtype=float),
         omega=omega, k=k, cos_b=cos_b, sin_b=sin_b, depth=float(water.depth_m),
         mass_rb=np.asarray(db.ds["auh_mass_matrix"].values, dtype=float), lin_damp=np.ascontiguousarray(lin),
         quad=np.asarray(d.quadratic, dtype=float),
@@ -206,6 +229,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]),
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
+        radiation_refresh_m=float(cfg.table.radiation_refresh_m),
         transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
                            cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m,
                            cfg.handover_rad_s]),
@@ -295,8 +319,9 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
     theta = ph - model.k[None, :] * (start[:, :1] * model.cos_b[None, :] + start[:, 1:2] * model.sin_b[None, :])
     return SimState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
                     t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
-                    ref=np.full((nb, 3), np.nan), xt=np.zeros((nb, nc, 6), dtype=complex),
-                    sd=np.zeros((nb, nc)),
+                    ref=np.full((nb, 3), np.nan), ref_rad=np.full((nb, 3), np.nan), dre=np.zeros((nb, nc, 6)),
+                    xt=np.zeros((nb, nc, 6), dtype=complex),
+                    sd=np.zeros((nb, nc)), dr=np.zeros((nb, nc, 6)),
                     minv=np.zeros((nb, 6, 6)), ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
                     cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
                     mrb=np.repeat(model.mass_rb[None], nb, axis=0), lind=np.repeat(model.lin_damp[None], nb, axis=0),
@@ -359,7 +384,7 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
     for b in batch:
         check_axisymmetric_mass(state.mrb[b], f"mass matrix of simulation {b}")
         p = np.ascontiguousarray(state.y[b, K.XS:K.XS + 3])
-        if not K.refresh(model, state, b, p, wc, wi):
+        if not refresh(model, state, b, p, wc, wi):
             raise ValueError(f"start position {p.tolist()} m is outside the coefficient table x [{model.xs[0]:g}, "
                              f"{model.xs[-1]:g}], y [{model.ys[0]:g}, {model.ys[-1]:g}], z [{model.zs[0]:g}, "
                              f"{max(model.zs[-1], model.z_hold):g}] m")

@@ -98,15 +98,16 @@ def axis_weights(ax: np.ndarray, v: float) -> tuple[slice, np.ndarray]:
 def propagators(model: SimModel) -> dict[str, np.ndarray]:
     """Per-step constants: the phasors' turns in time and the memory poles' exact propagators (λ = −σ + iω_d).
 
-    Over dt/2 with the input held: z ← e^{λdt/2} z + (e^{λdt/2} − 1)/λ u. Over dt for u linear: z ← E z + G u₀ +
-    H (u₁ − u₀)/dt, E = e^{λdt}, G = (E − 1)/λ, H = (E − 1 − λdt)/λ².
+    For u linear over a time τ, u = u₀ + a s: z ← e^{λτ} z + (e^{λτ} − 1)/λ u₀ + (e^{λτ} − 1 − λτ)/λ² a; over dt/2
+    ("eh", "gh", "hh") and over dt ("e", "g", "h").
     """
     dt = model.sim_dt
     lam = -model.sigma + 1j * model.omega_d
     eh, ef = np.exp(0.5 * dt * lam), np.exp(dt * lam)
     return {"half_turn": np.exp(0.5j * dt * model.omega), "full_turn": np.exp(1j * dt * model.omega),
             "kx": model.k * model.cos_b, "ky": model.k * model.sin_b,
-            "eh": eh, "gh": (eh - 1.0) / lam, "e": ef, "g": (ef - 1.0) / lam, "h": (ef - 1.0 - lam * dt) / lam**2,
+            "eh": eh, "gh": (eh - 1.0) / lam, "hh": (eh - 1.0 - 0.5 * lam * dt) / lam**2,
+            "e": ef, "g": (ef - 1.0) / lam, "h": (ef - 1.0 - lam * dt) / lam**2,
             "ratio": model.sigma / model.omega_d}
 
 
@@ -121,14 +122,41 @@ def _inside(m: SimModel, p: np.ndarray, tol: float = TABLE_TOL) -> bool:
     return True
 
 
-def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
-    """Interpolate the table at the slow position p into simulation b's cache (xt, sd, ainf, cr, minv, ref).
+def refresh_radiation(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
+    """Interpolate A∞, the memory residues and the mean drift at p into simulation b's cache.
 
-    Trilinear in position: A∞, the memory residues, and the ship's parts of the load (scattered, with the phase of
-    the incident wave at the nearest hull point and e^{−ikd} put back; radiated, with e^{−ikd}), relative to the
-    incident wave at p; the AUH-alone load linear in depth only (it is exact along the horizontal), and each
-    component's depth decay f(z) put back. Above the table's top layer (to ``z_hold``) that layer is held. False,
-    with the cache untouched, if p is outside the table.
+    Sets ainf, cr, minv, dre and ref_rad.
+    Trilinear in position for A∞ and the residues; the ship's share of the mean drift bilinear in x, y and linear
+    over its depth layers (f(z)² divided out). False, with the cache untouched, if p is outside the table.
+    """
+    m = model
+    p = np.array(p, dtype=float)
+    if not _inside(m, p):
+        return False
+    sx, wx = axis_weights(m.xs, p[0])
+    sy, wy = axis_weights(m.ys, p[1])
+    sz, wz = axis_weights(m.zs, min(p[2], m.zs[-1]))
+    w3 = wx[:, None, None] * wy[None, :, None] * wz[None, None, :]
+    c = slice(*state.active[b])
+    if m.drift.shape[0]:
+        sl, wl = axis_weights(m.drift_z, float(p[2]))
+        w3d = wx[:, None, None] * wy[None, :, None] * wl[None, None, :]
+        state.dre[b, c] = np.einsum("ijl,ijlcd->cd", w3d, m.drift[sx, sy, sl][:, :, :, c])
+    state.ainf[b] = np.einsum("ijk,ijkde->de", w3, m.a_inf[sx, sy, sz])
+    residues = np.einsum("ijk,ijkqde->qde", w3, m.rad[sx, sy, sz])  # C_j (J, 6, 6)
+    state.cr[b] = residues.transpose(1, 0, 2).reshape(6, -1)  # cr[d, 6j + e] = C_j[d, e]
+    state.minv[b] = np.linalg.inv(state.mrb[b] + state.ainf[b])
+    state.ref_rad[b] = p
+    return True
+
+
+def refresh_loads(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
+    """Interpolate the loads at p into simulation b's cache (xt, sd, dr, ref); False if p is outside the table.
+
+    Trilinear in position: the ship's parts of the load (scattered, with the phase of the incident wave at the
+    nearest hull point and e^{−ikd} put back; radiated, with e^{−ikd}), relative to the incident wave at p; the
+    AUH-alone load linear in depth only (it is exact along the horizontal), and each component's depth decay f(z)
+    put back (f(z)² on the mean drift). Above the table's top layer (to ``z_hold``) that layer is held.
     """
     m = model
     p = np.array(p, dtype=float)
@@ -151,12 +179,15 @@ def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
     state.xt[b] = 0.0
     state.xt[b, c] = (scattered[:, None] * env_s + outgoing[:, None] * env_o + env_inc) * decay[:, None]
     state.sd[b, c] = np.sqrt(m.omega[c] * k * stokes_decay(k, float(p[2]), m.depth))
-    state.ainf[b] = np.einsum("ijk,ijkde->de", w3, m.a_inf[sx, sy, sz])
-    residues = np.einsum("ijk,ijkqde->qde", w3, m.rad[sx, sy, sz])  # C_j (J, 6, 6)
-    state.cr[b] = residues.transpose(1, 0, 2).reshape(6, -1)  # cr[d, 6j + e] = C_j[d, e]
-    state.minv[b] = np.linalg.inv(state.mrb[b] + state.ainf[b])
+    if m.drift.shape[0]:
+        state.dr[b, c] = state.dre[b, c] * (decay**2)[:, None]
     state.ref[b] = p
     return True
+
+
+def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
+    """Both refreshes at p (:func:`refresh_radiation`, then :func:`refresh_loads`); False if p is outside the table."""
+    return refresh_radiation(model, state, b, p) and refresh_loads(model, state, b, p)
 
 
 # ---------------------------------------------------------------------------------------------- actuators
@@ -185,7 +216,8 @@ def actuate(model: SimModel, act: np.ndarray, cmd: np.ndarray) -> np.ndarray:
 def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dict[str, np.ndarray]) -> np.ndarray:
     """dy/dt (45,) of the rigid-body states y (45,) with the mid-step loads ``held``.
 
-    ``held``: wave load "fw" and memory force "frad" (ship axes, 6), Stokes drift "us" (ship axes, 3), thruster
+    ``held``: wave load "fw", memory force "frad" and mean drift load "fd" (ship axes, 6; the last has no moment
+    about the body's own axis), Stokes drift "us" (ship axes, 3), thruster
     wrench "tau" (body, 6), engine volumes "vol" (2, m³). The slow layer in body axes (Kirchhoff form):
 
         (M_RB + A_b) ν̄̇ = −C_RB(ν̄)ν̄ − C_A(ν̄_r)ν̄_r − D_lin ν̄ − d(ν_w) − g(q̄) + τ,   A_b = Tᵀ A∞ T,
@@ -215,7 +247,8 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
     restoring = np.concatenate([(rho_gv - weight + lift.sum()) * ez,
                                 rho_gv * np.cross([0.0, 0.0, bg], ez)
                                 + np.cross(model.eng_pos, lift[:, None] * ez[None]).sum(axis=0)])
-    force = restoring + held["tau"] - drag - lin @ nu - coriolis
+    mean_drift = np.concatenate([rot.T @ held["fd"][:3], (rot.T @ held["fd"][3:]) * [1.0, 1.0, 0.0]])
+    force = restoring + held["tau"] - drag - lin @ nu - coriolis + mean_drift
     stiff = np.diag([0.0, 0.0, 0.0, rho_gv * bg, rho_gv * bg, 0.0])
     wave = held["fw"] - held["frad"] - lin @ xi_dot - stiff @ xi
     # the seakeeping layer's free DOFs (translation, yaw) hand their low-frequency motion to the manoeuvring
@@ -237,22 +270,25 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
                            xi_l_dot, w_l * w_l * (xi[list(FREE)] - xi_l) - 2.0 * w_l * xi_l_dot, xi_q_dot])
 
 
-def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray,
-              half_turn: np.ndarray, full_turn: np.ndarray, delta: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mid-step wave load (6) and Stokes drift (3), ship axes, and the phasors at the step's end.
+def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, dr: np.ndarray, cos_b: np.ndarray,
+              sin_b: np.ndarray, half_turn: np.ndarray, full_turn: np.ndarray, delta: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The step's wave sums, ship axes, and the phasors at its end.
 
+    Wave load (3, 6: at the step's start, middle and end), mid-step Stokes drift (3) and mean drift load (6).
     ``phasor`` (nc,) complex at the step's start, ``xt`` (nc, 6) the load per unit phasor, ``sd`` (nc,) √(Stokes
-    drift per m²), ``delta`` (nc,) the phase change −k·Δx̄ along the slow path over the step. Newman's slowly
-    varying drift: U_s = Re(W̄ V), W = Σ s_c P_c, V = Σ s_c (cos β_c, sin β_c) P_c.
+    drift per m²), ``dr`` (nc, 6) mean drift load per m², ``delta`` (nc,) the phase change −k·Δx̄ along the slow
+    path over the step. Newman's approximations: the slowly varying drift U_s = Re(W̄ V), W = Σ s_c P_c,
+    V = Σ s_c (cos β_c, sin β_c) P_c; the slowly varying drift load F = Re(D P̄), D = Σ T_c P_c, P = Σ P_c.
     """
     h = 0.5 * delta
     mid = phasor * half_turn * (1.0 - 0.5 * h * h + 1j * h)
     load = (mid @ xt).real
     w_sum, vx, vy = sd @ mid, (sd * cos_b) @ mid, (sd * sin_b) @ mid
     drift = np.array([(np.conj(w_sum) * vx).real, (np.conj(w_sum) * vy).real, 0.0])
+    mean_load = ((mid @ dr) * np.conj(mid.sum())).real
     end = phasor * full_turn * (1.0 - 0.5 * delta**2 + 1j * (delta - delta**3 / 6.0))
-    return load, drift, end
+    return np.stack([(phasor @ xt).real, load, (end @ xt).real]), drift, mean_load, end
 
 
 def total_pose(y: np.ndarray) -> np.ndarray:
@@ -292,7 +328,11 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             break
         moved = float(np.sum((y[XS:XS + 3] - state.ref[b]) ** 2))
         if not moved <= m.refresh_m**2:  # NaN ref: the first step
-            if not refresh(m, state, b, y[XS:XS + 3]):
+            moved_rad = float(np.sum((y[XS:XS + 3] - state.ref_rad[b]) ** 2))
+            if not moved_rad <= m.radiation_refresh_m**2 and not refresh_radiation(m, state, b, y[XS:XS + 3]):
+                status = STATUS_LEFT_TABLE
+                break
+            if not refresh_loads(m, state, b, y[XS:XS + 3]):
                 status = STATUS_LEFT_TABLE
                 break
         if not _inside(m, y[:3] + y[HL + 8:HL + 11], SLOW_MARGIN_M):  # the low-frequency position too, with its margin
@@ -300,20 +340,26 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             break
         tau = actuate(m, act, cmd)
         dx = dt * m.transfer[TR_WS] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
-        fw, us, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], m.cos_b[c], m.sin_b[c],
-                                   pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
-        # the memory at mid-step: z = x_c + i x_s propagated over dt/2 with ξ̇ held
+        fw, us, fd, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], state.dr[b, c], m.cos_b[c],
+                                       m.sin_b[c], pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
+        # RK4 with the loads at its stages' times: the wave load at the start, middle and end; the memory force of
+        # z = x_c + i x_s at the start, then propagated exactly to the middle and the end for ξ̇ linear at ξ̈₀ (k1's)
         xi_dot0 = y[19:25].copy()
         z = (y[RAD0:RAD0 + 6 * nj] + 1j * y[RAD0 + 6 * nj:RAD0 + 12 * nj]).reshape(nj, 6)
-        zm = pg["eh"][:, None] * z + pg["gh"][:, None] * xi_dot0[None]
-        x_mid = zm.real - pg["ratio"][:, None] * zm.imag
-        frad = state.cr[b] @ x_mid.ravel()
-        held = {"fw": fw, "frad": frad, "us": us, "tau": tau, "vol": act[8:10].copy()}
+
+        def memory(zz: np.ndarray) -> np.ndarray:
+            return state.cr[b] @ (zz.real - pg["ratio"][:, None] * zz.imag).ravel()
+
+        held = {"fw": fw[0], "frad": memory(z), "us": us, "fd": fd, "tau": tau, "vol": act[8:10].copy()}
         y0 = y[:N_RIGID].copy()
         k1 = rigid_rhs(m, state, b, y0, held)
-        k2 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k1, held)
-        k3 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k2, held)
-        k4 = rigid_rhs(m, state, b, y0 + dt * k3, held)
+        acc0 = k1[19:25]
+        zm = pg["eh"][:, None] * z + pg["gh"][:, None] * xi_dot0[None] + pg["hh"][:, None] * acc0[None]
+        ze = pg["e"][:, None] * z + pg["g"][:, None] * xi_dot0[None] + pg["h"][:, None] * acc0[None]
+        mid = {**held, "fw": fw[1], "frad": memory(zm)}
+        k2 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k1, mid)
+        k3 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k2, mid)
+        k4 = rigid_rhs(m, state, b, y0 + dt * k3, {**held, "fw": fw[2], "frad": memory(ze)})
         y[:N_RIGID] = y0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         ok = bool(np.all(np.isfinite(y[:N_RIGID])))
         # the memory over the step, exact for ξ̇ linear between the step's ends

@@ -25,8 +25,11 @@ from typing import NamedTuple
 import numpy as np
 
 from hydro.database import HydroDatabase, nearest_passive
+from hydro.drift_model import DriftModel
 from hydro.farfield import depth_factor, rotate_axisymmetric
+from hydro.rao import ExtraDamping
 from hydro.sim.config import SimConfig
+from hydro.sim.meandrift import DriftTable, decay_squared, drift_omegas, node_drift
 from hydro.sim.memory import OMEGA_MAX, MemoryFit, extend_band, fit_memory
 
 
@@ -98,6 +101,9 @@ class NodeTable(NamedTuple):
     cpl: dict[float, np.ndarray]
     """heading → coupling envelope, force per unit ship motion (nx, ny, nz, nω, 6, 6); one array for every heading
     (the coupling does not depend on the wave's heading), held and cached once."""
+    drift: DriftTable | None = None
+    """The ship's share of the free AUH's mean drift loads on the x, y nodes (:mod:`hydro.sim.meandrift`; None:
+    the AUH alone)."""
 
 
 _NODE_TABLES: dict[tuple, NodeTable] = {}
@@ -150,20 +156,32 @@ def node_table(db: HydroDatabase, cfg: SimConfig, start_s: Sequence[float] | np.
         zs = _box_axis(p0[2], tc.half_height_m, tc.spacing_z_m, float(db.alone_z[0]), table_z_top(db))
     else:
         xs, ys, zs = check_table_axes(db, axes)
-    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone)
+    damping = drift_damping(cfg)
+    key = (str(db.path.resolve()), db.cfg.sha256(), xs.tobytes(), ys.tobytes(), zs.tobytes(), heads, alone, damping)
     hit = _NODE_TABLES.get(key)
     if hit is not None:
         return hit
     if cache_dir is not None:
-        hit = load(cache_dir, db, (xs, ys, zs), heads, alone)
+        hit = load(cache_dir, db, (xs, ys, zs), heads, alone, damping)
         if hit is not None:
             _remember(key, hit)
             return hit
     out = _compute_node_table(db, xs, ys, zs, heads, alone, progress)
+    if not alone:
+        out = out._replace(drift=_compute_drift(db, xs, ys, heads, damping, progress))
     _remember(key, out)
     if cache_dir is not None:
-        save(cache_dir, db, (xs, ys, zs), heads, alone, out)
+        save(cache_dir, db, (xs, ys, zs), heads, alone, out, damping)
     return out
+
+
+def drift_damping(cfg: SimConfig) -> ExtraDamping:
+    """The linear damping the AUH's RAO takes in the mean-drift table.
+
+    The seakeeping layer's own: linear terms and roll and pitch as a fraction of critical (the quadratic drag is
+    the slow layer's).
+    """
+    return ExtraDamping(linear=cfg.damping.linear, roll_pitch_ratio=cfg.damping.roll_pitch_damping_ratio)
 
 
 def _remember(key: tuple, table: NodeTable) -> None:
@@ -175,6 +193,7 @@ def _remember(key: tuple, table: NodeTable) -> None:
 NODE_BLOCK = 32
 """Nodes per unit of work when a large table is computed in worker processes."""
 _FORK_DB: list[HydroDatabase] = []
+_FORK_DRIFT: list[DriftModel] = []
 
 
 _FITS: dict[bytes, tuple[np.ndarray, MemoryFit]] = {}
@@ -221,27 +240,83 @@ def _node_block(points: list[np.ndarray], heads: tuple[float, ...], alone: bool)
     return out
 
 
-def _map_node_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], heads: tuple[float, ...], alone: bool):
-    """Yield (block index list, rows) for every block: in forked worker processes when the table is large."""
+def _drift_block(points: list[np.ndarray], heads: tuple[float, ...], damping: ExtraDamping) -> list:
+    """Per point: :func:`hydro.sim.meandrift.node_drift` (None in the hull)."""
+    db, dm = _FORK_DB[0], _FORK_DRIFT[0]
+    alone: dict = {}
+    out: list = []
+    for p in points:
+        try:
+            db.check_position(p)
+        except ValueError:
+            out.append(None)
+            continue
+        out.append(node_drift(db, dm, p, heads, damping, alone))
+    return out
+
+
+def _map_blocks(db: HydroDatabase, blocks: list[list[np.ndarray]], work_per_point: int, fn, *args):
+    """Yield (block index list, rows) of ``fn(block, *args)`` for every block.
+
+    In forked worker processes when the work is large.
+    """
     import os
 
     starts = np.cumsum([0] + [len(b) for b in blocks])
-    work = int(starts[-1]) * max(len(heads), 1)
+    work = int(starts[-1]) * max(work_per_point, 1)
     workers = min(os.cpu_count() or 1, len(blocks))
     _FORK_DB[:] = [db]
     if work < 400 or workers < 2:
         for k, blk in enumerate(blocks):
-            yield list(range(starts[k], starts[k + 1])), _node_block(blk, heads, alone)
+            yield list(range(starts[k], starts[k + 1])), fn(blk, *args)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
     db.materialise()  # the forked workers inherit the derived grids instead of each building them
+    if _FORK_DRIFT:
+        _ = _FORK_DRIFT[0]._near_env
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
-        futures = [pool.submit(_node_block, blk, heads, alone) for blk in blocks]
+        futures = [pool.submit(fn, blk, *args) for blk in blocks]
         for k, fut in enumerate(futures):
             yield list(range(starts[k], starts[k + 1])), fut.result()
+
+
+def _compute_drift(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, heads: tuple[float, ...],
+                   damping: ExtraDamping, progress: bool) -> DriftTable:
+    """The ship's share of the mean drift on the x, y nodes and the multibody grid's depths (f(z)² divided out)."""
+    zd = np.asarray(db.near_axes[2], dtype=float)
+    om = drift_omegas(db)
+    load = {h: np.zeros((len(xs), len(ys), len(zd), len(om), 6)) for h in heads}
+    idx = [(i, j, m) for i in range(len(xs)) for j in range(len(ys)) for m in range(len(zd))
+           if db.blend_weight(float(xs[i]), float(ys[j])) > 0.0]
+    if not idx:
+        return DriftTable(zd, om, {h: single(v) for h, v in load.items()})
+    _FORK_DRIFT[:] = [DriftModel(db)]
+    points = [np.array([xs[i], ys[j], zd[m]]) for i, j, m in idx]
+    blocks = [list(range(k, min(k + 8, len(idx)))) for k in range(0, len(idx), 8)]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(idx), desc="mean-drift table", unit="node")
+    work = len(heads) * len(om)  # mean-drift forms (a few ms each)
+    for block, rows in _map_blocks(db, [[points[n] for n in blk] for blk in blocks], work, _drift_block, heads,
+                                   damping):
+        for n, row in zip(block, rows, strict=True):
+            if bar is not None:
+                bar.update(1)
+            if row is None:
+                continue
+            i, j, m = idx[n]
+            for ih, h in enumerate(heads):
+                load[h][i, j, m] = row[ih]
+    if bar is not None:
+        bar.close()
+    _FORK_DRIFT.clear()
+    f2 = np.stack([decay_squared(db, om, float(z)) for z in zd])  # (nz, nω)
+    return DriftTable(zd, om, {h: single(v / f2[None, None, :, :, None]) for h, v in load.items()})
 
 
 def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, heads: tuple[float, ...],
@@ -263,7 +338,8 @@ def _compute_node_table(db: HydroDatabase, xs: np.ndarray, ys: np.ndarray, zs: n
         bar = tqdm(total=len(idx) * len(heads), desc="coefficient table", unit="node")
     points = [np.array([xs[i], ys[j], zs[m]]) for i, j, m in idx]
     blocks = [list(range(k, min(k + NODE_BLOCK, len(idx)))) for k in range(0, len(idx), NODE_BLOCK)]
-    for block, rows in _map_node_blocks(db, [[points[n] for n in blk] for blk in blocks], heads, alone):
+    for block, rows in _map_blocks(db, [[points[n] for n in blk] for blk in blocks], len(heads), _node_block,
+                                   heads, alone):
         for n, row in zip(block, rows, strict=True):
             if bar is not None:
                 bar.update(len(heads))
@@ -330,8 +406,8 @@ def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------ disk cache
 LOG = logging.getLogger(__name__)
-SOURCES = ("sim/table.py", "sim/memory.py", "database.py", "farfield.py", "conventions.py", "rao.py", "dbfile.py",
-           "config.py", "interp.py", "motion.py")
+SOURCES = ("sim/table.py", "sim/memory.py", "sim/meandrift.py", "database.py", "farfield.py", "conventions.py",
+           "rao.py", "dbfile.py", "config.py", "interp.py", "motion.py", "drift_model.py", "drift.py")
 """Modules whose code determines a table's values."""
 
 
@@ -349,12 +425,13 @@ def _code_hash() -> str:
     return h.hexdigest()
 
 
-def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...], alone: bool) -> str:
-    """File name of the cache entry of this table."""
+def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...], alone: bool,
+               damping: ExtraDamping | None = None) -> str:
+    """File name of the cache entry of this table (``damping``: the mean-drift table's, :func:`drift_damping`)."""
     st = db.path.stat()
     h = hashlib.sha256()
     for part in (str(db.path.resolve()), str(st.st_size), str(st.st_mtime_ns), db.cfg.sha256(), repr(heads),
-                 repr(alone), _code_hash()):
+                 repr(alone), repr(damping), _code_hash()):
         h.update(part.encode())
     for ax in axes:
         h.update(np.asarray(ax, dtype=float).tobytes())
@@ -362,9 +439,9 @@ def entry_name(db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[flo
 
 
 def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
-         alone: bool) -> NodeTable | None:
+         alone: bool, damping: ExtraDamping | None = None) -> NodeTable | None:
     """The cached table, or ``None`` if there is none (or it cannot be read)."""
-    path = Path(cache_dir) / entry_name(db, axes, heads, alone)
+    path = Path(cache_dir) / entry_name(db, axes, heads, alone, damping)
     if not path.is_file():
         return None
     try:
@@ -376,19 +453,22 @@ def load(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
             per_head = {name: {h: wide(f"{name}_{i}") for i, h in enumerate(heads)}
                         for name in ("inc", "env_s", "env_o")}
             per_head["cpl"] = dict.fromkeys(heads, wide("cpl"))  # one coupling array for every heading
+            drift = None
+            if "drift_z" in f:
+                drift = DriftTable(f["drift_z"], f["drift_omega"], {h: wide(f"drift_{i}") for i, h in enumerate(heads)})
             return NodeTable(f["xs"], f["ys"], f["zs"], wide("a_inf"), wide("rad"), f["sigma"], f["omc"],
-                             per_head["inc"], per_head["env_s"], per_head["env_o"], per_head["cpl"])
+                             per_head["inc"], per_head["env_s"], per_head["env_o"], per_head["cpl"], drift)
     except (OSError, KeyError, ValueError) as exc:
         LOG.warning("ignoring the unreadable coefficient-table cache %s (%s); recomputing it", path, exc)
         return None
 
 
 def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...], heads: tuple[float, ...],
-         alone: bool, table: NodeTable) -> Path:
+         alone: bool, table: NodeTable, damping: ExtraDamping | None = None) -> Path:
     """Write ``table`` atomically into ``cache_dir``; returns its path."""
     d = Path(cache_dir)
     d.mkdir(parents=True, exist_ok=True)
-    path = d / entry_name(db, axes, heads, alone)
+    path = d / entry_name(db, axes, heads, alone, damping)
     def narrow(a: np.ndarray) -> np.ndarray:  # the table holds single precision (single): stored as such
         return np.asarray(a, dtype=np.complex64 if np.iscomplexobj(a) else np.float32)
 
@@ -398,6 +478,10 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
         for i, h in enumerate(heads):
             arrays[f"{name}_{i}"] = narrow(getattr(table, name)[h])
     arrays["cpl"] = narrow(table.cpl[heads[0]])  # one array for every heading (NodeTable.cpl): written once
+    if table.drift is not None:
+        arrays["drift_z"], arrays["drift_omega"] = table.drift.z, table.drift.omega
+        for i, h in enumerate(heads):
+            arrays[f"drift_{i}"] = narrow(table.drift.load[h])
     fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
     try:
         with os.fdopen(fd, "wb") as f:

@@ -13,8 +13,8 @@ from hydro.constants import wavenumber
 from hydro.seastate import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import kinematics as kin
+from hydro.sim import lookup, table
 from hydro.sim import model as SM
-from hydro.sim import table
 from hydro.sim.config import DampingConfig, SimConfig, TableConfig
 from hydro.sim.lookup import invert6
 from tests.hydro.decay import decay_period_and_ratio, roll_natural_frequency
@@ -35,14 +35,14 @@ def _table_load(model, p):
     """The wave load per component the kernel interpolates at p (its refresh), relative to the incident wave there."""
     nc = len(model.omega)
     s = SM.blank_state(model, np.ones((1, nc)), np.zeros((1, nc)), np.asarray(p, dtype=float)[None])
-    assert K.refresh(model, s, 0, np.asarray(p, dtype=float), np.empty((2, nc), dtype=complex), np.empty((6, 12)))
+    assert lookup.refresh(model, s, 0, np.asarray(p, dtype=float), np.empty((2, nc), dtype=complex), np.empty((6, 12)))
     return s.xt[0]
 
 
-def _run(model, sea, start, duration, *, cmd=None, record_dt=0.02, **kw):
+def _run(model, sea, start, duration, *, cmd=None, record_dt=None, **kw):
     s = SM.initial_state(model, sea.amplitude[None], sea.phase[None], np.asarray(start, dtype=float)[None], **kw)
     c = np.zeros(K.N_COMMANDS) if cmd is None else np.asarray(cmd, dtype=float)
-    return SM.run(model, s, c, duration, record_dt)[0]
+    return SM.run(model, s, c, duration, model.sim_dt if record_dt is None else record_dt)[0]
 
 
 @pytest.mark.parametrize("zeta", [0.0, 0.05])
@@ -92,9 +92,9 @@ def test_thrusters_lag_saturate_and_push(default_db):
     cmd = np.zeros(K.N_COMMANDS)
     cmd[:4] = 1e4 * surge
     s = SM.initial_state(model, np.zeros((1, 1)), np.zeros((1, 1)), np.array([pos]))
-    SM.run(model, s, cmd, 0.2, 0.02)  # one time constant
+    SM.run(model, s, cmd, 0.2, model.sim_dt)  # one time constant
     assert s.act[0, :4] == pytest.approx(tmax * (1 - math.exp(-1.0)) * surge, rel=1e-9)
-    SM.run(model, s, cmd, 4.0, 0.02)
+    SM.run(model, s, cmd, 4.0, model.sim_dt)
     assert s.act[0, :4] == pytest.approx(tmax * surge, rel=1e-8)
     # slowly: faster than ~0.4 m/s the disc's Munk moment (A33 − A11) u w overcomes its pitch restoring
     thrust = 4.0

@@ -40,7 +40,7 @@ def _shaken(default_db, **cfg_kw):
     xi = []
     for _ in range(3000):
         cmd[0, :4] = 15.0 * math.sin(w * s.t[0])
-        K.advance(model, s, cmd, 5, 0, rec, eta, 0)
+        K.advance(model, s, cmd, round(0.1 / model.sim_dt), 0, rec, eta, 0)
         if s.status[0] != K.STATUS_OK:
             break
         xi.append(s.y[0, 13:16].copy())
@@ -75,7 +75,7 @@ def test_the_seakeeping_reference_is_the_slow_position_at_constant_velocity(defa
                          nu0=np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0]))
     rec, eta = np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
     for _ in range(60):
-        K.advance(model, s, np.zeros((1, K.N_COMMANDS)), 50, 0, rec, eta, 0)
+        K.advance(model, s, np.zeros((1, K.N_COMMANDS)), round(1.0 / model.sim_dt), 0, rec, eta, 0)
         assert np.abs(s.y[0, K.XS:K.XS + 3] - s.y[0, :3]).max() < 1e-9
     assert np.linalg.norm(s.y[0, :2] - pos[:2]) == pytest.approx(18.0, rel=1e-3)
 
@@ -93,7 +93,7 @@ def test_the_hand_over_empties_the_seakeeping_layer_and_keeps_the_total_position
     s.y[0, K.HL:K.HL + 3] = offset  # the low-pass starts on it
     total0 = s.y[0, :3] + s.y[0, 13:16]
     rec, eta = np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
-    K.advance(model, s, np.zeros((1, K.N_COMMANDS)), 30000, 0, rec, eta, 0)
+    K.advance(model, s, np.zeros((1, K.N_COMMANDS)), round(600.0 / model.sim_dt), 0, rec, eta, 0)
     assert s.status[0] == K.STATUS_OK
     y = s.y[0]
     assert np.abs(y[13:16]).max() < 0.02 * 0.2

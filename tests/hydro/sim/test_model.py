@@ -42,7 +42,7 @@ def test_regular_wave_runs_on_the_frequency_domain_rao_from_the_start(default_db
     h, a = math.radians(heading_deg), 0.01
     sea = _regular(omega, h, a)
     model = SM.build_model(default_db, LINEAR, sea, pos)
-    res = SM.run(model, _start(model, sea, pos), np.zeros(K.N_COMMANDS), 60.0, 0.02)[0]
+    res = SM.run(model, _start(model, sea, pos), np.zeros(K.N_COMMANDS), 60.0, model.sim_dt)[0]
     assert res.status == K.STATUS_OK
     x = res.pose - np.concatenate([pos, [0.0, 0.0, 0.0]])
     got = td.steady_amplitude(res.t_s, x, omega, 0.0)
@@ -55,7 +55,8 @@ def test_regular_wave_runs_on_the_frequency_domain_rao_from_the_start(default_db
                 assert abs(g) == pytest.approx(abs(w_), rel=0.01)
                 assert np.degrees(abs(np.angle(g / w_))) < 2.0
     # and the first 10 s already hold that amplitude (a start-up transient would beat against it)
-    early = td.steady_amplitude(res.t_s[:501], x[:501], omega, 0.0)
+    first = res.t_s <= 10.0 + 1e-9
+    early = td.steady_amplitude(res.t_s[first], x[first], omega, 0.0)
     big = np.abs(got) >= 0.1 * np.abs(got).max()
     assert np.abs(early[big] / got[big] - 1.0).max() < 0.01
 
@@ -65,17 +66,52 @@ def test_regular_wave_runs_on_the_frequency_domain_rao_from_the_start(default_db
 def test_a_free_auh_in_a_pm_sea_neither_spins_nor_sinks(default_db, pos, heading_deg):
     """No moment about a body of revolution's own axis: mean yaw rate < 1e-4 rad/s over 600 s; no mean vertical
     drift beyond 0.2 m (the default drag and damping; far out and beside the hull, the waves running along it or
-    away from it: it drifts with them, by its Stokes drift)."""
+    away from it: it drifts with them, by its Stokes drift), the ship's mean drift load left out (next test)."""
     sea = synthesise("pm", 0.8, 6.0, seed=3, n_components=60, omega_min_rad_s=0.3,
                      omega_max_rad_s=3.4, heading=math.radians(heading_deg))
     cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5,
                                       refresh_m=0.01), wave_ramp_s=0.0)
     model = SM.build_model(default_db, cfg, sea, pos)
+    # beside the hull the ship's mean drift load has a vertical part (a few mN), which a neutrally buoyant body
+    # with no vertical restoring follows: without it the free AUH must not drift; with it, see the test below
+    model = model._replace(drift=np.zeros_like(model.drift))
     res = SM.run(model, _start(model, sea, pos), np.zeros(K.N_COMMANDS), 600.0, 0.1)[0]
     assert res.status == K.STATUS_OK
     yaw = np.unwrap(res.pose[:, 5])
     assert abs(yaw[-1] - yaw[0]) / 600.0 < 1e-4
     assert abs(np.mean(res.pose[-600:, 2]) - np.mean(res.pose[:600, 2])) < 0.2
+
+
+@pytest.mark.parametrize("heading_deg", [0.0, 225.0])
+def test_a_free_auh_beside_the_hull_sinks_or_rises_as_its_mean_drift_load_says(default_db, heading_deg):
+    """Beside the hull the ship's mean drift load is on: the free AUH still does not spin (< 1e-4 rad/s), and its
+    vertical drift over 600 s is what its mean vertical load gives a body of mass M = M_RB + A∞ against its heave
+    drag q: M z̈ = F̄(z) − q|ż|ż, F̄(z) = Σ_c a_c² T_c e^{2k_c(z − z₀)} (the Newman sum's mean from the table at the
+    start, carried down by the waves' decay), solved here by explicit Euler, within 30 % (the AUH also drifts a few
+    metres along and off the hull, where T differs)."""
+    pos = (3.0, -2.4, -2.0)
+    sea = synthesise("pm", 0.8, 6.0, seed=3, n_components=60, omega_min_rad_s=0.3,
+                     omega_max_rad_s=3.4, heading=math.radians(heading_deg))
+    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5,
+                                      refresh_m=0.01), wave_ramp_s=0.0)
+    model = SM.build_model(default_db, cfg, sea, pos)
+    s = _start(model, sea, pos)
+    a2t = s.amp[0] ** 2 * s.dr[0, :, 2]
+    mass, q = float(s.mrb[0, 2, 2] + s.ainf[0, 2, 2]), float(model.quad[2])
+    res = SM.run(model, s, np.zeros(K.N_COMMANDS), 600.0, 0.1)[0]
+    assert res.status == K.STATUS_OK
+    yaw = np.unwrap(res.pose[:, 5])
+    assert abs(yaw[-1] - yaw[0]) / 600.0 < 1e-4
+    got = np.mean(res.pose[-600:, 2]) - np.mean(res.pose[:600, 2])  # 60 s means, 540 s apart
+    z, v, h, zs = 0.0, 0.0, 0.05, []
+    for _ in range(12000):
+        v += h * (float(np.sum(a2t * np.exp(2.0 * model.k * z))) - q * abs(v) * v) / mass
+        z += h * v
+        zs.append(z)
+    zs = np.array(zs)
+    want = zs[-1200:].mean() - zs[:1200].mean()
+    assert abs(want) > 0.2  # a drift the no-drift bound above would refuse
+    assert got == pytest.approx(want, rel=0.30)
 
 
 def test_munk_moment_of_a_pitched_auh_moving_through_calm_water(default_db):
@@ -117,7 +153,7 @@ def test_energy_is_kept_in_calm_water_without_damping(default_db):
 
     e0 = energy(s.y[0])
     rec = np.zeros((1, 1, K.N_POSE))
-    K.advance(model, s, np.zeros((1, K.N_COMMANDS)), 3000, 0, rec, np.zeros((1, 1)), 0)
+    K.advance(model, s, np.zeros((1, K.N_COMMANDS)), round(60.0 / model.sim_dt), 0, rec, np.zeros((1, 1)), 0)
     assert s.status[0] == K.STATUS_OK
     assert abs(energy(s.y[0]) / e0 - 1.0) < 1e-4
     assert abs(s.y[0, 12]) > 0.2  # it really spun

@@ -36,9 +36,11 @@ def _pm(heading_deg, seed, n=30):
 def models(default_db):
     """Models reused by every case: beside the hull (calm water, and in a current), and far out alone."""
     sea = _pm(225.0, seed=3)
-    hull = SM.build_model(default_db, SimConfig(table=SMALL), sea, HULL)
-    cur_cfg = SimConfig(table=SMALL, current=CurrentConfig(speed_m_s=0.3, direction_deg=30.0))
-    current = SM.build_model(default_db, cur_cfg, sea, HULL)._replace(refresh_m=0.002)  # many refreshes
+    # at 0.02 s steps: the command sequences below are timed in steps (a truth of the code, not of the step size)
+    hull = SM.build_model(default_db, SimConfig(table=SMALL, sim_dt_s=0.02), sea, HULL)
+    cur_cfg = SimConfig(table=SMALL, current=CurrentConfig(speed_m_s=0.3, direction_deg=30.0), sim_dt_s=0.02)
+    current = SM.build_model(default_db, cur_cfg, sea, HULL)._replace(refresh_m=0.002,
+                                                                      radiation_refresh_m=0.006)  # many refreshes
     # and the seakeeping reference held within 0.1 mm of x̄ + ξ_Q: its clip (stages and phasors moved back) every step
     transfer = current.transfer.copy()
     transfer[K.TR_RS] = 1e-4
@@ -46,7 +48,7 @@ def models(default_db):
     swell, wind = _pm(0.0, seed=5, n=12), _pm(135.0, seed=6, n=18)  # two headings: both parts of Newman's drift
     bimodal = SeaState(*(np.concatenate([getattr(swell, f), getattr(wind, f)])
                          for f in ("omega", "k", "amplitude", "phase", "heading")))
-    alone = SM.build_model(default_db, SimConfig(table=SMALL), bimodal, FAR, alone=True)
+    alone = SM.build_model(default_db, SimConfig(table=SMALL, sim_dt_s=0.02), bimodal, FAR, alone=True)
     return {"hull": (hull, sea), "current": (current, sea), "alone": (alone, bimodal)}
 
 
@@ -124,9 +126,9 @@ def test_the_twins_table_look_up_is_the_kernels(models):
             p = np.array(p)
             ks = SM.blank_state(m, sea.amplitude[None], sea.phase[None], p[None])
             ts = _copy(ks)
-            inside = K.refresh(m, ks, 0, p, np.empty((2, nc), dtype=complex), np.empty((6, 12)))
+            inside = lookup.refresh(m, ks, 0, p, np.empty((2, nc), dtype=complex), np.empty((6, 12)))
             assert R.refresh(m, ts, 0, p) == inside
-            for name in ("xt", "sd", "ainf", "cr", "minv", "ref"):
+            for name in ("xt", "sd", "dr", "dre", "ainf", "cr", "minv", "ref", "ref_rad"):
                 got, want = getattr(ts, name), getattr(ks, name)
                 if inside:
                     assert _rel(got, want) < 1e-13, (p, name)

@@ -17,8 +17,15 @@ def test_a_cached_table_loads_equal_and_a_corrupt_one_is_recomputed(default_db, 
     files = list(tmp_path.glob("table-*.npz"))
     assert len(files) == 1
     V._NODE_TABLES.clear()
-    loaded = tablecache.load(tmp_path, default_db, AXES, tuple(heads), False)
+    damping = V.drift_damping(SimConfig())
+    assert tablecache.load(tmp_path, default_db, AXES, tuple(heads), False) is None  # keyed by the drift's damping
+    loaded = tablecache.load(tmp_path, default_db, AXES, tuple(heads), False, damping)
     assert loaded is not None
+    assert made.drift is not None and loaded.drift is not None
+    assert np.array_equal(loaded.drift.z, made.drift.z) and np.array_equal(loaded.drift.omega, made.drift.omega)
+    for h in heads:
+        assert np.array_equal(loaded.drift.load[h], made.drift.load[h])
+        assert np.abs(made.drift.load[h]).max() > 0.0  # beside the hull the ship adds to the drift
     for name in ("xs", "ys", "zs", "a_inf", "rad", "sigma", "omc"):
         assert np.array_equal(getattr(loaded, name), getattr(made, name))
     for name in ("inc", "env_s", "env_o", "cpl"):
@@ -31,7 +38,7 @@ def test_a_cached_table_loads_equal_and_a_corrupt_one_is_recomputed(default_db, 
     files[0].write_bytes(b"not a zip file")
     again = V.node_table(default_db, SimConfig(), None, heads, axes=AXES, cache_dir=tmp_path)
     assert np.array_equal(again.rad, made.rad)
-    assert tablecache.load(tmp_path, default_db, AXES, tuple(heads), False) is not None  # rewritten
+    assert tablecache.load(tmp_path, default_db, AXES, tuple(heads), False, damping) is not None  # rewritten
 
 
 def test_the_cache_key_follows_the_axes_and_headings(default_db):

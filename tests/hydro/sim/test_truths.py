@@ -162,7 +162,7 @@ def test_the_applied_wave_load_is_that_of_the_auhs_own_position(default_db):
 
     for _ in range(8):
         for _ in range(6):  # 3 s, the slow velocity and attitude held (the near hull's A∞ would turn it slowly)
-            K.advance(model, s, cmd, 25, 0, rec, eta, 0)
+            K.advance(model, s, cmd, round(0.5 / model.sim_dt), 0, rec, eta, 0)
             assert s.status[0] == K.STATUS_OK
             s.y[0, 3:7] = (1.0, 0.0, 0.0, 0.0)
             s.y[0, 7:13] = (u_speed, 0.0, 0.0, 0.0, 0.0, 0.0)
