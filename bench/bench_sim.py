@@ -1,6 +1,6 @@
-"""Benchmark: the two-layer AUH kernel (hydro.sim) at sim_dt = 0.02 s with 200 wave components.
+"""Benchmark: the two-layer AUH kernel (hydro.sim) at the default sim_dt (0.05 s) with 200 wave components.
 
-    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120] [--profile]
+    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120] [--sim-dt-s 0.05] [--profile]
 
 An uncontrolled AUH at the recovery station (3, −2.4, −2) m in a P–M sea (Hs 1 m, Tp 6 s, following),
 every simulation of a batch with its own random phases on one coefficient table (as the environment
@@ -8,8 +8,10 @@ runs them). Prints physics steps per second and the real-time factor (simulated 
 second), best of ``--repeat`` runs, against the targets of issue 15: one AUH ≥ 3,000×; a batch ≥ 20,000× in
 aggregate. A simulation that stops early (it left the table) would flatter the figures, so the script
 refuses to report if any did. Starting each simulation on its steady state (the frequency-domain solve of every
-component) is timed apart. ``--profile`` also splits a step's cost: 24 against 200 components (the wave pass),
-the coefficients refreshed every 1 cm against every step (the refresh), 64 simulations on both cores.
+component) is timed apart. Gymnasium's Pendulum-v1 is timed just before each measurement: this machine's speed
+drifts by up to 2× within minutes, and a figure means little without it. ``--profile`` also splits a step's
+cost: 24 against 200 components (the wave pass), the loads refreshed every 1 cm against every step, A∞ and the
+memory too (the refreshes), 64 simulations on both cores.
 """
 
 from __future__ import annotations
@@ -20,7 +22,6 @@ import time
 
 import numpy as np
 
-SIM_DT = 0.02
 TARGET_ONE, TARGET_BATCH = 3000.0, 20000.0
 START = (3.0, -2.4, -2.0)
 
@@ -30,6 +31,7 @@ def main() -> None:
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 64, 1024])
     ap.add_argument("--duration-s", type=float, default=120.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--sim-dt-s", type=float, default=None, help="physics step (default: the SimConfig default)")
     ap.add_argument("--profile", action="store_true", help="also split a step's cost (wave pass, refresh)")
     args = ap.parse_args()
 
@@ -42,14 +44,15 @@ def main() -> None:
     db = HydroDatabase("data/hydro/default.nc")
     sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=200, omega_min_rad_s=float(db.omegas[0]),
                      omega_max_rad_s=float(db.omegas[-1]))
-    cfg = SimConfig(sim_dt_s=SIM_DT, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.0))
+    dt = SimConfig().sim_dt_s if args.sim_dt_s is None else args.sim_dt_s
+    cfg = SimConfig(sim_dt_s=dt, ctrl_dt_s=dt, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.0))
     t0 = time.perf_counter()
     model = SM.build_model(db, cfg, sea, START)
     print(f"coefficient table {len(model.xs)}×{len(model.ys)}×{len(model.zs)} nodes built in "
           f"{time.perf_counter() - t0:.1f} s; {len(model.sigma)} memory poles "
-          f"({K.RAD0 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {SIM_DT} s, "
+          f"({K.RAD0 + 12 * len(model.sigma)} states), {len(model.omega)} wave components, sim_dt {dt} s, "
           f"{os.cpu_count()} cores")
-    n = int(round(args.duration_s / SIM_DT))
+    n = int(round(args.duration_s / dt))
     rec, eta = np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
 
     def fresh(nb: int) -> SM.SimState:
@@ -63,21 +66,40 @@ def main() -> None:
     print(f"steady-state start: {1e3 * (time.perf_counter() - t0) / 64:.2f} ms per simulation "
           f"({len(model.omega)} components)")
     for nb in args.batches:
-        best = np.inf
+        best, pend = np.inf, 0.0
         for _ in range(args.repeat):
             s = fresh(nb)
+            yard = pendulum()
             t0 = time.perf_counter()
             K.advance(model, s, np.zeros((nb, K.N_COMMANDS)), n, 0, rec, eta, 0)
-            best = min(best, time.perf_counter() - t0)
+            took = time.perf_counter() - t0
+            if took < best:
+                best, pend = took, yard
             if (s.status != K.STATUS_OK).any() or (s.steps != n).any():
                 raise SystemExit(f"batch {nb}: {(s.status != K.STATUS_OK).sum()} simulations stopped early; "
                                  "enlarge the table")
         rtf = nb * args.duration_s / best
         target = TARGET_ONE if nb == 1 else TARGET_BATCH
         print(f"batch {nb:5d}: {nb * n / best:11.0f} steps/s, {1e6 * best / (nb * n):5.2f} µs/step, "
-              f"real-time factor {rtf:8.0f}× ({rtf / target:.2f} × the {target:.0f}× target)")
+              f"real-time factor {rtf:8.0f}× ({rtf / target:.2f} × the {target:.0f}× target; Pendulum-v1 "
+              f"{pend:,.0f} steps/s just before)")
     if args.profile:
         profile(db, cfg, os.cpu_count() or 1)
+
+
+def pendulum(steps: int = 5000) -> float:
+    """Steps per second of Gymnasium's Pendulum-v1 (gym.make, zero actions): the machine's speed just now."""
+    import gymnasium as gym
+
+    env = gym.make("Pendulum-v1")
+    env.reset(seed=0)
+    a = np.zeros(1, dtype=np.float32)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        env.step(a)
+    rate = steps / (time.perf_counter() - t0)
+    env.close()
+    return rate
 
 
 def profile(db, cfg, cores: int) -> None:  # type: ignore[no-untyped-def]

@@ -271,26 +271,23 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, eng_pos, s_transfer, y, d
         dy[XS_F + d] = wf * (y[XS_F + d - 3] - y[XS_F + d])
 
 
-N_WAVE = 38
+N_WAVE = 26
 """Sums of one wave pass: load at mid-step (6); W = Σ s_c Q_c and V = Σ s_c (cos β_c, sin β_c) Q_c (complex,
 2 + 4), s_c² the Stokes drift of component c per m² of amplitude: U(t) = Re(W̄ V) is Newman's slowly varying
 drift, with mean Σ a_c² s_c² e_c; D = Σ T_c Q_c (complex, 6 × 2) and P = Σ Q_c (complex, 2), T_c the mean drift
 load per m² of component c: F(t) = Re(D P̄) is Newman's slowly varying drift load, with mean Σ a_c² T_c
-(:data:`DRIFT`); the load at the step's start and end (:data:`LOAD0`, :data:`LOAD1`)."""
+(:data:`DRIFT`)."""
 DRIFT = 12
 """Where D starts in the wave pass's sums (then P at DRIFT + 12)."""
-LOAD0, LOAD1 = 26, 32
-"""Where the wave load at the step's start and at its end (6 each) are in the sums, after the mid-step ones: RK4's
-first stage takes the start's, its last the end's."""
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, out):
+def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, mr, mi, out):
     """One sweep over the components: the step's sums (:data:`N_WAVE`) into ``out``; phasors to the step's end.
 
     ``xr``/``xi`` (6, nc): load per unit phasor, real and imaginary; ``sd`` (nc,): √(Stokes drift per m²); ``dr``
-    (6, nc): mean drift load per m² (summed only if ``drift``); ``cb``, ``sb``: heading cosines and sines. The
-    phasor of a component turns by e^{iω dt} in time and by e^{iδ},
+    (6, nc): mean drift load per m² (summed only if ``drift``); ``cb``, ``sb``: heading cosines and sines; ``mr``,
+    ``mi`` (nc,): work arrays (the mid-step phasors). The phasor of a component turns by e^{iω dt} in time and by e^{iδ},
     δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at
     mid-step, 3rd at the end).
     """
@@ -307,7 +304,7 @@ def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx
         qi = p_r * bi + p_i * br
         for d in range(6):
             out[d] += xr[d, c] * qr - xi[d, c] * qi
-            out[LOAD0 + d] += xr[d, c] * p_r - xi[d, c] * p_i
+        mr[c], mi[c] = qr, qi
         wr, wi = sd[c] * qr, sd[c] * qi
         out[6] += wr
         out[7] += wi
@@ -315,20 +312,19 @@ def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx
         out[9] += cb[c] * wi
         out[10] += sb[c] * wr
         out[11] += sb[c] * wi
-        if drift:
+        er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
+        br = fr[c] * er - fi[c] * ei
+        bi = fr[c] * ei + fi[c] * er
+        pr[c] = p_r * br - p_i * bi
+        pi[c] = p_r * bi + p_i * br
+    if drift:  # a loop of its own: a branch in the one above would keep it from vectorising
+        for c in range(pr.shape[0]):
+            qr, qi = mr[c], mi[c]
             for d in range(6):
                 out[DRIFT + 2 * d] += dr[d, c] * qr
                 out[DRIFT + 2 * d + 1] += dr[d, c] * qi
             out[DRIFT + 12] += qr
             out[DRIFT + 13] += qi
-        er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
-        br = fr[c] * er - fi[c] * ei
-        bi = fr[c] * ei + fi[c] * er
-        qr = p_r * br - p_i * bi
-        qi = p_r * bi + p_i * br
-        pr[c], pi[c] = qr, qi
-        for d in range(6):
-            out[LOAD1 + d] += xr[d, c] * qr - xi[d, c] * qi
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -407,7 +403,7 @@ def work_arrays(m):
     """
     nc = m.omega.shape[0]
     n6 = 6 * m.sigma.shape[0]
-    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 4 * nc + 6 + 6 + n6 + 18 + 8 + 24 + 3 + 3 + 6 + N_WORK_SCALARS)
+    ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 6 * nc + 6 + 6 + n6 + 18 + 8 + 24 + 3 + 3 + 6 + N_WORK_SCALARS)
     return ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
@@ -471,6 +467,8 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     fr0, at = _take(ws, at, 6)
     fr1, at = _take(ws, at, 6)
     sd, at = _take(ws, at, nc)
+    mr, at = _take(ws, at, nc)
+    mi, at = _take(ws, at, nc)
     cb, sb = m.cos_b[c0:c1], m.sin_b[c0:c1]
     if not math.isnan(s.ref[b, 0]):
         _unpack(s, b, xr, xi, dr, sd, c0, nc)
@@ -518,7 +516,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         for d in range(3):
             dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
         resync = (nstep + 1) % RESYNC_STEPS == 0
-        _wave_pass(xr, xi, sd, dr, has_drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], sums)
+        _wave_pass(xr, xi, sd, dr, has_drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], mr, mi, sums)
         if has_drift:  # the ship's share of the slowly varying mean drift load (ship axes, Newman's approximation)
             for d in range(6):
                 fd[d] = sums[DRIFT + 2 * d] * sums[DRIFT + 12] + sums[DRIFT + 2 * d + 1] * sums[DRIFT + 13]
@@ -527,18 +525,19 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         uw[0] = sums[6] * sums[8] + sums[7] * sums[9]
         uw[1] = sums[6] * sums[10] + sums[7] * sums[11]
         uw[2] = 0.0
-        # RK4 with the loads at its stages' times: the wave load at the step's start, middle and end (the phasors'
-        # path); the memory force of the states at the start, then propagated exactly to the middle and the end for
-        # ξ̇ linear at its start's rate of change ξ̈₀ (the first stage's)
+        # RK4 with the memory force at its stages' times: of the states at the step's start (the first stage), then
+        # propagated exactly to its middle for ξ̇ linear at the first stage's ξ̈₀ (the second and third), and
+        # extrapolated linearly from the two to its end (the last); the wave load held at its mid-step value
         for d in range(6):
             nun[d] = y[19 + d]
             acc0[d] = 0.0
         _memory(y, nj, one, zero, zero, zero, zero, zero, ratio, nun, acc0, cr, xmid, fr0)
-        _rhs(s, b, minv, ainf, fr0, sums[LOAD0:LOAD0 + 6], uw, fd, tau, vol, m.eng_pos, m.transfer, y, k1, r, wrk)
+        _rhs(s, b, minv, ainf, fr0, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, y, k1, r, wrk)
         for d in range(6):
             acc0[d] = k1[19 + d]
         _memory(y, nj, eh_r, eh_i, gh_r, gh_i, hh_r, hh_i, ratio, nun, acc0, cr, xmid, frad)
-        _memory(y, nj, e_r, e_i, g_r, g_i, h_r, h_i, ratio, nun, acc0, cr, xmid, fr1)
+        for d in range(6):
+            fr1[d] = 2.0 * frad[d] - fr0[d]
         for j in range(N_RIGID):
             tmp[j] = y[j] + 0.5 * dt * k1[j]
         _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k2, r, wrk)
@@ -547,8 +546,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k3, r, wrk)
         for j in range(N_RIGID):
             tmp[j] = y[j] + dt * k3[j]
-        _rhs(s, b, minv, ainf, fr1, sums[LOAD1:LOAD1 + 6], uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k4, r,
-             wrk)
+        _rhs(s, b, minv, ainf, fr1, fw, uw, fd, tau, vol, m.eng_pos, m.transfer, tmp, k4, r, wrk)
         ok = True
         x0, x1 = y[XS], y[XS + 1]
         for j in range(N_RIGID):

@@ -181,10 +181,16 @@ def refresh_loads(m, s, b, p, wc):
                     continue
                 w = wx * wy * wz
                 es, eo = m.env_s[ii, jj, kk], m.env_o[ii, jj, kk]
-                for c in range(c0, c1):
-                    fs, fo = w * rs[c], w * ro[c]
-                    for d in range(6):
-                        xt[c, d] += fs * es[c, d] + fo * eo[c, d]
+                if m.scatter_on[ii, jj, kk]:
+                    for c in range(c0, c1):
+                        fs, fo = w * rs[c], w * ro[c]
+                        for d in range(6):
+                            xt[c, d] += fs * es[c, d] + fo * eo[c, d]
+                else:  # past the multibody grid: the outgoing part only
+                    for c in range(c0, c1):
+                        fo = w * ro[c]
+                        for d in range(6):
+                            xt[c, d] += fo * eo[c, d]
     for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
         if wz == 0.0:
             continue

@@ -57,6 +57,8 @@ class SimModel(NamedTuple):
     """Ship-scattered load envelope, scattered-wave phase removed (nx, ny, nz, nc, 6) complex."""
     env_o: np.ndarray
     """Ship-induced load envelope, outgoing phase e^{−ikd} removed (nx, ny, nz, nc, 6) complex."""
+    scatter_on: np.ndarray
+    """(nx, ny, nz) bool: the node's ``env_s`` is not all zero (past the multibody grid it is: the look-up skips it)."""
     drift: np.ndarray
     """The ship's share of the free AUH's mean drift load per m² of each component's amplitude
     (nx, ny, nzd, nc, 6) ship axes, f(z)² divided out (:mod:`hydro.sim.meandrift`); (0, 0, 0, nc, 6): none."""
@@ -216,6 +218,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         zs=np.ascontiguousarray(nt.zs, dtype=float), z_hold=float(nt.zs[-1]),
         hull=np.array([0.5 * db.cfg.ship.length_m, 0.5 * db.cfg.ship.beam_m]), a_inf=nt.a_inf,
         rad=np.ascontiguousarray(nt.rad), sigma=nt.sigma, omega_d=nt.omc, env_inc=env_inc, env_s=env_s, env_o=env_o,
+        scatter_on=np.ascontiguousarray(np.abs(env_s).reshape(nx, ny, nz, -1).max(axis=-1, initial=0.0) > 0.0),
         drift=np.ascontiguousarray(drift),
         drift_z=np.zeros(0) if nt.drift is None else np.ascontiguousarray(nt.drift.z, dtype=float),
         omega=omega, k=k, cos_b=cos_b, sin_b=sin_b, depth=float(water.depth_m),
