@@ -288,8 +288,8 @@ def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx
     ``xr``/``xi`` (6, nc): load per unit phasor, real and imaginary; ``sd`` (nc,): √(Stokes drift per m²); ``dr``
     (6, nc): mean drift load per m² (summed only if ``drift``); ``cb``, ``sb``: heading cosines and sines; ``mr``,
     ``mi`` (nc,): work arrays (the mid-step phasors). The phasor of a component turns by e^{iω dt} in time and by
-    e^{iδ}, δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd order at
-    mid-step, 3rd at the end).
+    e^{iδ}, δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd
+    order at mid-step, 3rd at the end).
     """
     for d in range(N_WAVE):
         out[d] = 0.0

@@ -273,9 +273,9 @@ def rigid_rhs(model: SimModel, state: SimState, b: int, y: np.ndarray, held: dic
 def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, dr: np.ndarray, cos_b: np.ndarray,
               sin_b: np.ndarray, half_turn: np.ndarray, full_turn: np.ndarray, delta: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The step's wave sums, ship axes, and the phasors at its end.
+    """The step's mid-step wave sums, ship axes, and the phasors at its end.
 
-    Wave load (3, 6: at the step's start, middle and end), mid-step Stokes drift (3) and mean drift load (6).
+    Wave load (6), Stokes drift (3) and mean drift load (6).
     ``phasor`` (nc,) complex at the step's start, ``xt`` (nc, 6) the load per unit phasor, ``sd`` (nc,) √(Stokes
     drift per m²), ``dr`` (nc, 6) mean drift load per m², ``delta`` (nc,) the phase change −k·Δx̄ along the slow
     path over the step. Newman's approximations: the slowly varying drift U_s = Re(W̄ V), W = Σ s_c P_c,
@@ -288,7 +288,7 @@ def wave_sums(phasor: np.ndarray, xt: np.ndarray, sd: np.ndarray, dr: np.ndarray
     drift = np.array([(np.conj(w_sum) * vx).real, (np.conj(w_sum) * vy).real, 0.0])
     mean_load = ((mid @ dr) * np.conj(mid.sum())).real
     end = phasor * full_turn * (1.0 - 0.5 * delta**2 + 1j * (delta - delta**3 / 6.0))
-    return np.stack([(phasor @ xt).real, load, (end @ xt).real]), drift, mean_load, end
+    return load, drift, mean_load, end
 
 
 def total_pose(y: np.ndarray) -> np.ndarray:
@@ -342,24 +342,24 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
         dx = dt * m.transfer[TR_WS] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
         fw, us, fd, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], state.dr[b, c], m.cos_b[c],
                                        m.sin_b[c], pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
-        # RK4 with the loads at its stages' times: the wave load at the start, middle and end; the memory force of
-        # z = x_c + i x_s at the start, then propagated exactly to the middle and the end for ξ̇ linear at ξ̈₀ (k1's)
+        # RK4 with the memory force at its stages' times: of z = x_c + i x_s at the start, then propagated exactly to
+        # the middle for ξ̇ linear at ξ̈₀ (k1's), extrapolated linearly from the two to the end; the wave load at
+        # mid-step
         xi_dot0 = y[19:25].copy()
         z = (y[RAD0:RAD0 + 6 * nj] + 1j * y[RAD0 + 6 * nj:RAD0 + 12 * nj]).reshape(nj, 6)
 
         def memory(zz: np.ndarray) -> np.ndarray:
             return state.cr[b] @ (zz.real - pg["ratio"][:, None] * zz.imag).ravel()
 
-        held = {"fw": fw[0], "frad": memory(z), "us": us, "fd": fd, "tau": tau, "vol": act[8:10].copy()}
+        held = {"fw": fw, "frad": memory(z), "us": us, "fd": fd, "tau": tau, "vol": act[8:10].copy()}
         y0 = y[:N_RIGID].copy()
         k1 = rigid_rhs(m, state, b, y0, held)
         acc0 = k1[19:25]
         zm = pg["eh"][:, None] * z + pg["gh"][:, None] * xi_dot0[None] + pg["hh"][:, None] * acc0[None]
-        ze = pg["e"][:, None] * z + pg["g"][:, None] * xi_dot0[None] + pg["h"][:, None] * acc0[None]
-        mid = {**held, "fw": fw[1], "frad": memory(zm)}
+        mid = {**held, "frad": memory(zm)}
         k2 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k1, mid)
         k3 = rigid_rhs(m, state, b, y0 + 0.5 * dt * k2, mid)
-        k4 = rigid_rhs(m, state, b, y0 + dt * k3, {**held, "fw": fw[2], "frad": memory(ze)})
+        k4 = rigid_rhs(m, state, b, y0 + dt * k3, {**held, "frad": 2.0 * mid["frad"] - held["frad"]})
         y[:N_RIGID] = y0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         ok = bool(np.all(np.isfinite(y[:N_RIGID])))
         # the memory over the step, exact for ξ̇ linear between the step's ends
