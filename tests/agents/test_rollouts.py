@@ -14,7 +14,7 @@ import pytest
 from agents.evaluate import evaluate, load_scenarios
 from agents.policies import policy_factory
 
-MEASURED = {"pid": (1.00, 0.52), "lqr": (1.00, 0.12), "models/ppo_recovery": (0.83, 0.15)}
+MEASURED = {"pid": (1.00, 0.52), "lqr": (1.00, 0.12), "models/ppo_recovery": (1.00, 0.13)}
 SUCCESS_MARGIN, RMS_MARGIN_M = 0.25, 0.15
 
 
