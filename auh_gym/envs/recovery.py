@@ -86,7 +86,8 @@ N single envs seeded ``seed, seed + 1, …``).
   follow the seakeeping reference, the slow position without its wave-frequency part, exact at constant velocity,
   rather than a 30 s low-pass of the CG, and whose free DOFs hand their low-frequency motion to the manoeuvring
   layer; the memory refitted with K̂(0) = 0; drag relative to the water's slow motion, the Stokes drift
-  included). A free AUH no longer spins or sinks; every episode starts on the steady-state wave response of its
+  included; the ship's share of the database's mean drift loads in the manoeuvring layer; 0.05 s physics steps,
+  two per env step). A free AUH no longer spins or sinks; every episode starts on the steady-state wave response of its
   start, so ``wave_ramp_s`` must be 0; the coefficient table takes every other far-grid node. The disc meets its
   Munk pitch instability near 0.42 m/s under control, so the baselines approach at 0.3 m/s. Spaces, rewards and
   episode ends as in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
