@@ -106,6 +106,7 @@ class HydroDatabase:
             raise ValueError(f"{self.path}: alone_omega does not start with the database's omega axis")
         self._alone_cache: dict[tuple[int, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._sb_cache: dict[tuple[int, float], SmallBodyModel] = {}
+        self._weight_cache: dict[tuple[str, float], tuple] = {}
         self.near_axes = [self.ds[a].values.astype(float) for a in ("near_x", "near_y", "near_z")]
         self._heading_map = mirror_heading_map(self.headings)
         self.far_axes = [self.ds["far_x"].values.astype(float), full_axis(self.ds["far_y"].values.astype(float))[0]]
@@ -155,6 +156,14 @@ class HydroDatabase:
 
     def heading_bracket(self, h: float) -> tuple[int, int, float]:
         """Indices of the stored headings on either side of ``h`` (rad) and the weight of the second."""
+        cache = self.__dict__.setdefault("_weight_cache", {})
+        key = ("heading", self.headings.tobytes(), float(h))  # kept per stored heading set and heading
+        hit = cache.get(key)
+        if hit is None:
+            hit = cache[key] = self._heading_bracket(float(h))
+        return hit
+
+    def _heading_bracket(self, h: float) -> tuple[int, int, float]:
         order = np.argsort(self.headings)
         hs = self.headings[order]
         ext = np.concatenate([hs, [hs[0] + 2 * np.pi]])
@@ -168,6 +177,29 @@ class HydroDatabase:
         j0, j1, th = self.heading_bracket(h)
         v = np.moveaxis(np.asarray(values), axis, 0)
         return (1 - th) * v[j0] + th * v[j1]
+
+    def _axis_weights(self, axis: str, value: float) -> tuple:
+        """Interpolation weights on one of the database's horizontal axes at ``value`` (m), kept per position.
+
+        ``axis``: ``near_x``, ``near_y`` (:func:`hermite_weights`), ``flow_x``, ``flow_y``, ``far_x``, ``far_y``
+        (:func:`cubic_weights`), ``near_z`` (:func:`bracket`). The table asks for one position at every stored
+        frequency, so the weights are computed once per position, not once per frequency.
+        """
+        key = (axis, value)
+        hit = self._weight_cache.get(key)
+        if hit is not None:
+            return hit
+        grid, i = axis.split("_")
+        j = "xyz".index(i)
+        if grid == "near":
+            ax = self.near_axes[j]
+            hit = bracket(ax, value) if i == "z" else hermite_weights(ax, value)
+        else:
+            hit = cubic_weights((self._flow_axes if grid == "flow" else self.far_axes)[j], value)
+        if len(self._weight_cache) > 65536:
+            self._weight_cache.clear()
+        self._weight_cache[key] = hit
+        return hit
 
     # --------------------------------------------------------------------------------------- envelopes
     @cached_property
@@ -334,8 +366,7 @@ class HydroDatabase:
         (``"far"``: e^{−ikd} for both).
         """
         fl = self._flow
-        fx, fy = self._flow_axes
-        cx, cy = cubic_weights(fx, x), cubic_weights(fy, y)
+        cx, cy = self._axis_weights("flow_x", float(x)), self._axis_weights("flow_y", float(y))
         sb = self._small_body(iw, float(self.near_axes[2][iz]))
         w = float(self.omegas[iw])
         k = float(self.k[iw])
@@ -352,7 +383,7 @@ class HydroDatabase:
 
         The wave's decay f(z) is put back (with one level, that alone carries the load to z).
         """
-        z0, z1, tz = bracket(self.near_axes[2], p[2])
+        z0, z1, tz = self._axis_weights("near_z", float(p[2]))
         lo = self._flow_loads(iw, float(p[0]), float(p[1]), z0, phase)
         hi = lo if z1 == z0 else self._flow_loads(iw, float(p[0]), float(p[1]), z1, phase)
         f = float(depth_factor(self.k[iw], p[2], self.cfg.water.depth_m))
@@ -432,7 +463,8 @@ class HydroDatabase:
         if model == "near":
             nr = self._near
             xg, yg, zg = self.near_axes
-            cx, cy, bz = hermite_weights(xg, p[0]), hermite_weights(yg, p[1]), [bracket(zg, p[2])]
+            cx, cy = self._axis_weights("near_x", float(p[0])), self._axis_weights("near_y", float(p[1]))
+            bz = [self._axis_weights("near_z", float(p[2]))]
             f = float(depth_factor(k, p[2], self.cfg.water.depth_m))
             sca, rad = self._flow_loads_at(iw, p, "near")
 
@@ -447,7 +479,7 @@ class HydroDatabase:
             sca, rad = self._flow_loads_at(iw, p, "far")
             return a_al, b_al, sca, rad
         fr = self._far
-        cx, cy = cubic_weights(self.far_axes[0], p[0]), cubic_weights(self.far_axes[1], p[1])
+        cx, cy = self._axis_weights("far_x", float(p[0])), self._axis_weights("far_y", float(p[1]))
         scale = float(depth_factor(k, p[2], self.cfg.water.depth_m)
                       / depth_factor(k, self.cfg.far_grid.z_m, self.cfg.water.depth_m))
         sb = self._small_body(iw, p[2])

@@ -270,8 +270,8 @@ def rotate_qtf(q: DriftQTF, theta: float) -> DriftQTF:
     """
     r6 = rotation_about_z(theta)
     rm = r6[:MOTIONS, :MOTIONS]
-    return DriftQTF(r6 @ q.ww, np.einsum("ij,jb,cb->ic", r6, q.wr, rm),
-                    np.einsum("ij,ab,jbc,dc->iad", r6, rm, q.rr, rm))
+    rr = np.tensordot(r6, q.rr, axes=(1, 0))  # (6, M, M): the load index turned, then both motion indices
+    return DriftQTF(r6 @ q.ww, r6 @ q.wr @ rm.T, rm[None] @ rr @ rm.T[None])
 
 
 def body_axes(load_earth: np.ndarray, xi: np.ndarray, first_order: np.ndarray) -> np.ndarray:

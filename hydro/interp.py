@@ -81,8 +81,9 @@ def bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np.
              ) -> np.ndarray:
     """Cubic interpolation of the two leading axes of ``values`` (separable Catmull–Rom)."""
     (ix, wx), (iy, wy) = cx, cy
-    block = values[np.ix_(ix, iy)]
-    return np.tensordot(wx, np.tensordot(wy, block, axes=(0, 1)), axes=(0, 0))
+    block = values[ix[:, None], iy[None, :]]  # (4, 4, ...)
+    w2 = (wx[:, None] * wy[None, :]).reshape(16)
+    return (w2 @ block.reshape(16, -1)).reshape(block.shape[2:])
 
 
 def interp_axis(values: np.ndarray, x: np.ndarray, x_new: np.ndarray, axis: int) -> np.ndarray:

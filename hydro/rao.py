@@ -97,6 +97,12 @@ def _ship_rao(db: HydroDatabase, omega: float, heading: float) -> np.ndarray:
                         a, b + ship_viscous_damping(db), x)
 
 
+@lru_cache(maxsize=16)
+def _auh_matrices(db: HydroDatabase) -> tuple[np.ndarray, np.ndarray]:
+    """The AUH's mass matrix and hydrostatic stiffness (6, 6), read once per database."""
+    return db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values
+
+
 def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: float, *, alone: bool = False,
             damping: ExtraDamping | None = None, model: str = "blend", ship_xi: np.ndarray | None = None,
             coefficients: AUHCoefficients | None = None) -> np.ndarray:
@@ -139,8 +145,8 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
     if any(damping.quadratic):  # drag on the velocity relative to the incident wave's orbital flow
         u[:3] = plane_wave_kinematics(omega, kk, float(pos_s[2]), db.cfg.water.g_m_s2, heading,
                                       db.cfg.water.depth_m)[0] * phase
-    xi = solve_motion(omega, db.ds["auh_mass_matrix"].values, db.ds["auh_hydrostatic_stiffness"].values,
-                      c.added_mass, c.damping + b_extra, rhs,
+    mass, stiffness = _auh_matrices(db)
+    xi = solve_motion(omega, mass, stiffness, c.added_mass, c.damping + b_extra, rhs,
                       np.asarray(damping.quadratic), damping.wave_amplitude_m, u)
     return xi / phase
 

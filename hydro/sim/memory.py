@@ -32,9 +32,11 @@ motion RAO it produces (:func:`hydro.sim.model.steady_response`).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from hydro.config import check_range
 
@@ -100,10 +102,76 @@ def _r2(data: np.ndarray, model: np.ndarray) -> np.ndarray:
         return np.where(ss > 1e-30 * np.max(np.abs(data)) ** 2 + 1e-300, 1.0 - res / ss, 1.0)
 
 
+@njit(cache=True, fastmath=False)
+def _project_psd(c: np.ndarray, out: np.ndarray, a: np.ndarray, v: np.ndarray, tmp: np.ndarray) -> None:
+    """Write into ``out`` the nearest symmetric PSD matrix (Frobenius norm) to the symmetric c (n, n), V max(Λ, 0) Vᵀ.
+
+    The eigen-decomposition by cyclic Jacobi rotations (to the rounding of the largest element), started in the
+    orthonormal basis ``v`` holds on entry (the last call's eigenvectors, in which a slowly changing c is nearly
+    diagonal) and left there with the new eigenvectors: for the 6 × 6 blocks of the fit's iterations several times
+    faster than a LAPACK call per matrix, and as accurate.
+    """
+    n = c.shape[0]
+    for i in range(n):  # a = vᵀ c v
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += c[i, k] * v[k, j]
+            tmp[i, j] = acc
+    for i in range(n):
+        for j in range(i, n):
+            acc = 0.0
+            for k in range(n):
+                acc += v[k, i] * tmp[k, j]
+            a[i, j] = acc
+            a[j, i] = acc
+    for _sweep in range(60):
+        off, tot = 0.0, 0.0
+        for i in range(n):
+            tot += a[i, i] * a[i, i]
+            for j in range(i + 1, n):
+                off += a[i, j] * a[i, j]
+        if off <= 1e-26 * tot or off == 0.0:
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = a[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (a[q, q] - a[p, p]) / (2.0 * apq)
+                t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                cs = 1.0 / math.sqrt(t * t + 1.0)
+                sn = t * cs
+                for k in range(n):  # columns p, q of A (and rows, by symmetry)
+                    akp, akq = a[k, p], a[k, q]
+                    a[k, p] = cs * akp - sn * akq
+                    a[k, q] = sn * akp + cs * akq
+                for k in range(n):
+                    apk, aqk = a[p, k], a[q, k]
+                    a[p, k] = cs * apk - sn * aqk
+                    a[q, k] = sn * apk + cs * aqk
+                for k in range(n):
+                    vkp, vkq = v[k, p], v[k, q]
+                    v[k, p] = cs * vkp - sn * vkq
+                    v[k, q] = sn * vkp + cs * vkq
+    for i in range(n):
+        for j in range(i, n):
+            acc = 0.0
+            for k in range(n):
+                lam = a[k, k]
+                if lam > 0.0:
+                    acc += v[i, k] * lam * v[j, k]
+            out[i, j] = acc
+            out[j, i] = acc
+
+
 def _nearest_psd(c: np.ndarray) -> np.ndarray:
     """The nearest symmetric positive semi-definite matrix (Frobenius norm) to the symmetric part of c."""
-    w, v = np.linalg.eigh(0.5 * (c + c.T))
-    return (v * np.clip(w, 0.0, None)) @ v.T
+    n = c.shape[0]
+    out = np.empty((n, n))
+    _project_psd(np.ascontiguousarray(0.5 * (c + c.T), dtype=float), out, np.empty((n, n)), np.eye(n),
+                 np.empty((n, n)))
+    return out
 
 
 ADDED_MASS_WEIGHT = 0.3
@@ -120,15 +188,65 @@ def _psd_least_squares(design: np.ndarray, target: np.ndarray) -> np.ndarray:
     g = design.T @ design  # (J, J)
     rhs = np.einsum("rj,rab->jab", design, 0.5 * (target + np.swapaxes(target, 1, 2)))
     step = 1.0 / max(float(np.linalg.eigvalsh(g)[-1]), 1e-300)
+    return _fista(np.ascontiguousarray(g), np.ascontiguousarray(rhs), step, FIT_ITERATIONS)
+
+
+@njit(cache=True, fastmath=False)
+def _positive_definite(c: np.ndarray, low: np.ndarray) -> bool:
+    """Whether the symmetric c (n, n) is positive definite: its Cholesky factor (into ``low``) exists."""
+    n = c.shape[0]
+    for j in range(n):
+        d = c[j, j]
+        for k in range(j):
+            d -= low[j, k] * low[j, k]
+        if not d > 0.0:
+            return False
+        low[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            e = c[i, j]
+            for k in range(j):
+                e -= low[i, k] * low[j, k]
+            low[i, j] = e / low[j, j]
+    return True
+
+
+@njit(cache=True, fastmath=False)
+def _fista(g: np.ndarray, rhs: np.ndarray, step: float, iterations: int) -> np.ndarray:
+    """FISTA on ½‖·‖² with gradient g C − rhs (J, n, n), each C_j projected onto the PSD cone (:func:`_project_psd`)."""
+    nj, n = rhs.shape[0], rhs.shape[1]
     c = np.zeros_like(rhs)
-    yk, tk = c.copy(), 1.0
-    for _ in range(FIT_ITERATIONS):
-        grad = np.einsum("jk,kab->jab", g, yk) - rhs
-        ev, vec = np.linalg.eigh(yk - step * grad)
-        c_new = np.einsum("jak,jk,jbk->jab", vec, np.clip(ev, 0.0, None), vec)
-        t_new = 0.5 * (1.0 + np.sqrt(1.0 + 4.0 * tk * tk))
-        yk = c_new + ((tk - 1.0) / t_new) * (c_new - c)
-        c, tk = c_new, t_new
+    c_new = np.zeros_like(rhs)
+    yk = np.zeros_like(rhs)
+    trial = np.empty((n, n))
+    a, tmp = np.empty((n, n)), np.empty((n, n))
+    basis = np.zeros((nj, n, n))  # per C_j: the eigenvectors of its last projection (Jacobi's start)
+    for j in range(nj):
+        for p in range(n):
+            basis[j, p, p] = 1.0
+    tk = 1.0
+    for _ in range(iterations):
+        for j in range(nj):
+            for p in range(n):
+                for q in range(p, n):
+                    grad = -rhs[j, p, q]
+                    for k in range(nj):
+                        grad += g[j, k] * yk[k, p, q]
+                    trial[p, q] = yk[j, p, q] - step * grad
+                    trial[q, p] = trial[p, q]
+            if _positive_definite(trial, a):  # inside the cone: the projection is the matrix itself
+                for p in range(n):
+                    for q in range(n):
+                        c_new[j, p, q] = trial[p, q]
+            else:
+                _project_psd(trial, c_new[j], a, basis[j], tmp)
+        t_new = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * tk * tk))
+        mom = (tk - 1.0) / t_new
+        for j in range(nj):
+            for p in range(n):
+                for q in range(n):
+                    yk[j, p, q] = c_new[j, p, q] + mom * (c_new[j, p, q] - c[j, p, q])
+                    c[j, p, q] = c_new[j, p, q]
+        tk = t_new
     return c
 
 

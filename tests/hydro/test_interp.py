@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hydro.interp import cubic_weights, hermite_axis, hermite_weights
+from hydro.interp import bicubic, cubic_weights, hermite_axis, hermite_weights
 
 
 def _apply(axis, value, weights):
@@ -50,3 +50,19 @@ def test_hermite_axis_matches_the_weights_and_converges():
 def test_hermite_weights_on_a_single_node_axis():
     idx, w = hermite_weights(np.array([-2.0]), -2.0)
     assert np.dot(w, np.array([7.0])[idx]) == pytest.approx(7.0)
+
+
+def test_bicubic_reproduces_a_product_of_quadratics_with_trailing_axes():
+    """Separable Catmull–Rom is exact for a product of quadratics in x and y, for each trailing value alike."""
+    x, y = np.linspace(-2.0, 3.0, 11), np.linspace(0.0, 4.0, 9)
+    scale = np.array([[1.0, -2.0, 0.5], [3.0 + 1j, 0.0, -1j]])  # trailing axes (2, 3), complex
+
+    def f(xx, yy):
+        return (1.0 + xx - 0.3 * xx**2) * (2.0 - yy + 0.5 * yy**2)
+
+    values = f(x[:, None], y[None, :])[:, :, None, None] * scale[None, None]
+    for px, py in ((0.37, 1.61), (-1.2, 2.9), (2.1, 0.8)):
+        got = bicubic(values, cubic_weights(x, px), cubic_weights(y, py))
+        assert got.shape == scale.shape
+        assert np.allclose(got, f(px, py) * scale, rtol=1e-12, atol=1e-12)
+    assert np.ndim(bicubic(values[:, :, 0, 0], cubic_weights(x, 0.37), cubic_weights(y, 1.61))) == 0

@@ -83,3 +83,54 @@ def test_the_time_domain_kernel_is_the_fitted_frequency_response():
     # and its integral over all time (the zero-frequency value) vanishes
     total, _ = integrate.quad(lambda t: M.memory_kernel(fit, np.array([t]))[0, 0, 0], 0, 200, limit=800)
     assert abs(total) < 1e-9
+
+
+def _eigh_projection(c):
+    """The nearest PSD matrix by LAPACK's eigen-decomposition (an implementation independent of the fit's)."""
+    w, v = np.linalg.eigh(0.5 * (c + c.T))
+    return (v * np.clip(w, 0.0, None)) @ v.T
+
+
+def test_psd_projection_is_the_eigen_clipped_matrix():
+    rng = np.random.default_rng(3)
+    cases = []
+    for _ in range(20):
+        x = rng.normal(size=(6, 6))
+        cases.append(x + x.T)  # indefinite
+    g = rng.normal(size=(6, 3))
+    cases.append(g @ g.T)  # rank 3, on the cone's boundary
+    cases.append(-(g @ g.T))  # negative semi-definite: projects to zero
+    cases.append(np.diag([1e4, 1e-4, 0.0, -1e-8, 3.0, 3.0]))  # scales far apart, a repeated eigenvalue
+    for c in cases:
+        ref = _eigh_projection(c)
+        out = M._nearest_psd(c)
+        assert np.abs(out - ref).max() < 1e-12 * max(1.0, np.abs(c).max())
+        assert np.allclose(out, out.T, atol=0.0)
+        assert np.linalg.eigvalsh(out).min() > -1e-12 * max(1.0, np.abs(c).max())
+
+
+def test_constrained_least_squares_is_optimal():
+    """The fit's solver against the optimality of a projected-gradient fixed point, checked with LAPACK's projection.
+
+    At the constrained minimum C*, C* = P(C* − t ∇) for any step t: one more projected-gradient step, done with an
+    independent projection, does not move it (to the solver's convergence).
+    """
+    rng = np.random.default_rng(5)
+    design = rng.normal(size=(40, 4))
+    target = rng.normal(size=(40, 6, 6))
+    c = M._psd_least_squares(design, target)
+    g = design.T @ design
+    rhs = np.einsum("rj,rab->jab", design, 0.5 * (target + np.swapaxes(target, 1, 2)))
+    grad = np.einsum("jk,kab->jab", g, c) - rhs
+    t = 1.0 / np.linalg.eigvalsh(g)[-1]
+    moved = np.array([_eigh_projection(c[j] - t * grad[j]) for j in range(len(c))])
+    assert np.abs(moved - c).max() < 1e-6 * np.abs(c).max()
+    assert all(np.linalg.eigvalsh(cj).min() > -1e-12 for cj in c)
+    # and it beats the unconstrained solution projected afterwards (a feasible, generally suboptimal point)
+    free = np.linalg.lstsq(design, target.reshape(40, 36), rcond=None)[0].reshape(4, 6, 6)
+    proj = np.array([_eigh_projection(f) for f in free])
+
+    def cost(x):
+        return np.sum((np.einsum("rj,jab->rab", design, x) - 0.5 * (target + np.swapaxes(target, 1, 2))) ** 2)
+
+    assert cost(c) <= cost(proj) + 1e-9
