@@ -97,6 +97,20 @@ def obs_bounds(n_act: int, privileged: bool) -> tuple[np.ndarray, np.ndarray]:
     return (np.array(lo, dtype=np.float32).astype(np.float64), np.array(hi, dtype=np.float32).astype(np.float64))
 
 
+def compiled_entry(fn: Any, *args: Any) -> Any:
+    """The machine-code entry of the numba function ``fn`` for the types of ``args``, compiled (or loaded) now.
+
+    A call through numba's dispatcher types every argument first; for the engine's three named tuples of some
+    85 arrays that costs more than a single env's whole physics step (about 20 µs against 7 µs). The engine's
+    arguments keep their types for its life (the same arrays, updated in place), so it resolves the compiled
+    entry once here and calls it directly; :meth:`Engine.step` checks the two arguments that change per call
+    (actions and mask) for the dtype, shape and layout the entry was compiled for.
+    """
+    sig = tuple(fn.typeof_pyval(a) for a in args)
+    fn.compile(sig)
+    return fn.overloads[sig].entry_point
+
+
 def _jittered(cfg: EnvConfig) -> tuple[np.ndarray, np.ndarray]:
     """The fixed component frequencies of one heading (one per bin, jittered) and the bin widths."""
     sc = cfg.sea
@@ -189,8 +203,12 @@ class Engine:
         self.codes = np.zeros(nb, dtype=np.int64)
         self.scenarios: list[Scenario | None] = [None] * nb
         # one compiled per-env path for every batch size (_step_range): a single env and a vector env give the same
-        # trajectories to the bit; a single env steps on its own thread (waking the workers costs more than its step)
-        self._step = step_serial if nb == 1 else step_parallel
+        # observations to the bit (the float64 rewards to rounding: the fast-math kernel is compiled into two callers,
+        # which may fuse its arithmetic differently); a single env steps on its own thread (waking the workers costs
+        # more than its step)
+        self._step = compiled_entry(step_serial if nb == 1 else step_parallel, self.model, self.state, self.arrays,
+                                    np.ones(nb, dtype=bool), np.zeros((nb, self.n_act)), self.obs, self.terms,
+                                    self.codes)
         self._defaults = SM.blank_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
 
     # ------------------------------------------------------------------------------------------ reset
@@ -302,12 +320,20 @@ class Engine:
 
     # ------------------------------------------------------------------------------------------ step
     def step(self, actions: np.ndarray, mask: np.ndarray, rngs: list[np.random.Generator]) -> None:
-        """Advance the envs where ``mask`` one control step; actions (n, n_act), clipped to [−1, 1].
+        """Advance the envs where ``mask`` one control step; actions (n, n_act) float64, clipped to [−1, 1].
 
         A non-finite action raises ``ValueError`` before any env moves.
         """
+        # the compiled entry takes exactly these types (compiled_entry): C-contiguous float64 actions, bool mask
+        if not (actions.dtype == np.float64 and actions.flags.c_contiguous):
+            actions = np.ascontiguousarray(actions, dtype=np.float64)
+        if not (mask.dtype == np.bool_ and mask.flags.c_contiguous):
+            mask = np.ascontiguousarray(mask, dtype=np.bool_)
+        if actions.shape != (self.n, self.n_act) or mask.shape != (self.n,):
+            raise ValueError(f"actions {actions.shape}, mask {mask.shape}; expected ({self.n}, {self.n_act}), "
+                             f"({self.n},)")
         e = self.arrays
-        if e.nidx.max() >= CHUNK:
+        if (e.nidx[0] if self.n == 1 else e.nidx.max()) >= CHUNK:
             for b in np.nonzero(mask & (e.nidx >= CHUNK))[0]:
                 self._refill(int(b), rngs[b])
         bad = self._step(self.model, self.state, e, mask, actions, self.obs, self.terms, self.codes)

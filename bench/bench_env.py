@@ -1,4 +1,4 @@
-"""Benchmark: environment steps per second (ctrl_dt = 0.1 s: five 0.02 s physics steps per env step).
+"""Benchmark: environment steps per second (ctrl_dt = 0.1 s: two 0.05 s physics steps per env step).
 
     .venv/bin/python bench/bench_env.py [--env-id auh_gym/AUHRecovery-v3] [--vector 1 64 1024] [--steps 2000]
 

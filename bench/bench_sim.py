@@ -1,6 +1,10 @@
 """Benchmark: the two-layer AUH kernel (hydro.sim) at the default sim_dt (0.05 s) with 200 wave components.
 
-    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120] [--sim-dt-s 0.05] [--profile]
+    .venv/bin/python bench/bench_sim.py [--batches 1 64 1024] [--duration-s 120] [--sim-dt-s 0.05]
+                                        [--components 200] [--profile]
+
+``--components 24`` runs the environments' sea (24 components of the one heading an episode draws) instead of
+the bench's own 200.
 
 An uncontrolled AUH at the recovery station (3, −2.4, −2) m in a P–M sea (Hs 1 m, Tp 6 s, following),
 every simulation of a batch with its own random phases on one coefficient table (as the environment
@@ -32,8 +36,11 @@ def main() -> None:
     ap.add_argument("--duration-s", type=float, default=120.0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--sim-dt-s", type=float, default=None, help="physics step (default: the SimConfig default)")
+    ap.add_argument("--components", type=int, default=200, help="wave components of the P–M sea (≥ 1)")
     ap.add_argument("--profile", action="store_true", help="also split a step's cost (wave pass, refresh)")
     args = ap.parse_args()
+    if args.components < 1:
+        raise SystemExit(f"--components = {args.components}; allowed: a positive integer")
 
     from hydro.database import HydroDatabase
     from hydro.seastate import synthesise
@@ -42,7 +49,7 @@ def main() -> None:
     from hydro.sim.config import SimConfig, TableConfig
 
     db = HydroDatabase("data/hydro/default.nc")
-    sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=200, omega_min_rad_s=float(db.omegas[0]),
+    sea = synthesise("pm", 1.0, 6.0, seed=0, n_components=args.components, omega_min_rad_s=float(db.omegas[0]),
                      omega_max_rad_s=float(db.omegas[-1]))
     dt = SimConfig().sim_dt_s if args.sim_dt_s is None else args.sim_dt_s
     cfg = SimConfig(sim_dt_s=dt, ctrl_dt_s=dt, table=TableConfig(half_width_m=6.0, spacing_m=1.5, half_height_m=1.0))

@@ -86,6 +86,28 @@ def test_same_seed_and_actions_give_the_same_observations_and_different_seeds_di
     assert not np.allclose(np.array([o for o, *_ in a]), np.array([o for o, *_ in c[: len(a)]]))
 
 
+@pytest.mark.parametrize(("n", "kernel"), [(1, "step_serial"), (4, "step_parallel")])
+def test_the_compiled_entry_steps_as_numbas_dispatcher_does(n, kernel):
+    """The engine calls its kernel's compiled entry directly (core.compiled_entry); numba's dispatcher, which types
+    every argument, must give the same trajectory to the bit, also for strided float32 actions."""
+    from auh_gym import kernel as K
+
+    vecs = [gym.make_vec(RECOVERY, num_envs=n) for _ in range(2)]
+    vecs[1].engine._step = getattr(K, kernel)  # the dispatcher itself
+    wide = np.random.default_rng(4).uniform(-1, 1, (40, n, 10)).astype(np.float32)
+    outs = []
+    for v in vecs:
+        obs, _ = v.reset(seed=21)
+        rows = [obs]
+        for a in wide:
+            rows.append(v.step(a[:, ::2])[0])  # every other column: a non-contiguous view
+        outs.append(np.array(rows))
+        v.close()
+    assert outs[0].shape == (41, n, vecs[0].single_observation_space.shape[0])
+    np.testing.assert_array_equal(outs[0], outs[1])
+    assert np.abs(outs[0][-1] - outs[0][0]).max() > 0.0  # the envs moved
+
+
 def test_reset_draws_every_part_of_the_scenario_inside_its_range_and_options_fix_it():
     env = gym.make(RECOVERY)
     cfg = env.unwrapped.cfg
@@ -145,7 +167,8 @@ def test_vector_env_gives_the_single_envs_trajectories_including_autoreset(n):
                 ended = False
             else:
                 obs_i, r, term, trunc, _ = env.step(acts[k, i])
-                assert r == pytest.approx(vec_rew[k + 1][i], abs=0.0)
+                # to rounding: the serial and the parallel kernel may fuse the fast-math arithmetic differently
+                assert r == pytest.approx(vec_rew[k + 1][i], rel=1e-12, abs=1e-15)
                 ended = term or trunc
                 assert ended == vec_done[k + 1][i]
             got.append(obs_i)
