@@ -206,9 +206,8 @@ class Engine:
         # observations to the bit (the float64 rewards to rounding: the fast-math kernel is compiled into two callers,
         # which may fuse its arithmetic differently); a single env steps on its own thread (waking the workers costs
         # more than its step)
-        self._step = compiled_entry(step_serial if nb == 1 else step_parallel, self.model, self.state, self.arrays,
-                                    np.ones(nb, dtype=bool), np.zeros((nb, self.n_act)), self.obs, self.terms,
-                                    self.codes)
+        self._kernel = step_serial if nb == 1 else step_parallel
+        self._step: Any = None  # its compiled entry (compiled_entry), resolved at the first step
         self._defaults = SM.blank_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
 
     # ------------------------------------------------------------------------------------------ reset
@@ -336,6 +335,9 @@ class Engine:
         if (e.nidx[0] if self.n == 1 else e.nidx.max()) >= CHUNK:
             for b in np.nonzero(mask & (e.nidx >= CHUNK))[0]:
                 self._refill(int(b), rngs[b])
+        if self._step is None:
+            self._step = compiled_entry(self._kernel, self.model, self.state, e, mask, actions, self.obs, self.terms,
+                                        self.codes)
         bad = self._step(self.model, self.state, e, mask, actions, self.obs, self.terms, self.codes)
         if bad:
             b, k = divmod(bad - 1, actions.shape[1])

@@ -92,9 +92,14 @@ def main() -> None:
     import auh_gym  # noqa: F401  (registers the ids)
 
     t0 = time.perf_counter()
-    gym.make(args.env_id).close()  # builds or loads the cached coefficient table, compiles the kernels
-    print(f"{args.env_id}: first make {time.perf_counter() - t0:.1f} s (table cache and numba cache), "
-          f"{os.cpu_count()} cores")
+    env = gym.make(args.env_id)  # builds or loads the cached coefficient table, compiles the reset's kernels
+    made = time.perf_counter() - t0
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    env.step(env.action_space.sample())  # compiles (or loads) the step kernel
+    print(f"{args.env_id}: first make {made:.1f} s (table cache and numba cache), first step "
+          f"{time.perf_counter() - t0:.1f} s (the step kernel's numba cache), {os.cpu_count()} cores")
+    env.close()
     pend = _pendulum(args.steps)
     one, one_ratio = _single(args.env_id, args.steps, args.repeat)
     print("÷ Pendulum: against Pendulum-v1 measured just before each repeat (this machine's speed drifts by up to 2×"
