@@ -106,6 +106,8 @@ def compiled_entry(fn: Any, *args: Any) -> Any:
     entry once here and calls it directly; :meth:`Engine.step` checks the two arguments that change per call
     (actions and mask) for the dtype, shape and layout the entry was compiled for.
     """
+    if not hasattr(fn, "overloads"):  # NUMBA_DISABLE_JIT: the plain Python function
+        return fn
     sig = tuple(fn.typeof_pyval(a) for a in args)
     fn.compile(sig)
     return fn.overloads[sig].entry_point
@@ -208,7 +210,14 @@ class Engine:
         # more than its step)
         self._kernel = step_serial if nb == 1 else step_parallel
         self._step: Any = None  # its compiled entry (compiled_entry), resolved at the first step
+        self._bound: tuple | None = None  # the objects it was resolved for
         self._defaults = SM.blank_state(self.model, np.zeros((1, nc)), np.zeros((1, nc)), start[:1])
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without the compiled entry (a machine-code handle): it is resolved again at the next step."""
+        state = self.__dict__.copy()
+        state["_step"], state["_bound"] = None, None
+        return state
 
     # ------------------------------------------------------------------------------------------ reset
     def _refill(self, b: int, rng: np.random.Generator) -> None:
@@ -323,10 +332,11 @@ class Engine:
 
         A non-finite action raises ``ValueError`` before any env moves.
         """
-        # the compiled entry takes exactly these types (compiled_entry): C-contiguous float64 actions, bool mask
-        if not (actions.dtype == np.float64 and actions.flags.c_contiguous):
+        # the compiled entry takes exactly these types (compiled_entry): C-contiguous float64 actions, bool mask;
+        # it checks none itself, so a wrong type here would be read as the wrong memory
+        if type(actions) is not np.ndarray or not (actions.dtype == np.float64 and actions.flags.c_contiguous):
             actions = np.ascontiguousarray(actions, dtype=np.float64)
-        if not (mask.dtype == np.bool_ and mask.flags.c_contiguous):
+        if type(mask) is not np.ndarray or not (mask.dtype == np.bool_ and mask.flags.c_contiguous):
             mask = np.ascontiguousarray(mask, dtype=np.bool_)
         if actions.shape != (self.n, self.n_act) or mask.shape != (self.n,):
             raise ValueError(f"actions {actions.shape}, mask {mask.shape}; expected ({self.n}, {self.n_act}), "
@@ -335,9 +345,12 @@ class Engine:
         if (e.nidx[0] if self.n == 1 else e.nidx.max()) >= CHUNK:
             for b in np.nonzero(mask & (e.nidx >= CHUNK))[0]:
                 self._refill(int(b), rngs[b])
-        if self._step is None:
+        bound = (self.model, self.state, e, self.obs, self.terms, self.codes)
+        if self._bound is None or any(x is not y for x, y in zip(bound, self._bound, strict=True)):
+            # first step, or an argument rebound since (its types may differ): resolve the entry for these
             self._step = compiled_entry(self._kernel, self.model, self.state, e, mask, actions, self.obs, self.terms,
                                         self.codes)
+            self._bound = bound
         bad = self._step(self.model, self.state, e, mask, actions, self.obs, self.terms, self.codes)
         if bad:
             b, k = divmod(bad - 1, actions.shape[1])

@@ -160,6 +160,8 @@ class HydroDatabase:
         key = ("heading", self.headings.tobytes(), float(h))  # kept per stored heading set and heading
         hit = cache.get(key)
         if hit is None:
+            if len(cache) > 65536:
+                cache.clear()
             hit = cache[key] = self._heading_bracket(float(h))
         return hit
 
@@ -196,6 +198,8 @@ class HydroDatabase:
             hit = bracket(ax, value) if i == "z" else hermite_weights(ax, value)
         else:
             hit = cubic_weights((self._flow_axes if grid == "flow" else self.far_axes)[j], value)
+        for arr in hit if isinstance(hit[0], np.ndarray) else ():
+            arr.flags.writeable = False  # shared by every later query at this position
         if len(self._weight_cache) > 65536:
             self._weight_cache.clear()
         self._weight_cache[key] = hit

@@ -109,15 +109,40 @@ def _project_psd(c: np.ndarray, out: np.ndarray, a: np.ndarray, v: np.ndarray, t
     The eigen-decomposition by cyclic Jacobi rotations (to the rounding of the largest element), started in the
     orthonormal basis ``v`` holds on entry (the last call's eigenvectors, in which a slowly changing c is nearly
     diagonal) and left there with the new eigenvectors: for the 6 × 6 blocks of the fit's iterations several times
-    faster than a LAPACK call per matrix, and as accurate.
+    faster than a LAPACK call per matrix. ``v`` is re-orthonormalised on entry (modified Gram–Schmidt), so that
+    rounding cannot accumulate in it over the fit's thousands of calls, and c is scaled by its largest element,
+    so that the sums of squares neither overflow nor underflow. c must be finite (:func:`_psd_least_squares`
+    checks).
     """
     n = c.shape[0]
-    for i in range(n):  # a = vᵀ c v
+    for j in range(n):  # modified Gram–Schmidt on v's columns
+        for q in range(j):
+            dot = 0.0
+            for k in range(n):
+                dot += v[k, q] * v[k, j]
+            for k in range(n):
+                v[k, j] -= dot * v[k, q]
+        nrm = 0.0
+        for k in range(n):
+            nrm += v[k, j] * v[k, j]
+        nrm = math.sqrt(nrm)
+        for k in range(n):
+            v[k, j] /= nrm
+    big = 0.0
+    for i in range(n):
+        for j in range(n):
+            big = max(big, abs(c[i, j]))
+    if big == 0.0:
+        for i in range(n):
+            for j in range(n):
+                out[i, j] = 0.0
+        return
+    for i in range(n):  # a = vᵀ (c / big) v
         for j in range(n):
             acc = 0.0
             for k in range(n):
                 acc += c[i, k] * v[k, j]
-            tmp[i, j] = acc
+            tmp[i, j] = acc / big
     for i in range(n):
         for j in range(i, n):
             acc = 0.0
@@ -131,7 +156,7 @@ def _project_psd(c: np.ndarray, out: np.ndarray, a: np.ndarray, v: np.ndarray, t
             tot += a[i, i] * a[i, i]
             for j in range(i + 1, n):
                 off += a[i, j] * a[i, j]
-        if off <= 1e-26 * tot or off == 0.0:
+        if off <= 1e-30 * tot or off == 0.0:
             break
         for p in range(n - 1):
             for q in range(p + 1, n):
@@ -161,8 +186,8 @@ def _project_psd(c: np.ndarray, out: np.ndarray, a: np.ndarray, v: np.ndarray, t
                 lam = a[k, k]
                 if lam > 0.0:
                     acc += v[i, k] * lam * v[j, k]
-            out[i, j] = acc
-            out[j, i] = acc
+            out[i, j] = acc * big
+            out[j, i] = acc * big
 
 
 def _nearest_psd(c: np.ndarray) -> np.ndarray:
@@ -187,6 +212,8 @@ def _psd_least_squares(design: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Min Σ_r ‖Σ_j design[r, j] C_j − target[r]‖² over symmetric C_j ⪰ 0 (J, 6, 6); FISTA with eigen-projection."""
     g = design.T @ design  # (J, J)
     rhs = np.einsum("rj,rab->jab", design, 0.5 * (target + np.swapaxes(target, 1, 2)))
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(rhs))):
+        raise ValueError("the memory fit's data hold non-finite values (A(ω), B(ω) or A∞); allowed: finite numbers")
     step = 1.0 / max(float(np.linalg.eigvalsh(g)[-1]), 1e-300)
     return _fista(np.ascontiguousarray(g), np.ascontiguousarray(rhs), step, FIT_ITERATIONS)
 

@@ -93,7 +93,9 @@ def test_the_compiled_entry_steps_as_numbas_dispatcher_does(n, kernel):
     from auh_gym import kernel as K
 
     vecs = [gym.make_vec(RECOVERY, num_envs=n) for _ in range(2)]
-    vecs[1].engine._step = getattr(K, kernel)  # the dispatcher itself
+    eng = vecs[1].engine
+    eng._step = getattr(K, kernel)  # the dispatcher itself, bound to the engine's own arguments
+    eng._bound = (eng.model, eng.state, eng.arrays, eng.obs, eng.terms, eng.codes)
     wide = np.random.default_rng(4).uniform(-1, 1, (40, n, 10)).astype(np.float32)
     outs = []
     for v in vecs:

@@ -134,3 +134,41 @@ def test_constrained_least_squares_is_optimal():
         return np.sum((np.einsum("rj,jab->rab", design, x) - 0.5 * (target + np.swapaxes(target, 1, 2))) ** 2)
 
     assert cost(c) <= cost(proj) + 1e-9
+
+
+def test_psd_projection_keeps_its_accuracy_at_extreme_scales():
+    rng = np.random.default_rng(9)
+    x = rng.normal(size=(6, 6))
+    x = x + x.T
+    for scale in (1e-170, 1e160):
+        out = M._nearest_psd(x * scale)
+        assert np.abs(out / scale - _eigh_projection(x)).max() < 1e-12 * np.abs(x).max()
+    assert not M._nearest_psd(np.zeros((6, 6))).any()
+
+
+def test_the_fit_solver_equals_fista_with_lapack_projections():
+    """The numba solver (Jacobi started from the last eigenvectors, thousands of calls) against the same FISTA with
+    a fresh LAPACK eigen-decomposition at every projection: the same iterates to rounding."""
+    rng = np.random.default_rng(11)
+    design = rng.normal(size=(60, 8))
+    target = rng.normal(size=(60, 6, 6))
+    g = design.T @ design
+    rhs = np.einsum("rj,rab->jab", design, 0.5 * (target + np.swapaxes(target, 1, 2)))
+    step = 1.0 / np.linalg.eigvalsh(g)[-1]
+    c, yk, tk = np.zeros_like(rhs), np.zeros_like(rhs), 1.0
+    for _ in range(M.FIT_ITERATIONS):
+        grad = np.einsum("jk,kab->jab", g, yk) - rhs
+        c_new = np.array([_eigh_projection(m) for m in yk - step * grad])
+        t_new = 0.5 * (1.0 + np.sqrt(1.0 + 4.0 * tk * tk))
+        yk = c_new + ((tk - 1.0) / t_new) * (c_new - c)
+        c, tk = c_new, t_new
+    got = M._psd_least_squares(design, target)
+    assert np.abs(got - c).max() < 1e-10 * np.abs(c).max()
+
+
+def test_non_finite_fit_data_are_refused():
+    w = np.linspace(0.2, 8.0, 20)
+    b, a_rel = _synthetic(w)
+    b[3, 2, 2] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        M.fit_memory(w, a_rel, b, np.zeros((6, 6)))
