@@ -53,11 +53,23 @@ OMEGAS = (0.45, 1.05, 1.65, 2.25, 2.85, 3.45)
 GROUPS = ((0, 1, 2), (3, 4))
 
 
-@pytest.fixture(scope="module")
-def direct(default_db):  # type: ignore[no-untyped-def]
+_SOLVES: dict[tuple[str, float], dict[str, np.ndarray]] = {}
+
+
+def _direct(db, omegas):  # type: ignore[no-untyped-def]
+    """The direct solves at every point and the given frequencies (2 s each), kept for the module's other tests."""
     from hydro.bem_checks import direct_solve
 
-    return {(name, w): direct_solve(default_db.cfg, pos, w) for name, pos in POINTS.items() for w in OMEGAS}
+    for name, pos in POINTS.items():
+        for w in omegas:
+            if (name, w) not in _SOLVES:
+                _SOLVES[name, w] = direct_solve(db.cfg, pos, w)
+    return _SOLVES
+
+
+@pytest.fixture(scope="module")
+def direct(default_db):  # type: ignore[no-untyped-def]
+    return _direct(default_db, OMEGAS)
 
 
 def truth_rao(db, d: dict[str, np.ndarray], pos: tuple[float, float, float], omega: float, ih: int  # type: ignore[no-untyped-def]
@@ -78,12 +90,12 @@ def truth_rao(db, d: dict[str, np.ndarray], pos: tuple[float, float, float], ome
     return xi / p
 
 
-def rao_errors(db, direct) -> list[tuple[str, float, float, str, float, float]]:  # type: ignore[no-untyped-def]
+def rao_errors(db, direct, omegas=OMEGAS) -> list[tuple[str, float, float, str, float, float]]:  # type: ignore[no-untyped-def]
     """(point, ω, heading_deg, DOF, |truth|, relative error) for every significant DOF."""
     rows = []
     damping = ExtraDamping(roll_pitch_ratio=ZETA)
     for name, pos in POINTS.items():
-        for w in OMEGAS:
+        for w in omegas:
             for ih, h in enumerate(db.headings):
                 true = truth_rao(db, direct[(name, w)], pos, w, ih)
                 got = auh_rao(db, pos, w, float(h), damping=damping, ship_xi=ship_rao(db, w, float(h)))
@@ -105,6 +117,16 @@ MEASURED_WORST, MEASURED_SHARE = 0.20, 0.015
 """Largest error and share of values beyond 5 %, all frequencies: measured 0.170 and 0.011 (a margin added)."""
 
 
+def test_raos_against_direct_solves_at_one_frequency_off_the_grid(default_db) -> None:  # type: ignore[no-untyped-def]
+    """The requirement at every point and heading at one frequency between stored ones (10 direct solves); the
+    whole study, six frequencies and the statistics of the higher ones, is the ``slow`` test below."""
+    rows = rao_errors(default_db, _direct(default_db, (1.05,)), (1.05,))
+    assert len(rows) > 250
+    worst = max(rows, key=lambda r: r[-1])
+    assert worst[-1] < TOLERANCE, worst
+
+
+@pytest.mark.slow
 def test_raos_against_direct_solves_off_the_grid(default_db, direct) -> None:  # type: ignore[no-untyped-def]
     rows = rao_errors(default_db, direct)
     worst = sorted(rows, key=lambda r: -r[-1])[:12]
