@@ -15,6 +15,7 @@ from numba import njit, prange
 
 from auh_gym import rewards, sensors
 from hydro.sim import kernel as V
+from hydro.sim.jit import hot
 
 CHUNK = 128
 """Steps of noise drawn at once per env."""
@@ -90,7 +91,7 @@ P_RAMP = 25
 N_PAR = 26
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _commands(e, b, a, cmd):
     """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s)."""
     p = e.par
@@ -120,7 +121,7 @@ def _commands(e, b, a, cmd):
     cmd[9] = rate * p[P_RATE]
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _euler(y):
     w, x, yy, z = y[3], y[4], y[5], y[6]
     roll = math.atan2(2 * (w * x + yy * z), 1 - 2 * (x * x + yy * yy))
@@ -133,7 +134,7 @@ POST_WORK = 51
 """Length of :func:`_post`'s work array."""
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@hot(inline="always")
 def _post(m, s, e, b, init, obs, terms, pw, r):
     """Everything after the physics of env b's step (or at its reset, ``init``): returns the outcome code.
 
@@ -299,7 +300,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     return code
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _finish(e, b, obs, terms):
     """The returned observation (float32, clipped, non-finite → 0) and the weighted reward of env b."""
     for k in range(obs.shape[1]):
@@ -313,7 +314,7 @@ def _finish(e, b, obs, terms):
     e.reward[b] = r
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@hot(inline="always")
 def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
     a = actions[b]
     for k in range(a.shape[0]):
@@ -324,7 +325,7 @@ def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
     _finish(e, b, obs, terms)
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _first_bad(mask, actions):
     """1 + the flat index of the first non-finite action of a masked env, or 0."""
     for b in range(mask.shape[0]):
@@ -335,17 +336,22 @@ def _first_bad(mask, actions):
     return 0
 
 
-@njit(cache=True, fastmath=V.FASTMATH, error_model="numpy")
-def _step_range(m, s, e, mask, actions, obs, terms, codes, lo, hi):
-    """Step the envs lo … hi − 1 where ``mask``, one after another, with one set of work arrays.
+@hot(fastmath=True)
+def _step_envs(m, s, e, mask, actions, obs, terms, codes, lo, hi, wk, pw, r):
+    """Step the envs lo … hi − 1 where ``mask``, one after another, with the work arrays wk, pw, r.
 
-    The per-env code is inlined here, so the reference counts of the arrays of ``m``, ``s`` and ``e`` are
-    taken once per call of this function, not once per env.
+    The per-env code is inlined here and compiled without reference counting (:mod:`hydro.sim.jit`).
     """
-    wk, pw, r = V.work_arrays(m), np.empty(POST_WORK), np.empty((3, 3))
     for b in range(lo, hi):
         if mask[b]:
             _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r)
+
+
+@njit(cache=True, error_model="numpy")
+def _step_range(m, s, e, mask, actions, obs, terms, codes, lo, hi):
+    """Step the envs lo … hi − 1 where ``mask`` with one set of work arrays, made here (:func:`_step_envs`)."""
+    _step_envs(m, s, e, mask, actions, obs, terms, codes, lo, hi, V.work_arrays(m), np.empty(POST_WORK),
+               np.empty((3, 3)))
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

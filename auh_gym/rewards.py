@@ -20,7 +20,7 @@ term                    value per step (before its weight)
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hydro.sim.jit import hot
 
 from auh_gym.config import RewardConfig
 
@@ -38,7 +38,7 @@ def shaping(cfg: RewardConfig) -> np.ndarray:
     return np.array([cfg.motion_radius_m, cfg.safety_margin_m, cfg.rate_weight_s])
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def reward_terms(shape, d_prev, d, rel_speed, rate, thrust_frac_sq, hull_clear, surf_clear, success, failure, out):
     """Fill ``out`` (len(TERMS),) with the unweighted terms of one step."""
     out[0] = d_prev - d

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from hydro.sim.jit import hot
 
 from auh_gym.config import SensorConfig
 
@@ -54,7 +54,7 @@ def pack_params(cfg: SensorConfig) -> np.ndarray:
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _rotate_small(v0, v1, v2, a0, a1, a2):
     """The vector v rotated by the rotation vector (a0, a1, a2) (exact, Rodrigues)."""
     th = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
@@ -69,7 +69,7 @@ def _rotate_small(v0, v1, v2, a0, a1, a2):
     return x0, x1, x2
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def usbl_ping(sp, q, pos, ship, n, fix):
     """One ping: the noisy fix of CG position ``pos`` (ship frame) into ``fix[0:3]``; its latency (s) or −1 (lost).
 
@@ -98,7 +98,7 @@ def usbl_ping(sp, q, pos, ship, n, fix):
     return rng / sp[5] + sp[6]
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def sample_onboard(sp, q, which, pos, euler, nu_b, n, meas):
     """Update the on-board sensors whose clock is due (``which``: depth, compass, DVL, IMU flags) into ``meas``."""
     if which[1]:

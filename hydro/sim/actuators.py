@@ -8,13 +8,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
-FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
-"""LLVM fast-math flags of the kernels: reordering for SIMD, but NaN and infinity stay detectable."""
+from hydro.sim.jit import FASTMATH, hot  # noqa: F401  (FASTMATH re-exported)
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def actuate(m, act, cmd, dt, lag, trig, tau):
     """Advance the actuator states one step toward the commands and return their body-frame wrench in tau.
 

@@ -54,7 +54,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from hydro.sim.actuators import FASTMATH, actuate
+from hydro.sim.actuators import actuate
+from hydro.sim.jit import FASTMATH, hot  # noqa: F401  (FASTMATH re-exported)
 from hydro.sim.lookup import inside, refresh_loads, refresh_radiation
 
 RESYNC_STEPS = 500
@@ -92,7 +93,7 @@ N_CHUNKS = 64
 """A batch is stepped in at most this many chunks of simulations, each with its own work arrays."""
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def rotation(y, i, r):
     """Rotation matrix (body → ship axes) of the unit quaternion y[i:i+4] into r (3, 3)."""
     w, x, yy, z = y[i], y[i + 1], y[i + 2], y[i + 3]
@@ -107,7 +108,7 @@ def rotation(y, i, r):
     r[2, 2] = 1 - 2 * (x * x + yy * yy)
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, eng_pos, s_transfer, y, dy, r, wk):
     """dy/dt of the 45 rigid-body states.
 
@@ -281,7 +282,7 @@ DRIFT = 12
 """Where D starts in the wave pass's sums (then P at DRIFT + 12)."""
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx, dy, mr, mi, out):
     """One sweep over the components: the step's sums (:data:`N_WAVE`) into ``out``; phasors to the step's end.
 
@@ -327,7 +328,7 @@ def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx
             out[DRIFT + 13] += qi
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def _memory(y, nj, a_r, a_i, b_r, b_i, c_r, c_i, ratio, u, acc, cr, xw, out):
     """The memory force (6, ship axes) of the radiation states propagated to a stage of the step, into ``out``.
 
@@ -350,7 +351,7 @@ def _memory(y, nj, a_r, a_i, b_r, b_i, c_r, c_i, ratio, u, acc, cr, xw, out):
         out[d] = sm
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _unpack(s, b, xr, xi, dr, sd, c0, nc):
     """Copy simulation b's refreshed tables of its nc active components c0… into real (6, ≥ nc) arrays and sd."""
     for c in range(nc):
@@ -361,7 +362,7 @@ def _unpack(s, b, xr, xi, dr, sd, c0, nc):
         sd[c] = s.sd[b, c0 + c]
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True)
 def total_pose(y, out):
     """The total motion, slow ⊕ wave-frequency, into out (13).
 
@@ -407,13 +408,13 @@ def work_arrays(m):
     return ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def _take(ws, at, n):
     """The view ws[at:at + n] and the next offset (the work array carved without allocating)."""
     return ws[at:at + n], at + n
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+@hot(fastmath=True, inline="always")
 def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     """Advance simulation b ``n_steps`` steps with ``cmd`` (10,) held; ``wk``: work arrays of :func:`work_arrays`.
 
@@ -609,12 +610,20 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         s.phasor[b, c0 + c] = complex(pr[c], pi[c])
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _advance_range(m, s, commands, n_steps, rec_every, rec, eta, rec_start, lo, hi):
-    """Advance simulations lo … hi − 1 one after another with one set of work arrays (inlined per simulation)."""
-    wk = work_arrays(m)
+@hot(fastmath=True)
+def _advance_sims(m, s, commands, n_steps, rec_every, rec, eta, rec_start, lo, hi, wk):
+    """Advance simulations lo … hi − 1 one after another with the work arrays wk (inlined per simulation).
+
+    Compiled without reference counting (:mod:`hydro.sim.jit`).
+    """
     for b in range(lo, hi):
         advance_one(m, s, b, commands[b], n_steps, rec_every, rec, eta, rec_start, wk)
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_range(m, s, commands, n_steps, rec_every, rec, eta, rec_start, lo, hi):
+    """Advance simulations lo … hi − 1 with one set of work arrays, made here (:func:`_advance_sims`)."""
+    _advance_sims(m, s, commands, n_steps, rec_every, rec, eta, rec_start, lo, hi, work_arrays(m))
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

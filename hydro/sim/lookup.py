@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from hydro.sim.jit import hot
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def bracket(ax, v):
     """Lower and upper node index along ``ax`` around v and the weight of the upper one (clamped to [0, 1])."""
     n = ax.shape[0]
@@ -20,7 +20,7 @@ def bracket(ax, v):
     return i, i + 1, min(max(t, 0.0), 1.0)
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def depth_decay(k, z, depth):
     """f(z) of a linear wave's potential and f'(z)/f(z): e^{kz} (k), or cosh(k(z + h))/cosh(kh) (k tanh k(z + h))."""
     if math.isinf(depth) or k * depth > 20.0:
@@ -28,7 +28,7 @@ def depth_decay(k, z, depth):
     return math.cosh(k * (z + depth)) / math.cosh(k * depth), k * math.tanh(k * (z + depth))
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def stokes_decay(k, z, depth):
     """Depth factor of the Stokes drift, U_s = a²ωk · this: e^{2kz}, or cosh 2k(z + h) / (2 sinh² kh)."""
     if math.isinf(depth) or k * depth > 20.0:
@@ -36,7 +36,7 @@ def stokes_decay(k, z, depth):
     return math.cosh(2.0 * k * (z + depth)) / (2.0 * math.sinh(k * depth) ** 2)
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def invert6(w, out):
     """Invert the 6×6 matrix w[:, :6] into out (Gauss–Jordan, partial pivoting; w (6, 12) is overwritten).
 
@@ -68,7 +68,7 @@ def invert6(w, out):
             out[d, e] = w[d, 6 + e]
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def inside(m, p, tol):
     """Whether the position p (ship frame) lies within the table, give or take ``tol`` (m).
 
@@ -79,7 +79,7 @@ def inside(m, p, tol):
                 or (m.zs.shape[0] > 1 and (p[2] < m.zs[0] - tol or p[2] > max(m.zs[-1], m.z_hold) + tol)))
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def refresh_radiation(m, s, b, p, wi):
     """Interpolate the table's radiation part at the slow position p into simulation b's cache.
 
@@ -140,7 +140,7 @@ def refresh_radiation(m, s, b, p, wi):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def refresh_loads(m, s, b, p, wc):
     """Interpolate the wave loads at the slow position p into simulation b's cache; False if p is outside the table.
 
@@ -211,7 +211,7 @@ def refresh_loads(m, s, b, p, wc):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@hot()
 def refresh(m, s, b, p, wc, wi):
     """Both refreshes at p (:func:`refresh_radiation`, then :func:`refresh_loads`); False if p is outside the table.
 

@@ -1,0 +1,34 @@
+"""How the kernels are compiled: the numba options of the step's functions, in one place.
+
+numba keeps a reference count on every array, and a function that takes a named tuple of arrays counts each of
+them up at its entry and down at its exit. For the model's 36 arrays and the state's 23 that is some 60 atomic
+operations per call, and numba's pass that removes such pairs does not remove them here: the look-up of the table
+cost 0.5 µs per call in its entry alone, the whole step several times its arithmetic. The functions of the step
+never allocate (their work arrays are made once per batch chunk, :func:`hydro.sim.kernel.work_arrays`), and the
+arrays they see are kept alive by their caller for the length of the call; so they are compiled without numba's
+reference counting (:func:`hot`). A function so compiled cannot allocate an array (numba refuses to compile it)
+and must not return one to a caller that counts references (the caller would count down what was never counted
+up): the step's functions return numbers and booleans only.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from numba import njit
+
+FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+"""LLVM fast-math flags of the kernels: reordering for SIMD, but NaN and infinity stay detectable."""
+
+NO_REFCOUNT = {"_nrt": False}
+"""numba's option that compiles a function without reference counting (nor allocation)."""
+
+
+def hot(fastmath: bool = False, inline: str = "never") -> Any:
+    """The decorator of a function of the step: ``njit`` cached, numpy's error model, no reference counting.
+
+    ``fastmath``: with :data:`FASTMATH`; ``inline``: numba's inlining ("always" inlines it into its callers, which
+    then compile it with their own options).
+    """
+    return njit(cache=True, error_model="numpy", fastmath=FASTMATH if fastmath else False, inline=inline,
+                **NO_REFCOUNT)
