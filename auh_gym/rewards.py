@@ -20,9 +20,9 @@ term                    value per step (before its weight)
 from __future__ import annotations
 
 import numpy as np
-from hydro.sim.jit import hot
 
 from auh_gym.config import RewardConfig
+from hydro.sim.jit import hot
 
 TERMS = ("progress", "distance", "station_motion", "energy", "safety", "success", "failure")
 """The reward terms, in the order of the kernel's output."""

@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hydro.sim.jit import hot
 
 from auh_gym.config import SensorConfig
+from hydro.sim.jit import hot
 
 N_NOISE = 18
 """Noise draws per env step: 16 standard normals (USBL 6, depth, compass, DVL 3, IMU 5) and 2 uniforms."""
