@@ -20,7 +20,7 @@ from numba import njit
 FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
 """LLVM fast-math flags of the kernels: reordering for SIMD, but NaN and infinity stay detectable."""
 
-NO_REFCOUNT = {"_nrt": False}
+NO_REFCOUNT: dict[str, Any] = {"_nrt": False}
 """numba's option that compiles a function without reference counting (nor allocation)."""
 
 
@@ -30,5 +30,6 @@ def hot(fastmath: bool = False, inline: str = "never") -> Any:
     ``fastmath``: with :data:`FASTMATH`; ``inline``: numba's inlining ("always" inlines it into its callers, which
     then compile it with their own options).
     """
-    return njit(cache=True, error_model="numpy", fastmath=FASTMATH if fastmath else False, inline=inline,
-                **NO_REFCOUNT)
+    options: dict[str, Any] = dict(cache=True, error_model="numpy", fastmath=FASTMATH if fastmath else False,
+                                   inline=inline, **NO_REFCOUNT)
+    return njit(**options)
