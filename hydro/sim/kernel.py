@@ -292,40 +292,68 @@ def _wave_pass(xr, xi, sd, dr, drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dx
     e^{iδ}, δ = −k(cos β Δx + sin β Δy), along the slow path; e^{iδ} is taken by its Taylor series (|δ| ≪ 1: 2nd
     order at mid-step, 3rd at the end).
     """
-    for d in range(N_WAVE):
-        out[d] = 0.0
-    for c in range(pr.shape[0]):
+    nc = pr.shape[0]
+    for c in range(nc):
         dl = -(kx[c] * dx + ky[c] * dy)
         h = 0.5 * dl
         er, ei = 1.0 - 0.5 * h * h, h
         br = hr[c] * er - hi[c] * ei
         bi = hr[c] * ei + hi[c] * er
         p_r, p_i = pr[c], pi[c]
-        qr = p_r * br - p_i * bi
-        qi = p_r * bi + p_i * br
-        for d in range(6):
-            out[d] += xr[d, c] * qr - xi[d, c] * qi
-        mr[c], mi[c] = qr, qi
-        wr, wi = sd[c] * qr, sd[c] * qi
-        out[6] += wr
-        out[7] += wi
-        out[8] += cb[c] * wr
-        out[9] += cb[c] * wi
-        out[10] += sb[c] * wr
-        out[11] += sb[c] * wi
+        mr[c] = p_r * br - p_i * bi
+        mi[c] = p_r * bi + p_i * br
         er, ei = 1.0 - 0.5 * dl * dl, dl - dl * dl * dl / 6.0
         br = fr[c] * er - fi[c] * ei
         bi = fr[c] * ei + fi[c] * er
         pr[c] = p_r * br - p_i * bi
         pi[c] = p_r * bi + p_i * br
-    if drift:  # a loop of its own: a branch in the one above would keep it from vectorising
-        for c in range(pr.shape[0]):
+    # the sums in scalar accumulators, over rows of their own: the loops vectorise (an accumulator in ``out``, which
+    # the loop above writes next to, kept this one from it: 14 ns a component against 3)
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = s9 = s10 = s11 = 0.0
+    x0r, x1r, x2r, x3r, x4r, x5r = xr[0], xr[1], xr[2], xr[3], xr[4], xr[5]
+    x0i, x1i, x2i, x3i, x4i, x5i = xi[0], xi[1], xi[2], xi[3], xi[4], xi[5]
+    for c in range(nc):
+        qr, qi = mr[c], mi[c]
+        s0 += x0r[c] * qr - x0i[c] * qi
+        s1 += x1r[c] * qr - x1i[c] * qi
+        s2 += x2r[c] * qr - x2i[c] * qi
+        s3 += x3r[c] * qr - x3i[c] * qi
+        s4 += x4r[c] * qr - x4i[c] * qi
+        s5 += x5r[c] * qr - x5i[c] * qi
+        wr, wi = sd[c] * qr, sd[c] * qi
+        s6 += wr
+        s7 += wi
+        s8 += cb[c] * wr
+        s9 += cb[c] * wi
+        s10 += sb[c] * wr
+        s11 += sb[c] * wi
+    out[0], out[1], out[2], out[3], out[4], out[5] = s0, s1, s2, s3, s4, s5
+    out[6], out[7], out[8], out[9], out[10], out[11] = s6, s7, s8, s9, s10, s11
+    for d in range(DRIFT, N_WAVE):
+        out[d] = 0.0
+    if drift:
+        d0r = d0i = d1r = d1i = d2r = d2i = d3r = d3i = d4r = d4i = d5r = d5i = pr_ = pi_ = 0.0
+        r0, r1, r2, r3, r4, r5 = dr[0], dr[1], dr[2], dr[3], dr[4], dr[5]
+        for c in range(nc):
             qr, qi = mr[c], mi[c]
-            for d in range(6):
-                out[DRIFT + 2 * d] += dr[d, c] * qr
-                out[DRIFT + 2 * d + 1] += dr[d, c] * qi
-            out[DRIFT + 12] += qr
-            out[DRIFT + 13] += qi
+            d0r += r0[c] * qr
+            d0i += r0[c] * qi
+            d1r += r1[c] * qr
+            d1i += r1[c] * qi
+            d2r += r2[c] * qr
+            d2i += r2[c] * qi
+            d3r += r3[c] * qr
+            d3i += r3[c] * qi
+            d4r += r4[c] * qr
+            d4i += r4[c] * qi
+            d5r += r5[c] * qr
+            d5i += r5[c] * qi
+            pr_ += qr
+            pi_ += qi
+        out[DRIFT], out[DRIFT + 1], out[DRIFT + 2], out[DRIFT + 3] = d0r, d0i, d1r, d1i
+        out[DRIFT + 4], out[DRIFT + 5], out[DRIFT + 6], out[DRIFT + 7] = d2r, d2i, d3r, d3i
+        out[DRIFT + 8], out[DRIFT + 9], out[DRIFT + 10], out[DRIFT + 11] = d4r, d4i, d5r, d5i
+        out[DRIFT + 12], out[DRIFT + 13] = pr_, pi_
 
 
 @hot(fastmath=True)
