@@ -8,7 +8,13 @@ never allocate (their work arrays are made once per batch chunk, :func:`hydro.si
 arrays they see are kept alive by their caller for the length of the call; so they are compiled without numba's
 reference counting (:func:`hot`). A function so compiled cannot allocate an array (numba refuses to compile it)
 and must not return one to a caller that counts references (the caller would count down what was never counted
-up): the step's functions return numbers and booleans only.
+up): the step's functions return numbers and booleans only, and the one that returns an array view
+(:func:`hydro.sim.kernel._take`) is inlined into its callers, which compile it with their own options. Checked with
+``NUMBA_NRT_STATS=1``: stepping single and vector envs and ``advance`` for hundreds of steps leaves no live
+allocation, and the observations are those of the counting build to the bit.
+
+numba's cache is keyed on each function's own source file: after editing the options here, clear it
+(``find . -name "*.nbi" -o -name "*.nbc" | xargs rm -f``), or the other modules' cached code keeps the old options.
 """
 
 from __future__ import annotations

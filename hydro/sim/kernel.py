@@ -436,9 +436,13 @@ def work_arrays(m):
     return ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
 
 
-@hot()
+@njit(cache=True, error_model="numpy", inline="always")
 def _take(ws, at, n):
-    """The view ws[at:at + n] and the next offset (the work array carved without allocating)."""
+    """The view ws[at:at + n] and the next offset (the work array carved without allocating).
+
+    A counting function (it returns an array), inlined, so compiled with its caller's options: a function compiled
+    without reference counting must not hand an array to a caller that counts (:mod:`hydro.sim.jit`).
+    """
     return ws[at:at + n], at + n
 
 

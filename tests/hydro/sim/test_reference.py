@@ -216,3 +216,13 @@ def test_leaving_the_table(models):
     err, ks = _compare(model, s)
     assert ks.status[0] == K.STATUS_LEFT_TABLE and 0 < ks.steps[0] - s.steps[0] < N_STEPS
     assert err < TOL
+
+
+def test_the_work_array_carving_returns_its_own_view_from_python_and_in_the_kernel():
+    """``_take`` returns an array, so it is compiled with reference counting (hydro/sim/jit.py): called from Python it
+    gives ws[at:at + n] and the next offset, a view on ws (compiled without counting it gave the whole array)."""
+    ws = np.arange(10.0)
+    view, nxt = K._take(ws, 2, 3)
+    assert nxt == 5 and view.tolist() == [2.0, 3.0, 4.0]
+    view[0] = -1.0
+    assert ws[2] == -1.0
