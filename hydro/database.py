@@ -24,14 +24,15 @@ with a smooth weight, so the coefficients are continuous.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import cached_property
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any
 
 import numpy as np
 
 from hydro.bodies import AUH, Ship
+from hydro.coefficients import AUHCoefficients, nearest_passive
 from hydro.config import HydroConfig, check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
@@ -46,47 +47,14 @@ from hydro.farfield import (
     vertical_wavenumber,
     wave_strain,
 )
-from hydro.interp import bicubic, bracket, cubic_weights, hermite_weights, interp_axis, multilinear
+from hydro.interp import bicubic, bracket, cubic_weights, hermite_weights, interp_axis, multilinear, smoothstep
 
 LONG_WAVE_KR = 0.1
 """Below this kR (R: AUH radius) the small-body strain coefficient is held at its value just above."""
+_WEIGHT_CACHE_MAX = 65536
+"""Entries of the interpolation weights' cache (per position and axis, per heading) before it is cleared."""
 _HEADING_GAP_MAX = math.radians(45.0) + 1e-9
 """Widest gap between stored headings across which the ship's effect is interpolated (rad)."""
-
-
-class AUHCoefficients(NamedTuple):
-    """Frequency-domain coefficients of the AUH at one position, frequency and heading (our convention)."""
-
-    added_mass: np.ndarray
-    """(6, 6) added mass, kg / kg·m / kg·m²."""
-    damping: np.ndarray
-    """(6, 6) radiation damping, kg/s / kg·m/s / kg·m²/s."""
-    excitation: np.ndarray
-    """(6,) complex wave excitation with the ship fixed, N (or N·m) per m of wave amplitude, phase at the
-    ship frame's origin."""
-    coupling: np.ndarray
-    """(6, 6) complex force on the AUH per unit ship motion (m or rad) in each ship DOF: ω²A_as − iωB_as."""
-
-
-def nearest_passive(damping: np.ndarray) -> np.ndarray:
-    """The damping matrix with negative eigenvalues of its symmetric part clipped to zero.
-
-    The AUH's block of the AUH + ship damping matrix is a principal block of a positive semi-definite
-    matrix (radiated power ≥ 0), so it is itself positive semi-definite; the fine-alone-plus-increment
-    assembly can leave it slightly indefinite where the ship shelters the AUH (under the bilge the
-    increment cancels most of the AUH's own damping, and the two meshes' errors do not).
-    """
-    sym = 0.5 * (damping + damping.T)
-    vals, vecs = np.linalg.eigh(sym)
-    if vals.min() >= 0.0:
-        return damping
-    return damping - sym + (vecs * np.maximum(vals, 0.0)) @ vecs.T
-
-
-def smoothstep(u: np.ndarray | float) -> np.ndarray:
-    """C¹ ramp from 0 (u ≤ 0) to 1 (u ≥ 1): 3u² − 2u³."""
-    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-    return np.asarray(u * u * (3.0 - 2.0 * u))
 
 
 class HydroDatabase:
@@ -106,7 +74,7 @@ class HydroDatabase:
             raise ValueError(f"{self.path}: alone_omega does not start with the database's omega axis")
         self._alone_cache: dict[tuple[int, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._sb_cache: dict[tuple[int, float], SmallBodyModel] = {}
-        self._weight_cache: dict[tuple[str, float], tuple] = {}
+        self._weight_cache: dict[tuple, Any] = {}  # see _memo
         self.near_axes = [self.ds[a].values.astype(float) for a in ("near_x", "near_y", "near_z")]
         self._heading_map = mirror_heading_map(self.headings)
         self.far_axes = [self.ds["far_x"].values.astype(float), full_axis(self.ds["far_y"].values.astype(float))[0]]
@@ -156,13 +124,20 @@ class HydroDatabase:
 
     def heading_bracket(self, h: float) -> tuple[int, int, float]:
         """Indices of the stored headings on either side of ``h`` (rad) and the weight of the second."""
+        # kept per stored heading set and heading
+        return self._memo(("heading", self.headings.tobytes(), float(h)), lambda: self._heading_bracket(float(h)))
+
+    def _memo(self, key: tuple, make: Callable[[], Any]) -> Any:
+        """The value kept under ``key`` in the weights' cache, made by ``make()`` on a miss.
+
+        The cache holds at most :data:`_WEIGHT_CACHE_MAX` entries (cleared when full).
+        """
         cache = self.__dict__.setdefault("_weight_cache", {})
-        key = ("heading", self.headings.tobytes(), float(h))  # kept per stored heading set and heading
         hit = cache.get(key)
         if hit is None:
-            if len(cache) > 65536:
+            if len(cache) > _WEIGHT_CACHE_MAX:
                 cache.clear()
-            hit = cache[key] = self._heading_bracket(float(h))
+            hit = cache[key] = make()
         return hit
 
     def _heading_bracket(self, h: float) -> tuple[int, int, float]:
@@ -187,10 +162,9 @@ class HydroDatabase:
         (:func:`cubic_weights`), ``near_z`` (:func:`bracket`). The table asks for one position at every stored
         frequency, so the weights are computed once per position, not once per frequency.
         """
-        key = (axis, value)
-        hit = self._weight_cache.get(key)
-        if hit is not None:
-            return hit
+        return self._memo((axis, value), lambda: self._make_axis_weights(axis, value))
+
+    def _make_axis_weights(self, axis: str, value: float) -> tuple:
         grid, i = axis.split("_")
         j = "xyz".index(i)
         if grid == "near":
@@ -200,9 +174,6 @@ class HydroDatabase:
             hit = cubic_weights((self._flow_axes if grid == "flow" else self.far_axes)[j], value)
         for arr in hit if isinstance(hit[0], np.ndarray) else ():
             arr.flags.writeable = False  # shared by every later query at this position
-        if len(self._weight_cache) > 65536:
-            self._weight_cache.clear()
-        self._weight_cache[key] = hit
         return hit
 
     # --------------------------------------------------------------------------------------- envelopes

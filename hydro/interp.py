@@ -114,3 +114,9 @@ def hermite_axis(values: np.ndarray, x: np.ndarray, x_new: np.ndarray, axis: int
         idx, wt = hermite_weights(x, float(xn))
         np.add.at(w[n], idx, wt)
     return np.moveaxis(np.tensordot(w, v, axes=(1, 0)), 0, axis)
+
+
+def smoothstep(u: np.ndarray | float) -> np.ndarray:
+    """C¹ ramp from 0 (u ≤ 0) to 1 (u ≥ 1): 3u² − 2u³."""
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    return np.asarray(u * u * (3.0 - 2.0 * u))

@@ -20,10 +20,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from hydro.coefficients import AUHCoefficients
 from hydro.config import check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
-from hydro.database import AUHCoefficients, HydroDatabase
+from hydro.database import HydroDatabase
 from hydro.farfield import plane_wave_kinematics
 from hydro.motion import solve_motion, viscous_damping
 from hydro.waves import spectrum

@@ -24,7 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydro.database import HydroDatabase, nearest_passive
+from hydro.coefficients import nearest_passive
+from hydro.database import HydroDatabase
 from hydro.drift_model import DriftModel
 from hydro.farfield import depth_factor, rotate_axisymmetric
 from hydro.rao import ExtraDamping

@@ -303,20 +303,6 @@ def test_unknown_model(tiny_db):
         tiny_db.coefficients((0.0, -5.0, -1.5), 1.0, 0.0, model="mid")
 
 
-def test_nearest_passive():
-    from hydro.database import nearest_passive
-
-    psd = np.array([[2.0, 0.5], [0.5, 1.0]])
-    assert np.array_equal(nearest_passive(psd), psd)
-    bad = np.array([[1.0, 0.0], [0.0, -0.1]])
-    fixed = nearest_passive(bad)
-    assert np.linalg.eigvalsh(fixed).min() >= -1e-15
-    assert fixed[0, 0] == pytest.approx(1.0) and fixed[1, 1] == pytest.approx(0.0, abs=1e-15)
-    skew = np.array([[0.0, 1.0], [-1.0, -0.2]])  # the antisymmetric part (gyroscopic) is kept
-    out = nearest_passive(skew)
-    assert np.allclose(out - out.T, skew - skew.T)
-
-
 def test_frequency_weights_reproduce_polynomials(tiny_db, default_db):
     """Over ω the coefficients are interpolated by cubic Hermite: exact for quadratics, end intervals included."""
     for db in (tiny_db, default_db):

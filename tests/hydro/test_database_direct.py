@@ -27,9 +27,9 @@ import math
 import numpy as np
 import pytest
 
+from hydro.coefficients import nearest_passive
 from hydro.constants import wavenumber
 from hydro.conventions import incident_phase
-from hydro.database import nearest_passive
 from hydro.farfield import rotate_axisymmetric, small_body_load
 from hydro.motion import solve_motion
 from hydro.rao import ExtraDamping, auh_rao, auh_roll_pitch_damping, ship_rao, ship_viscous_damping
