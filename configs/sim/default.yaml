@@ -33,6 +33,7 @@ table:                  # coefficients tabulated on a box around the start, inte
   spacing_m: 1.0
   half_height_m: 1.0
   spacing_z_m: 0.5
-  refresh_m: 0.01      # loads re-interpolated when the slow position has moved this far (larger jumps kick the
-                       # seakeeping layer's free translation: docs/physics.md)
-  radiation_refresh_m: 0.05  # A-infinity, the memory and the mean drift re-interpolated this far apart
+  refresh_m: 0.1       # loads re-interpolated when the slow position has moved this far, or left its table cell;
+                       # between, they follow their gradient (jumps kick the free translation: docs/physics.md)
+  follow_m: 0.01       # between, along their gradient to a point following it with this much play
+  radiation_refresh_m: 0.5  # A-infinity, the memory and the mean drift re-interpolated this far apart

@@ -137,10 +137,19 @@ class TableConfig:
     """Half-height of the box in z, m (0: one depth, whose coefficients then hold at any depth)."""
     spacing_z_m: float = 0.5
     """Node spacing in z, m."""
-    refresh_m: float = 0.01
-    """The loads are re-interpolated when the AUH has moved this far since the last time, m (the phases of the
-    ship's waves turn by k·refresh_m: 1.2 % at 3.4 rad/s)."""
-    radiation_refresh_m: float = 0.05
+    refresh_m: float = 0.1
+    """The loads are re-interpolated from the table when the seakeeping reference has moved this far since the last
+    time, or has left the box where they are one smooth function of position (a table cell cut by the hull box's
+    planes), m. Between, they follow their gradient at the last refresh, so they change smoothly (a jump would kick
+    the seakeeping layer's free translation); what is left at a refresh is second order, ≈ ½(2k·refresh_m)² of the
+    ship's waves' load: 2.8 % at 3.4 rad/s, 0.1 % at the 1.6 rad/s of a 4 s sea."""
+    follow_m: float = 0.01
+    """Between refreshes the loads are carried along their gradient to a point that follows the seakeeping
+    reference with this much play, m: it moves, continuously, only when the reference is this far away. The
+    reference keeps a trace of the wave-frequency motion (a vehicle shaken by 0.1 m at 1.2 rad/s leaves ~5 mm),
+    and loads that followed it would put a mean on the linear layer's loads, as loads taken along x̄ itself do; the
+    play costs ≤ 2k·follow_m of a load while the vehicle moves, 2.4 % at 3.4 rad/s and 0.5 % at 1.6 rad/s."""
+    radiation_refresh_m: float = 0.5
     """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m (they vary over
     the table's nodes, not over a wavelength, and their jumps kick nothing); at least ``refresh_m``."""
 
@@ -150,6 +159,7 @@ class TableConfig:
         check_range("table.half_height_m", self.half_height_m, 0.0, 10.0)
         check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
         check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
+        check_range("table.follow_m", self.follow_m, 0.0, self.refresh_m)
         check_range("table.radiation_refresh_m", self.radiation_refresh_m, self.refresh_m, 1.0)
 
 

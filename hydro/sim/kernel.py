@@ -57,7 +57,7 @@ from numba import njit, prange
 from hydro.sim.actuators import actuate
 from hydro.sim.forcing import DRIFT, N_WAVE, memory_force, wave_pass  # noqa: F401  (re-exported)
 from hydro.sim.jit import FASTMATH, hot  # noqa: F401  (FASTMATH re-exported)
-from hydro.sim.lookup import inside, refresh_loads, refresh_radiation
+from hydro.sim.lookup import follow, inside, refresh_loads, refresh_radiation
 
 RESYNC_STEPS = 500
 """Steps between exact re-synchronisations of the wave phasors."""
@@ -273,17 +273,6 @@ def _rhs(s, b, minv, ainf, frad, fw, uw, fd, tau, vol, eng_pos, s_transfer, y, d
         dy[XS_F + d] = wf * (y[XS_F + d - 3] - y[XS_F + d])
 
 
-@hot()
-def _unpack(s, b, xr, xi, dr, sd, c0, nc):
-    """Copy simulation b's refreshed tables of its nc active components c0… into real (6, ≥ nc) arrays and sd."""
-    for c in range(nc):
-        for d in range(6):
-            xr[d, c] = s.xt[b, c0 + c, d].real
-            xi[d, c] = s.xt[b, c0 + c, d].imag
-            dr[d, c] = s.dr[b, c0 + c, d]
-        sd[c] = s.sd[b, c0 + c]
-
-
 @hot(fastmath=True)
 def total_pose(y, out):
     """The total motion, slow ⊕ wave-frequency, into out (13).
@@ -327,7 +316,8 @@ def work_arrays(m):
     nc = m.omega.shape[0]
     n6 = 6 * m.sigma.shape[0]
     ws = np.empty(5 * N_RIGID + N_WAVE + 3 + 6 + 10 + 6 * nc + 6 + 6 + n6 + 18 + 8 + 24 + 3 + 3 + 6 + N_WORK_SCALARS)
-    return ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12))
+    return (ws, np.empty((7, 3)), np.empty((3, 6, nc)), np.empty((2, nc), dtype=np.complex128), np.empty((6, 12)),
+            np.empty((8, 12 * nc)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -347,7 +337,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     Every ``rec_every`` steps (0: never) the total pose (:func:`total_pose`) goes to ``rec[b, i]`` and the incident
     elevation at x̄ to ``eta[b, i]``, i counted from ``rec_start``.
     """
-    ws, wr, wx, wc, wi = wk
+    ws, wr, wx, wc, wi, wa = wk
     dt = m.sim_dt
     c0 = s.active[b, 0]
     nc = s.active[b, 1] - c0  # the active components c0 … c0 + nc − 1 (local index c ↔ component c0 + c)
@@ -397,8 +387,6 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     mr, at = _take(ws, at, nc)
     mi, at = _take(ws, at, nc)
     cb, sb = m.cos_b[c0:c1], m.sin_b[c0:c1]
-    if not math.isnan(s.ref[b, 0]):
-        _unpack(s, b, xr, xi, dr, sd, c0, nc)
     lag, at = _take(ws, at, 8)
     wrk, at = _take(ws, at, 24)
     dpb, at = _take(ws, at, 3)
@@ -420,7 +408,9 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         moved = 0.0
         for d in range(3):
             moved += (y[XS + d] - s.ref[b, d]) ** 2
-        if not moved <= m.refresh_m ** 2:  # NaN ref: first step
+        box = s.cell[b]
+        if not moved <= m.refresh_m ** 2 or not (box[0] <= y[XS] <= box[1] and box[2] <= y[XS + 1] <= box[3]
+                                                    and box[4] <= y[XS + 2] <= box[5]):  # NaN ref: first step
             moved = 0.0  # A∞, the memory and the mean drift: every radiation_refresh_m (they vary over metres)
             for d in range(3):
                 moved += (y[XS + d] - s.ref_rad[b, d]) ** 2
@@ -428,10 +418,9 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
                 if not refresh_radiation(m, s, b, y[XS:XS + 3], wi):
                     status = STATUS_LEFT_TABLE
                     break
-            if not refresh_loads(m, s, b, y[XS:XS + 3], wc):  # each jump of the loads kicks the free translation
+            if not refresh_loads(m, s, b, y[XS:XS + 3], wc, wa):
                 status = STATUS_LEFT_TABLE
                 break
-            _unpack(s, b, xr, xi, dr, sd, c0, nc)
         for d in range(3):  # the vehicle's low-frequency position too (x_s lags it when it accelerates)
             lowp[d] = y[d] + y[HL + 8 + d]
         if not inside(m, lowp, SLOW_MARGIN_M):
@@ -442,6 +431,18 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         wf = m.transfer[TR_WS]
         for d in range(3):
             dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
+        # the loads carried along their gradient from the last refresh to a point that follows x_s with follow_m of
+        # play: they change with it smoothly (each jump would kick the seakeeping layer's free translation), but not
+        # with the trace of wave-frequency motion x_s keeps (that would put a mean on the linear layer's loads)
+        fol = s.fol[b]
+        g0, g1, g2 = y[XS] - fol[0], y[XS + 1] - fol[1], y[XS + 2] - fol[2]
+        gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        if gap > m.follow_m:
+            sc = 1.0 - m.follow_m / gap
+            fol[0] += sc * g0
+            fol[1] += sc * g1
+            fol[2] += sc * g2
+        follow(s, b, fol[0] - s.ref[b, 0], fol[1] - s.ref[b, 1], fol[2] - s.ref[b, 2], xr, xi, dr, sd, c0, nc)
         resync = (nstep + 1) % RESYNC_STEPS == 0
         wave_pass(xr, xi, sd, dr, has_drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], mr, mi, sums)
         if has_drift:  # the ship's share of the slowly varying mean drift load (ship axes, Newman's approximation)

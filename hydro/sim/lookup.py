@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from hydro.sim.jit import hot
 
 
@@ -141,82 +143,213 @@ def refresh_radiation(m, s, b, p, wi):
 
 
 @hot()
-def refresh_loads(m, s, b, p, wc):
-    """Interpolate the wave loads at the slow position p into simulation b's cache; False if p is outside the table.
+def slope_bracket(ax, v):
+    """:func:`bracket` and the upper node's weight's slope dt/dv (0 where the weight is clamped, or one node).
+
+    On a node the cell below it is taken (its slope); :func:`cell_bounds` gives the span where both hold.
+    """
+    n = ax.shape[0]
+    if n == 1:
+        return 0, 0, 0.0, 0.0
+    i = 0
+    while i < n - 2 and v > ax[i + 1]:
+        i += 1
+    g = 1.0 / (ax[i + 1] - ax[i])
+    t = (v - ax[i]) * g
+    if t < 0.0:
+        return i, i + 1, 0.0, 0.0
+    if t > 1.0:
+        return i, i + 1, 1.0, 0.0
+    return i, i + 1, t, g
+
+
+@hot()
+def stokes_slope(k, z, depth):
+    """d/dz of √(Stokes drift's depth factor) over itself: k, or k tanh 2k(z + h) (:func:`stokes_decay`)."""
+    if math.isinf(depth) or k * depth > 20.0:
+        return k
+    return k * math.tanh(2.0 * k * (z + depth))
+
+
+@hot()
+def _span(ax, v, lo, hi):
+    """The span [lo, hi] narrowed to the cell of ``ax`` around v (the whole line for an axis of one node)."""
+    n = ax.shape[0]
+    if n == 1:
+        return lo, hi
+    if v < ax[0]:  # clamped: the weights hold beyond the axis' ends
+        return lo, min(hi, ax[0])
+    if v > ax[-1]:
+        return max(lo, ax[-1]), hi
+    i = 0
+    while i < n - 2 and v > ax[i + 1]:
+        i += 1
+    return max(lo, ax[i]), min(hi, ax[i + 1])
+
+
+BOX_MARGIN_M = 0.02
+"""How far past its cell's planes the loads' gradient is still followed, m: a vehicle holding station on a plane
+then does not refresh at every crossing, and what the kink leaves is first order in 2 cm (as a load held for 2 cm)."""
+
+
+@hot()
+def cell_bounds(m, p, out):
+    """out (6,): the box (x lo, hi, y lo, hi, z lo, hi) around p in which the loads are one smooth function of p.
+
+    ±:data:`BOX_MARGIN_M`: the table's cell around p (above its top layer, up to the surface: that layer held) cut by the planes of the
+    hull's waterplane box, where the phase of the scattered and radiated waves bends (the nearest hull point
+    stops moving). Within it the loads' gradient at the last refresh (:func:`refresh_loads`) carries them along.
+    """
+    h0, h1 = m.hull[0], m.hull[1]
+    lo, hi = (-math.inf, -h0) if p[0] < -h0 else ((h0, math.inf) if p[0] > h0 else (-h0, h0))
+    out[0], out[1] = _span(m.xs, p[0], lo, hi)
+    lo, hi = (-math.inf, -h1) if p[1] < -h1 else ((h1, math.inf) if p[1] > h1 else (-h1, h1))
+    out[2], out[3] = _span(m.ys, p[1], lo, hi)
+    if m.zs.shape[0] > 1 and p[2] > m.zs[-1]:
+        out[4], out[5] = m.zs[-1], math.inf
+    else:
+        out[4], out[5] = _span(m.zs, p[2], -math.inf, math.inf)
+    for a in range(3):
+        out[2 * a] -= BOX_MARGIN_M
+        out[2 * a + 1] += BOX_MARGIN_M
+
+
+@hot(fastmath=True)
+def _cell_sums(tab, i0, i1, j0, j1, k0, k1, tx, gx, ty, gy, tz, gz, wa, row, n0, n1):
+    """Trilinear interpolation of the complex table ``tab`` (nx, ny, nz, nc, 6) in its cell and its slopes.
+
+    Over the floats n0 … n1 − 1 of a node's (nc, 6) complex block (re, im interleaved): the value into wa[row], its
+    slopes along x, y, z into wa[row + 1 … row + 3], for the weights t and slopes g along each axis
+    (:func:`slope_bracket`); z first, then y, then x, in registers, so the loop vectorises.
+    """
+    e000 = tab[i0, j0, k0].reshape(-1).view(np.float64)
+    e001 = tab[i0, j0, k1].reshape(-1).view(np.float64)
+    e010 = tab[i0, j1, k0].reshape(-1).view(np.float64)
+    e011 = tab[i0, j1, k1].reshape(-1).view(np.float64)
+    e100 = tab[i1, j0, k0].reshape(-1).view(np.float64)
+    e101 = tab[i1, j0, k1].reshape(-1).view(np.float64)
+    e110 = tab[i1, j1, k0].reshape(-1).view(np.float64)
+    e111 = tab[i1, j1, k1].reshape(-1).view(np.float64)
+    r0, r1, r2, r3 = wa[row], wa[row + 1], wa[row + 2], wa[row + 3]
+    for i in range(n0, n1):
+        a = e001[i] - e000[i]
+        v00, z00 = e000[i] + tz * a, gz * a
+        a = e011[i] - e010[i]
+        v01, z01 = e010[i] + tz * a, gz * a
+        a = e101[i] - e100[i]
+        v10, z10 = e100[i] + tz * a, gz * a
+        a = e111[i] - e110[i]
+        v11, z11 = e110[i] + tz * a, gz * a
+        a, b = v01 - v00, v11 - v10
+        v0, y0, w0 = v00 + ty * a, gy * a, z00 + ty * (z01 - z00)
+        v1, y1, w1 = v10 + ty * b, gy * b, z10 + ty * (z11 - z10)
+        a = v1 - v0
+        r0[i] = v0 + tx * a
+        r1[i] = gx * a
+        r2[i] = y0 + tx * (y1 - y0)
+        r3[i] = w0 + tx * (w1 - w0)
+
+
+@hot(fastmath=True)
+def refresh_loads(m, s, b, p, wc, wa):
+    """Interpolate the wave loads and their gradient at the slow position p into simulation b's cache.
 
     Per component, relative to the incident wave at p: the ship's scattered and outgoing load envelopes
     (trilinear) with their phases put back (the scattered wave's from the nearest hull point, and e^{−ikd}), plus
-    the AUH-alone load (linear in depth), times the waves' depth decay f(z) (xt); the square root of each
-    component's Stokes drift per m² (sd); the mean drift f(z)² dre (dr); ``ref`` = p. Every jump of the loads
-    kicks the seakeeping layer's free translation, so they follow p every ``refresh_m`` (1 cm). ``wc`` (2, nc)
-    complex: work array.
+    the AUH-alone load (linear in depth), times the waves' depth decay f(z) (xt), and the gradient of all that
+    along p (xg); the square root of each component's Stokes drift per m² (sd) and the mean drift f(z)² dre (dr),
+    with their slopes in depth (sdg, drg); ``ref`` = p and the box where the gradient holds (``cell``,
+    :func:`cell_bounds`). Between refreshes the kernel carries the loads along the gradient (:func:`follow`), so
+    they change smoothly with the vehicle's position (each jump of the loads would kick the seakeeping layer's free
+    translation) and are refreshed only every ``refresh_m`` or on leaving the box. False if p is outside the table.
+    Work arrays: ``wc`` (2, nc) complex, ``wa`` (8, 12 nc).
     """
     if not inside(m, p, 1e-6):
         return False
-    i0, i1, tx = bracket(m.xs, p[0])
-    j0, j1, ty = bracket(m.ys, p[1])
-    k0, k1, tz = bracket(m.zs, min(p[2], m.zs[-1]))
-    xt, sd = s.xt[b], s.sd[b]
-    xt[:, :] = 0.0
-    # phases of the scattered and the radiated waves relative to the incident one at p
+    i0, i1, tx, gx = slope_bracket(m.xs, p[0])
+    j0, j1, ty, gy = slope_bracket(m.ys, p[1])
+    k0, k1, tz, gz = slope_bracket(m.zs, min(p[2], m.zs[-1]))
+    if p[2] > m.zs[-1]:
+        gz = 0.0  # above the top layer: held
+    xt, xg, sd = s.xt[b], s.xg[b], s.sd[b]
+    # phases of the scattered and the radiated waves relative to the incident one at p, and their gradients
     xh = min(max(p[0], -m.hull[0]), m.hull[0])
     yh = min(max(p[1], -m.hull[1]), m.hull[1])
-    dist = math.hypot(p[0] - xh, p[1] - yh)
+    ddx, ddy = p[0] - xh, p[1] - yh
+    dist = math.hypot(ddx, ddy)
+    ux, uy = (ddx / dist, ddy / dist) if dist > 0.0 else (0.0, 0.0)  # ∇d
+    ex, ey = (1.0 if ddx != 0.0 else 0.0), (1.0 if ddy != 0.0 else 0.0)  # the nearest hull point held along x, y
     c0, c1 = s.active[b, 0], s.active[b, 1]
     rs, ro = wc[0], wc[1]
     for c in range(c0, c1):
         kc = m.k[c]
-        a_s = kc * ((p[0] - xh) * m.cos_b[c] + (p[1] - yh) * m.sin_b[c]) - kc * dist
+        a_s = kc * (ddx * m.cos_b[c] + ddy * m.sin_b[c]) - kc * dist
         a_o = kc * (p[0] * m.cos_b[c] + p[1] * m.sin_b[c]) - kc * dist
         rs[c] = complex(math.cos(a_s), math.sin(a_s))
         ro[c] = complex(math.cos(a_o), math.sin(a_o))
-    for ii, wx in ((i0, 1.0 - tx), (i1, tx)):
-        if wx == 0.0:
-            continue
-        for jj, wy in ((j0, 1.0 - ty), (j1, ty)):
-            if wy == 0.0:
-                continue
-            for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
-                if wz == 0.0:
-                    continue
-                w = wx * wy * wz
-                es, eo = m.env_s[ii, jj, kk], m.env_o[ii, jj, kk]
-                if m.scatter_on[ii, jj, kk]:
-                    for c in range(c0, c1):
-                        fs, fo = w * rs[c], w * ro[c]
-                        for d in range(6):
-                            xt[c, d] += fs * es[c, d] + fo * eo[c, d]
-                else:  # past the multibody grid: the outgoing part only
-                    for c in range(c0, c1):
-                        fo = w * ro[c]
-                        for d in range(6):
-                            xt[c, d] += fo * eo[c, d]
-    for kk, wz in ((k0, 1.0 - tz), (k1, tz)):
-        if wz == 0.0:
-            continue
-        for c in range(c0, c1):
-            for d in range(6):
-                xt[c, d] += wz * m.env_inc[kk, c, d]
+    # the envelopes and their slopes along x, y, z, trilinear over the cell (scattered: rows 0–3 of wa, outgoing: 4–7);
+    # past the multibody grid the scattered envelope is zero (scatter_on)
+    n0, n1 = 12 * c0, 12 * c1
+    _cell_sums(m.env_s, i0, i1, j0, j1, k0, k1, tx, gx, ty, gy, tz, gz, wa, 0, n0, n1)
+    _cell_sums(m.env_o, i0, i1, j0, j1, k0, k1, tx, gx, ty, gy, tz, gz, wa, 4, n0, n1)
     has_drift = m.drift.shape[0] > 0
-    for c in range(c0, c1):  # the wave's depth decay at p, divided out of the table
-        f, _ = depth_decay(m.k[c], p[2], m.depth)
+    for c in range(c0, c1):
+        kc, cb, sb = m.k[c], m.cos_b[c], m.sin_b[c]
+        f, q = depth_decay(kc, p[2], m.depth)  # the wave's depth decay at p, divided out of the table
+        r_s, r_o = rs[c], ro[c]
+        f_s, f_o = f * r_s, f * r_o
+        # i ∇a of the scattered and the outgoing phases (x, y): their slopes enter as i ∇a S
+        js_x, js_y = 1j * (kc * (ex * cb - ux)), 1j * (kc * (ey * sb - uy))
+        jo_x, jo_y = 1j * (kc * (cb - ux)), 1j * (kc * (sb - uy))
         for d in range(6):
-            xt[c, d] *= f
-        sd[c] = math.sqrt(m.omega[c] * m.k[c] * stokes_decay(m.k[c], p[2], m.depth))
+            i = 12 * c + 2 * d
+            e_s, e_o = complex(wa[0, i], wa[0, i + 1]), complex(wa[4, i], wa[4, i + 1])
+            inc0, inc1 = m.env_inc[k0, c, d], m.env_inc[k1, c, d]
+            tot = r_s * e_s + r_o * e_o + inc0 + tz * (inc1 - inc0)
+            xt[c, d] = f * tot
+            xg[c, d, 0] = (f_s * (complex(wa[1, i], wa[1, i + 1]) + js_x * e_s)
+                           + f_o * (complex(wa[5, i], wa[5, i + 1]) + jo_x * e_o))
+            xg[c, d, 1] = (f_s * (complex(wa[2, i], wa[2, i + 1]) + js_y * e_s)
+                           + f_o * (complex(wa[6, i], wa[6, i + 1]) + jo_y * e_o))
+            xg[c, d, 2] = (f_s * complex(wa[3, i], wa[3, i + 1]) + f_o * complex(wa[7, i], wa[7, i + 1])
+                           + f * (gz * (inc1 - inc0) + q * tot))
+        sd[c] = math.sqrt(m.omega[c] * kc * stokes_decay(kc, p[2], m.depth))
+        s.sdg[b, c] = sd[c] * stokes_slope(kc, p[2], m.depth)
         if has_drift:
             for d in range(6):
                 s.dr[b, c, d] = f * f * s.dre[b, c, d]
+                s.drg[b, c, d] = 2.0 * q * s.dr[b, c, d]
     for d in range(3):
         s.ref[b, d] = p[d]
+        s.fol[b, d] = p[d]
+    cell_bounds(m, p, s.cell[b])
     return True
 
 
+@hot(fastmath=True)
+def follow(s, b, dx, dy, dz, xr, xi, dr, sd, c0, nc):
+    """Simulation b's loads at ref + (dx, dy, dz) along their gradient, into the wave pass's (6, ≥ nc) arrays and sd.
+
+    First order in the move from the last refresh (:func:`refresh_loads`); its error is second order: ≈ ½ (2k d)² of
+    a load at distance d for the ship's waves (0.7 % at 3.4 rad/s and 5 cm), against k d for a load held.
+    """
+    xt, xg, d0, d1 = s.xt[b], s.xg[b], s.dr[b], s.drg[b]
+    for c in range(nc):
+        cc = c0 + c
+        for d in range(6):
+            x, g = xt[cc, d], xg[cc, d]
+            xr[d, c] = x.real + g[0].real * dx + g[1].real * dy + g[2].real * dz
+            xi[d, c] = x.imag + g[0].imag * dx + g[1].imag * dy + g[2].imag * dz
+            dr[d, c] = d0[cc, d] + d1[cc, d] * dz
+        sd[c] = s.sd[b, cc] + s.sdg[b, cc] * dz
+
+
 @hot()
-def refresh(m, s, b, p, wc, wi):
+def refresh(m, s, b, p, wc, wa, wi):
     """Both refreshes at p (:func:`refresh_radiation`, then :func:`refresh_loads`); False if p is outside the table.
 
-    ``wc`` (2, nc) complex and ``wi`` (6, 12): work arrays.
+    ``wc`` (2, nc) complex, ``wa`` (8, 12 nc) and ``wi`` (6, 12): work arrays.
     """
     if not refresh_radiation(m, s, b, p, wi):
         return False
-    return refresh_loads(m, s, b, p, wc)
+    return refresh_loads(m, s, b, p, wc, wa)

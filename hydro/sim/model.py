@@ -93,6 +93,8 @@ class SimModel(NamedTuple):
     sim_dt: float
     refresh_m: float
     """The loads are re-interpolated when the seakeeping reference has moved this far, m."""
+    follow_m: float
+    """Between refreshes the loads are carried along their gradient to a point following it with this play, m."""
     radiation_refresh_m: float
     """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m."""
     transfer: np.ndarray
@@ -134,6 +136,17 @@ class SimState(NamedTuple):
     dr: np.ndarray
     """(nb, nc, 6) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there;
     (nb, nc, 6): the ship's share of the mean drift load per m² of amplitude there (ship axes)."""
+    xg: np.ndarray
+    sdg: np.ndarray
+    drg: np.ndarray
+    """Their gradients at ``ref``, which carry them between refreshes (:func:`hydro.sim.lookup.follow`): (nb, nc,
+    6, 3) complex ∂xt/∂(x, y, z), per m; (nb, nc) ∂sd/∂z and (nb, nc, 6) ∂dr/∂z (the mean drift's x, y variation is
+    refreshed with A∞)."""
+    cell: np.ndarray
+    """(nb, 6): the box around ``ref`` in which that gradient holds (:func:`hydro.sim.lookup.cell_bounds`)."""
+    fol: np.ndarray
+    """(nb, 3): the point the loads are carried to along it, which follows x_s with ``follow_m`` of play (``ref`` at
+    a refresh)."""
     minv: np.ndarray
     ainf: np.ndarray
     cr: np.ndarray
@@ -232,7 +245,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_pos=np.array([e.position_m for e in cfg.buoyancy_engines]),
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
-        radiation_refresh_m=float(cfg.table.radiation_refresh_m),
+        radiation_refresh_m=float(cfg.table.radiation_refresh_m), follow_m=float(cfg.table.follow_m),
         transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
                            cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m,
                            cfg.handover_rad_s]),
@@ -324,7 +337,9 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
                     t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
                     ref=np.full((nb, 3), np.nan), ref_rad=np.full((nb, 3), np.nan), dre=np.zeros((nb, nc, 6)),
                     xt=np.zeros((nb, nc, 6), dtype=complex),
-                    sd=np.zeros((nb, nc)), dr=np.zeros((nb, nc, 6)),
+                    sd=np.zeros((nb, nc)), dr=np.zeros((nb, nc, 6)), xg=np.zeros((nb, nc, 6, 3), dtype=complex),
+                    sdg=np.zeros((nb, nc)), drg=np.zeros((nb, nc, 6)), cell=np.full((nb, 6), np.nan),
+                    fol=np.full((nb, 3), np.nan),
                     minv=np.zeros((nb, 6, 6)), ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
                     cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
                     mrb=np.repeat(model.mass_rb[None], nb, axis=0), lind=np.repeat(model.lin_damp[None], nb, axis=0),
@@ -364,6 +379,15 @@ def steady_response(model: SimModel, state: SimState, b: int) -> tuple[np.ndarra
     return xi, np.stack([hc, hs], axis=-1)
 
 
+def loads_at(state: SimState, b: int, p: np.ndarray) -> np.ndarray:
+    """(nc, 6) complex: the wave load per unit phasor of simulation b carried from its last refresh to p (m).
+
+    X(ref) + ∇X·(p − ref) (:func:`hydro.sim.lookup.follow`); at p = ``state.fol[b]`` it is what the kernel applies
+    now, its real part times the phasor being the force (N) and moment (N·m).
+    """
+    return state.xt[b] + state.xg[b] @ (np.asarray(p, dtype=float) - state.ref[b])
+
+
 def initial_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,
                   euler0: np.ndarray | None = None, nu0: np.ndarray | None = None,
                   volume0_m3: np.ndarray | None = None) -> SimState:
@@ -383,11 +407,12 @@ def settle(model: SimModel, state: SimState, batch: Sequence[int] | range) -> No
     Raises ``ValueError`` if a slow position lies outside the coefficient table.
     """
     nj = len(model.sigma)
-    wc, wi = np.empty((2, len(model.omega)), dtype=complex), np.empty((6, 12))
+    nc = len(model.omega)
+    wc, wa, wi = np.empty((2, nc), dtype=complex), np.empty((8, 12 * nc)), np.empty((6, 12))
     for b in batch:
         check_axisymmetric_mass(state.mrb[b], f"mass matrix of simulation {b}")
         p = np.ascontiguousarray(state.y[b, K.XS:K.XS + 3])
-        if not refresh(model, state, b, p, wc, wi):
+        if not refresh(model, state, b, p, wc, wa, wi):
             raise ValueError(f"start position {p.tolist()} m is outside the coefficient table x [{model.xs[0]:g}, "
                              f"{model.xs[-1]:g}], y [{model.ys[0]:g}, {model.ys[-1]:g}], z [{model.zs[0]:g}, "
                              f"{max(model.zs[-1], model.z_hold):g}] m")

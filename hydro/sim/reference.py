@@ -4,7 +4,9 @@ An independent check of the kernel, written from the two-layer model's equations
 as matrix products, with no numba and nothing taken from the kernel but its public constants. It follows the
 kernel's integration scheme step by step, so the two agree to rounding (``tests/hydro/sim/test_reference.py``):
 
-1. re-interpolate the coefficients (:func:`refresh`) when the seakeeping reference x_s has moved ``refresh_m``;
+1. re-interpolate the coefficients and the loads' gradient (:func:`refresh`) when the seakeeping reference x_s
+   has moved ``refresh_m`` or left the box where that gradient holds; between, the loads are carried along it to
+   a point that follows x_s with ``follow_m`` of play (:func:`loads_along`);
 2. advance the actuators (:func:`actuate`): thrust and vectoring angle by first-order lags, engine volumes by
    their clipped rates; their body wrench τ;
 3. the wave sums at mid-step (:func:`wave_sums`): each phasor P_c turned by e^{iω dt/2} and by e^{iδ/2},
@@ -41,6 +43,7 @@ from hydro.sim.kernel import (
     XS_F,
 )
 from hydro.sim.kinematics import rotation_matrix
+from hydro.sim.lookup import BOX_MARGIN_M
 from hydro.sim.model import SimModel, SimState
 
 TABLE_TOL = 1e-6
@@ -83,6 +86,20 @@ def stokes_decay(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     deep = k * depth > 20.0
     ks = np.where(deep, 1.0 / depth, k)
     return np.where(deep, np.exp(2.0 * k * z), np.cosh(2.0 * ks * (z + depth)) / (2.0 * np.sinh(ks * depth) ** 2))
+
+
+def depth_slope(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """f'(z)/f(z) of :func:`depth_decay`: k, or k tanh k(z + h)."""
+    if math.isinf(depth):
+        return np.asarray(k, dtype=float).copy()
+    return np.where(k * depth > 20.0, k, k * np.tanh(k * (z + depth)))
+
+
+def stokes_log_slope(k: np.ndarray, z: float, depth: float) -> np.ndarray:
+    """d/dz ln of :func:`stokes_decay`: 2k, or 2k tanh 2k(z + h)."""
+    if math.isinf(depth):
+        return 2.0 * np.asarray(k, dtype=float)
+    return np.where(k * depth > 20.0, 2.0 * k, 2.0 * k * np.tanh(2.0 * k * (z + depth)))
 
 
 def axis_weights(ax: np.ndarray, v: float) -> tuple[slice, np.ndarray]:
@@ -150,39 +167,104 @@ def refresh_radiation(model: SimModel, state: SimState, b: int, p: np.ndarray) -
     return True
 
 
+def axis_slopes(ax: np.ndarray, v: float) -> np.ndarray:
+    """d/dv of :func:`axis_weights` (on a node, the cell below it; zero where clamped or for one node)."""
+    n = len(ax)
+    if n == 1:
+        return np.zeros(1)
+    i = int(np.clip(np.searchsorted(ax, v, side="left") - 1, 0, n - 2))
+    if v < ax[0] or v > ax[-1]:
+        return np.zeros(2)
+    g = 1.0 / (ax[i + 1] - ax[i])
+    return np.array([-g, g])
+
+
+def gradient_box(m: SimModel, p: np.ndarray) -> np.ndarray:
+    """(6,) x lo, hi, y lo, hi, z lo, hi: the table's cell around p cut by the hull box's planes (above the top layer:
+    from it up), the box in which the loads are one smooth function of p, widened by ``BOX_MARGIN_M``."""
+    out = []
+    for ax, v, half in ((m.xs, p[0], m.hull[0]), (m.ys, p[1], m.hull[1]), (m.zs, p[2], None)):
+        lo, hi = -math.inf, math.inf
+        if half is not None:  # the nearest hull point stops moving at ±half
+            lo, hi = (-math.inf, -half) if v < -half else ((half, math.inf) if v > half else (-half, half))
+        if len(ax) > 1:
+            if v > ax[-1]:
+                lo = max(lo, ax[-1])
+            elif v < ax[0]:
+                hi = min(hi, ax[0])
+            else:
+                i = int(np.clip(np.searchsorted(ax, v, side="left") - 1, 0, len(ax) - 2))
+                lo, hi = max(lo, ax[i]), min(hi, ax[i + 1])
+        out += [lo - BOX_MARGIN_M, hi + BOX_MARGIN_M]
+    return np.array(out)
+
+
 def refresh_loads(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
-    """Interpolate the loads at p into simulation b's cache (xt, sd, dr, ref); False if p is outside the table.
+    """Interpolate the loads and their gradient at p into simulation b's cache; False if p is outside the table.
 
     Trilinear in position: the ship's parts of the load (scattered, with the phase of the incident wave at the
     nearest hull point and e^{−ikd} put back; radiated, with e^{−ikd}), relative to the incident wave at p; the
     AUH-alone load linear in depth only (it is exact along the horizontal), and each component's depth decay f(z)
-    put back (f(z)² on the mean drift). Above the table's top layer (to ``z_hold``) that layer is held.
+    put back (f(z)² on the mean drift). Above the table's top layer (to ``z_hold``) that layer is held. Sets xt, sd,
+    dr at p, their gradients xg (x, y, z), sdg and drg (z), ref and cell (:func:`gradient_box`).
     """
     m = model
     p = np.array(p, dtype=float)
     if not _inside(m, p):
         return False
+    zc = min(p[2], m.zs[-1])
     sx, wx = axis_weights(m.xs, p[0])
     sy, wy = axis_weights(m.ys, p[1])
-    sz, wz = axis_weights(m.zs, min(p[2], m.zs[-1]))
-    w3 = wx[:, None, None] * wy[None, :, None] * wz[None, None, :]
+    sz, wz = axis_weights(m.zs, zc)
+    gx, gy = axis_slopes(m.xs, p[0]), axis_slopes(m.ys, p[1])
+    gz = axis_slopes(m.zs, zc) * (p[2] <= m.zs[-1])
     c = slice(*state.active[b])
     k, cb, sb = m.k[c], m.cos_b[c], m.sin_b[c]
     hull = np.clip(p[:2], -m.hull, m.hull)  # the nearest point of the hull's waterplane box
-    dist = math.hypot(p[0] - hull[0], p[1] - hull[1])
-    scattered = np.exp(1j * (k * ((p[0] - hull[0]) * cb + (p[1] - hull[1]) * sb) - k * dist))
-    outgoing = np.exp(1j * (k * (p[0] * cb + p[1] * sb) - k * dist))
-    env_s = np.einsum("ijk,ijkcd->cd", w3, m.env_s[sx, sy, sz][:, :, :, c])
-    env_o = np.einsum("ijk,ijkcd->cd", w3, m.env_o[sx, sy, sz][:, :, :, c])
-    env_inc = np.einsum("k,kcd->cd", wz, m.env_inc[sz][:, c])
+    rel = p[:2] - hull
+    dist = math.hypot(*rel)
+    grad_d = rel / dist if dist > 0.0 else np.zeros(2)
+    held = (rel != 0.0).astype(float)  # the nearest hull point does not move along that axis
+    a_s = k * (rel[0] * cb + rel[1] * sb) - k * dist
+    a_o = k * (p[0] * cb + p[1] * sb) - k * dist
+    grad_as = k[:, None] * (held[None] * np.stack([cb, sb], axis=1) - grad_d[None])  # (nc, 2)
+    grad_ao = k[:, None] * (np.stack([cb, sb], axis=1) - grad_d[None])
+    scattered, outgoing = np.exp(1j * a_s), np.exp(1j * a_o)
+    tables = m.env_s[sx, sy, sz][:, :, :, c], m.env_o[sx, sy, sz][:, :, :, c]
     decay = depth_decay(k, float(p[2]), m.depth)
+    slope = depth_slope(k, float(p[2]), m.depth)  # f'/f
+    # the envelopes and their derivatives along x, y, z: the trilinear weights' products with one factor differentiated
+    weights = [(wx, wy, wz), (gx, wy, wz), (wx, gy, wz), (wx, wy, gz)]
+    env = [[np.einsum("i,j,k,ijkcd->cd", *w, t) for w in weights] for t in tables]  # [scattered, outgoing][0, x, y, z]
+    inc = np.einsum("k,kcd->cd", wz, m.env_inc[sz][:, c])
+    inc_z = np.einsum("k,kcd->cd", gz, m.env_inc[sz][:, c])
+    total = scattered[:, None] * env[0][0] + outgoing[:, None] * env[1][0] + inc
+    grad = np.zeros(total.shape + (3,), dtype=complex)
+    for a in range(2):
+        grad[..., a] = (scattered[:, None] * (env[0][1 + a] + 1j * grad_as[:, a, None] * env[0][0])
+                        + outgoing[:, None] * (env[1][1 + a] + 1j * grad_ao[:, a, None] * env[1][0]))
+    grad[..., 2] = scattered[:, None] * env[0][3] + outgoing[:, None] * env[1][3] + inc_z + slope[:, None] * total
     state.xt[b] = 0.0
-    state.xt[b, c] = (scattered[:, None] * env_s + outgoing[:, None] * env_o + env_inc) * decay[:, None]
+    state.xg[b] = 0.0
+    state.xt[b, c] = total * decay[:, None]
+    state.xg[b, c] = grad * decay[:, None, None]
     state.sd[b, c] = np.sqrt(m.omega[c] * k * stokes_decay(k, float(p[2]), m.depth))
+    state.sdg[b, c] = state.sd[b, c] * 0.5 * stokes_log_slope(k, float(p[2]), m.depth)
     if m.drift.shape[0]:
         state.dr[b, c] = state.dre[b, c] * (decay**2)[:, None]
+        state.drg[b, c] = 2.0 * slope[:, None] * state.dr[b, c]
     state.ref[b] = p
+    state.fol[b] = p
+    state.cell[b] = gradient_box(m, p)
     return True
+
+
+def loads_along(state: SimState, b: int, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Simulation b's load per unit phasor (nc, 6), √(Stokes drift) (nc,) and mean drift (nc, 6) at p, carried from
+    its last refresh along the gradient: X(p) = X(ref) + ∇X · (p − ref)."""
+    dp = np.asarray(p, dtype=float) - state.ref[b]
+    return (state.xt[b] + state.xg[b] @ dp, state.sd[b] + state.sdg[b] * dp[2],
+            state.dr[b] + state.drg[b] * dp[2])
 
 
 def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
@@ -327,7 +409,9 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
         if status != STATUS_OK:
             break
         moved = float(np.sum((y[XS:XS + 3] - state.ref[b]) ** 2))
-        if not moved <= m.refresh_m**2:  # NaN ref: the first step
+        box = state.cell[b]
+        in_box = bool(np.all(box[0::2] <= y[XS:XS + 3]) and np.all(y[XS:XS + 3] <= box[1::2]))
+        if not moved <= m.refresh_m**2 or not in_box:  # NaN ref: the first step
             moved_rad = float(np.sum((y[XS:XS + 3] - state.ref_rad[b]) ** 2))
             if not moved_rad <= m.radiation_refresh_m**2 and not refresh_radiation(m, state, b, y[XS:XS + 3]):
                 status = STATUS_LEFT_TABLE
@@ -340,8 +424,12 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             break
         tau = actuate(m, act, cmd)
         dx = dt * m.transfer[TR_WS] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
-        fw, us, fd, phasor = wave_sums(phasor, state.xt[b, c], state.sd[b, c], state.dr[b, c], m.cos_b[c],
-                                       m.sin_b[c], pg["half_turn"][c], pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
+        gap = y[XS:XS + 3] - state.fol[b]  # the loads' point follows x_s with follow_m of play
+        if np.linalg.norm(gap) > m.follow_m:
+            state.fol[b] += (1.0 - m.follow_m / np.linalg.norm(gap)) * gap
+        xt, sd, dr = loads_along(state, b, state.fol[b])
+        fw, us, fd, phasor = wave_sums(phasor, xt[c], sd[c], dr[c], m.cos_b[c], m.sin_b[c], pg["half_turn"][c],
+                                       pg["full_turn"][c], -(kx * dx[0] + ky * dx[1]))
         # RK4 with the memory force at its stages' times: of z = x_c + i x_s at the start, then propagated exactly to
         # the middle for ξ̇ linear at ξ̈₀ (k1's), extrapolated linearly from the two to the end; the wave load at
         # mid-step

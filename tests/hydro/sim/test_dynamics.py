@@ -35,7 +35,8 @@ def _table_load(model, p):
     """The wave load per component the kernel interpolates at p (its refresh), relative to the incident wave there."""
     nc = len(model.omega)
     s = SM.blank_state(model, np.ones((1, nc)), np.zeros((1, nc)), np.asarray(p, dtype=float)[None])
-    assert lookup.refresh(model, s, 0, np.asarray(p, dtype=float), np.empty((2, nc), dtype=complex), np.empty((6, 12)))
+    assert lookup.refresh(model, s, 0, np.asarray(p, dtype=float), np.empty((2, nc), dtype=complex),
+                          np.empty((8, 12 * nc)), np.empty((6, 12)))
     return s.xt[0]
 
 

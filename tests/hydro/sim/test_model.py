@@ -69,8 +69,8 @@ def test_a_free_auh_in_a_pm_sea_neither_spins_nor_sinks(default_db, pos, heading
     away from it: it drifts with them, by its Stokes drift), the ship's mean drift load left out (next test)."""
     sea = synthesise("pm", 0.8, 6.0, seed=3, n_components=60, omega_min_rad_s=0.3,
                      omega_max_rad_s=3.4, heading=math.radians(heading_deg))
-    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5,
-                                      refresh_m=0.01), wave_ramp_s=0.0)
+    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5),
+                       wave_ramp_s=0.0)
     model = SM.build_model(default_db, cfg, sea, pos)
     # beside the hull the ship's mean drift load has a vertical part (a few mN), which a neutrally buoyant body
     # with no vertical restoring follows: without it the free AUH must not drift; with it, see the test below
@@ -92,8 +92,8 @@ def test_a_free_auh_beside_the_hull_sinks_or_rises_as_its_mean_drift_load_says(d
     pos = (3.0, -2.4, -2.0)
     sea = synthesise("pm", 0.8, 6.0, seed=3, n_components=60, omega_min_rad_s=0.3,
                      omega_max_rad_s=3.4, heading=math.radians(heading_deg))
-    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5,
-                                      refresh_m=0.01), wave_ramp_s=0.0)
+    cfg = SimConfig(table=TableConfig(half_width_m=8.0, spacing_m=2.0, half_height_m=1.5, spacing_z_m=0.5),
+                       wave_ramp_s=0.0)
     model = SM.build_model(default_db, cfg, sea, pos)
     s = _start(model, sea, pos)
     a2t = s.amp[0] ** 2 * s.dr[0, :, 2]

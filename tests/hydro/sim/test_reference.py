@@ -108,7 +108,7 @@ def _compare(model, state, schedule=((N_STEPS // 2, 0.0), (N_STEPS // 2, 0.0))):
             errs[f"{name} [{b}]"] = _rel(t_rec[b, ok, sl], rec[b, 1:, sl][ok])
         errs[f"eta [{b}]"] = _rel(t_eta[b, ok], eta[b, 1:][ok])
         assert np.isnan(t_rec[b, ~ok]).all()
-    for name in ("act", "phasor", "theta", "t", "ref", "xt", "sd", "ainf", "cr", "minv"):
+    for name in ("act", "phasor", "theta", "t", "ref", "fol", "xt", "xg", "sd", "sdg", "ainf", "cr", "minv"):
         errs[name] = _rel(getattr(ts, name), getattr(ks, name))
     bad = {k: v for k, v in errs.items() if not v <= TOL}
     assert not bad, f"kernel and twin differ beyond {TOL:g} of their scale: {bad}"
@@ -126,11 +126,15 @@ def test_the_twins_table_look_up_is_the_kernels(models):
             p = np.array(p)
             ks = SM.blank_state(m, sea.amplitude[None], sea.phase[None], p[None])
             ts = _copy(ks)
-            inside = lookup.refresh(m, ks, 0, p, np.empty((2, nc), dtype=complex), np.empty((6, 12)))
+            inside = lookup.refresh(m, ks, 0, p, np.empty((2, nc), dtype=complex),
+                                    np.empty((8, 12 * nc)), np.empty((6, 12)))
             assert R.refresh(m, ts, 0, p) == inside
-            for name in ("xt", "sd", "dr", "dre", "ainf", "cr", "minv", "ref", "ref_rad"):
+            for name in ("xt", "sd", "dr", "xg", "sdg", "drg", "cell", "fol", "dre", "ainf", "cr", "minv", "ref",
+                         "ref_rad"):
                 got, want = getattr(ts, name), getattr(ks, name)
-                if inside:
+                if inside and name == "cell":  # bounds, some infinite
+                    np.testing.assert_array_equal(got, want)
+                elif inside:
                     assert _rel(got, want) < 1e-13, (p, name)
                 else:
                     np.testing.assert_array_equal(got, want)  # untouched

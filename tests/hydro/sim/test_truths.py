@@ -131,8 +131,10 @@ def test_pitch_instability_speed_of_the_linearised_model_is_the_simulated_onset(
 
 def test_the_applied_wave_load_is_that_of_the_auhs_own_position(default_db):
     """Driven along the hull at 0.25 m/s (y = −2.4 m, z = −2 m, a regular wave from the bow quarter on its side),
-    the load the kernel applies, Re Σ_c X_c(x̄_ref) P_c (its table's load per unit phasor at the last refresh,
-    ≤ refresh_m behind, times the incident phasor it carries along the path), equals the database's excitation
+    the load the kernel applies, Re Σ_c X_c P_c (its table's load per unit phasor at the last refresh carried along
+    its gradient to within follow_m of the seakeeping reference, times the incident phasor it carries along the
+    path), equals
+    the database's excitation
     (incident + scattered) plus the ship's radiation on its RAO at the AUH's own slow position and time, within
     1 % of each group's largest (complex: amplitude and phase), at eight points between the table's 1 m nodes.
     A load lagging 0.5 m behind would be off by more than 5 %, the AUH alone by more than 8 %."""
@@ -168,7 +170,7 @@ def test_the_applied_wave_load_is_that_of_the_auhs_own_position(default_db):
             s.y[0, 7:13] = (u_speed, 0.0, 0.0, 0.0, 0.0, 0.0)
         p, t = s.y[0, :3].copy(), float(s.t[0])
         assert abs(p[1] - y0) < 1e-3 and abs(p[2] - z0) < 1e-3
-        got = s.xt[0, 0] * s.phasor[0, 0]  # the kernel's load now; its real part is the force it applies
+        got = SM.loads_at(s, 0, s.fol[0])[0] * s.phasor[0, 0]  # the kernel's load now (its real part: the force)
         want = db_load(p, t)
         rows.append((float(p[0]), *rel(got, want), *rel(db_load(p - np.array([0.5, 0.0, 0.0]), t), want),
                      *rel(db_load(p, t, "alone"), want)))
