@@ -8,8 +8,8 @@ model (:mod:`hydro.sim`) and must reach the recovery station (default (3, −2.4
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v3`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v3``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v3`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v4`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v4``
+(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v4`` (no waves, no current).
 
 ## Action Space
 ``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
@@ -91,6 +91,11 @@ N single envs seeded ``seed, seed + 1, …``).
   start, so ``wave_ramp_s`` must be 0; the coefficient table takes every other far-grid node. The disc meets its
   Munk pitch instability near 0.42 m/s under control, so the baselines approach at 0.3 m/s. Spaces, rewards and
   episode ends as in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
+- v4 (issue 15): the wave loads follow the vehicle smoothly. The table look-up returns each load's gradient too,
+  and between look-ups (every 10 cm of the seakeeping reference, or on leaving its table cell) the loads are
+  carried along it, where v3 held them for 1 cm and then jumped; A∞ and the memory are looked up every 50 cm (v3:
+  5 cm). The same accuracy at the 95th percentile, ten times better at the median, no jumps between look-ups, and
+  a tenth of the look-ups. Spaces, rewards and episode ends as in v3.
 """
 
 from __future__ import annotations

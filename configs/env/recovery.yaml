@@ -1,4 +1,4 @@
-# auh_gym/AUHRecovery-v3: from tens of metres out to the recovery station, then hold it.
+# auh_gym/AUHRecovery-v4: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines
 sim_dt_s: 0.05

@@ -1,5 +1,5 @@
 algo: ppo
-env_id: auh_gym/AUHRecovery-v3
+env_id: auh_gym/AUHRecovery-v4
 seed: 0
 config_file: configs/agents/ppo_residual.yml
 hyperparams:

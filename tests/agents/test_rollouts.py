@@ -1,8 +1,8 @@
 """CI rollouts: a few seeded episodes per baseline on configs/eval/ci.yaml, held to the measured figures.
 
 Measured (this machine, `auh evaluate --policy P --scenarios configs/eval/ci.yaml`, 3 scenarios × 2 episodes, on
-AUHRecovery-v3's two-layer dynamics, issue 15): PID success 100 %, RMS position at the station 0.52 m; LQR 100 %,
-0.12 m; the shipped policy (models/ppo_recovery, retrained on AUHRecovery-v3) 83 %, 0.15 m; none touched the hull
+AUHRecovery-v4's two-layer dynamics, issue 15): PID success 100 %, RMS position at the station 0.52 m; LQR 100 %,
+0.12 m; the shipped policy (models/ppo_recovery, retrained on AUHRecovery-v4) 83 %, 0.15 m; none touched the hull
 or the surface. The asserted floors are those minus a stated margin: 25 points of success rate (one episode of
 the six may fail), 0.15 m of RMS position, and still no collision or breach.
 """
