@@ -194,11 +194,12 @@ then does not refresh at every crossing, and what the kink leaves is first order
 
 @hot()
 def cell_bounds(m, p, out):
-    """out (6,): the box (x lo, hi, y lo, hi, z lo, hi) around p in which the loads are one smooth function of p.
+    """Into out (6,): the box (x lo, hi, y lo, hi, z lo, hi) around p where the loads are one smooth function of p.
 
-    ±:data:`BOX_MARGIN_M`: the table's cell around p (above its top layer, up to the surface: that layer held) cut by the planes of the
+    The table's cell around p (above its top layer, up to the surface: that layer held) cut by the planes of the
     hull's waterplane box, where the phase of the scattered and radiated waves bends (the nearest hull point
-    stops moving). Within it the loads' gradient at the last refresh (:func:`refresh_loads`) carries them along.
+    stops moving), widened by :data:`BOX_MARGIN_M`. Within it the loads' gradient at the last refresh
+    (:func:`refresh_loads`) carries them along.
     """
     h0, h1 = m.hull[0], m.hull[1]
     lo, hi = (-math.inf, -h0) if p[0] < -h0 else ((h0, math.inf) if p[0] > h0 else (-h0, h0))

@@ -180,8 +180,11 @@ def axis_slopes(ax: np.ndarray, v: float) -> np.ndarray:
 
 
 def gradient_box(m: SimModel, p: np.ndarray) -> np.ndarray:
-    """(6,) x lo, hi, y lo, hi, z lo, hi: the table's cell around p cut by the hull box's planes (above the top layer:
-    from it up), the box in which the loads are one smooth function of p, widened by ``BOX_MARGIN_M``."""
+    """(6,) x lo, hi, y lo, hi, z lo, hi: the box around p in which the loads are one smooth function of p.
+
+    The table's cell around p cut by the hull box's planes (above the top layer: from it up), widened by
+    ``BOX_MARGIN_M``.
+    """
     out = []
     for ax, v, half in ((m.xs, p[0], m.hull[0]), (m.ys, p[1], m.hull[1]), (m.zs, p[2], None)):
         lo, hi = -math.inf, math.inf
@@ -260,8 +263,10 @@ def refresh_loads(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bo
 
 
 def loads_along(state: SimState, b: int, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Simulation b's load per unit phasor (nc, 6), √(Stokes drift) (nc,) and mean drift (nc, 6) at p, carried from
-    its last refresh along the gradient: X(p) = X(ref) + ∇X · (p − ref)."""
+    """Simulation b's load per unit phasor (nc, 6), √(Stokes drift) (nc,) and mean drift (nc, 6) at p.
+
+    Carried from its last refresh along the gradient: X(p) = X(ref) + ∇X · (p − ref).
+    """
     dp = np.asarray(p, dtype=float) - state.ref[b]
     return (state.xt[b] + state.xg[b] @ dp, state.sd[b] + state.sdg[b] * dp[2],
             state.dr[b] + state.drg[b] * dp[2])
