@@ -36,4 +36,5 @@ table:                  # coefficients tabulated on a box around the start, inte
   refresh_m: 0.1       # loads re-interpolated when the slow position has moved this far, or left its table cell;
                        # between, they follow their gradient (jumps kick the free translation: docs/physics.md)
   follow_m: 0.01       # between, along their gradient to a point following it with this much play
+  follow_step_m: 0.002 # in steps of this much
   radiation_refresh_m: 0.5  # A-infinity, the memory and the mean drift re-interpolated this far apart

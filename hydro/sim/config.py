@@ -149,6 +149,10 @@ class TableConfig:
     reference keeps a trace of the wave-frequency motion (a vehicle shaken by 0.1 m at 1.2 rad/s leaves ~5 mm),
     and loads that followed it would put a mean on the linear layer's loads, as loads taken along x̄ itself do; the
     play costs ≤ 2k·follow_m of a load while the vehicle moves, 2.4 % at 3.4 rad/s and 0.5 % at 1.6 rad/s."""
+    follow_step_m: float = 0.002
+    """That point moves in steps of this much, m: when the reference is ``follow_m`` + ``follow_step_m`` away, it
+    moves to ``follow_m`` from it. Each step is a jump of the loads of ≤ 2k·follow_step_m (0.5 % at 3.4 rad/s, a
+    fifth of v3's 1 cm refreshes), and a drifting vehicle does not carry its loads at every physics step."""
     radiation_refresh_m: float = 0.5
     """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m (they vary over
     the table's nodes, not over a wavelength, and their jumps kick nothing); at least ``refresh_m``."""
@@ -160,6 +164,7 @@ class TableConfig:
         check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
         check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
         check_range("table.follow_m", self.follow_m, 0.0, self.refresh_m)
+        check_range("table.follow_step_m", self.follow_step_m, 0.0, self.follow_m)
         check_range("table.radiation_refresh_m", self.radiation_refresh_m, self.refresh_m, 1.0)
 
 

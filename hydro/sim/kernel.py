@@ -402,6 +402,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
     status = s.status[b]
     vol = act[8:10]
     minv, ainf, cr = s.minv[b], s.ainf[b], s.cr[b]
+    stale = True  # the wave pass's load arrays (this thread's) do not hold this simulation's loads yet
     for step in range(n_steps):
         if status != STATUS_OK:
             break
@@ -421,6 +422,7 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
             if not refresh_loads(m, s, b, y[XS:XS + 3], wc, wa):
                 status = STATUS_LEFT_TABLE
                 break
+            stale = True
         for d in range(3):  # the vehicle's low-frequency position too (x_s lags it when it accelerates)
             lowp[d] = y[d] + y[HL + 8 + d]
         if not inside(m, lowp, SLOW_MARGIN_M):
@@ -432,17 +434,21 @@ def advance_one(m, s, b, cmd, n_steps, rec_every, rec, eta, rec_start, wk):
         for d in range(3):
             dpb[d] = dt * wf * (y[XS - 3 + d] - y[XS + d])
         # the loads carried along their gradient from the last refresh to a point that follows x_s with follow_m of
-        # play: they change with it smoothly (each jump would kick the seakeeping layer's free translation), but not
-        # with the trace of wave-frequency motion x_s keeps (that would put a mean on the linear layer's loads)
+        # play, in steps of follow_step_m: they change with it in small steps (each jump kicks the seakeeping
+        # layer's free translation), but not with the trace of wave-frequency motion x_s keeps (that would put a
+        # mean on the linear layer's loads)
         fol = s.fol[b]
         g0, g1, g2 = y[XS] - fol[0], y[XS + 1] - fol[1], y[XS + 2] - fol[2]
         gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-        if gap > m.follow_m:
+        if gap > m.follow_m + m.follow_step_m:
             sc = 1.0 - m.follow_m / gap
             fol[0] += sc * g0
             fol[1] += sc * g1
             fol[2] += sc * g2
-        follow(s, b, fol[0] - s.ref[b, 0], fol[1] - s.ref[b, 1], fol[2] - s.ref[b, 2], xr, xi, dr, sd, c0, nc)
+            stale = True
+        if stale:
+            follow(s, b, fol[0] - s.ref[b, 0], fol[1] - s.ref[b, 1], fol[2] - s.ref[b, 2], xr, xi, dr, sd, c0, nc)
+            stale = False
         resync = (nstep + 1) % RESYNC_STEPS == 0
         wave_pass(xr, xi, sd, dr, has_drift, cb, sb, pr, pi, hr, hi, fr, fi, kx, ky, dpb[0], dpb[1], mr, mi, sums)
         if has_drift:  # the ship's share of the slowly varying mean drift load (ship axes, Newman's approximation)

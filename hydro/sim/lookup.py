@@ -307,19 +307,19 @@ def refresh_loads(m, s, b, p, wc, wa):
             e_s, e_o = complex(wa[0, i], wa[0, i + 1]), complex(wa[4, i], wa[4, i + 1])
             inc0, inc1 = m.env_inc[k0, c, d], m.env_inc[k1, c, d]
             tot = r_s * e_s + r_o * e_o + inc0 + tz * (inc1 - inc0)
-            xt[c, d] = f * tot
-            xg[c, d, 0] = (f_s * (complex(wa[1, i], wa[1, i + 1]) + js_x * e_s)
+            xt[d, c] = f * tot
+            xg[0, d, c] = (f_s * (complex(wa[1, i], wa[1, i + 1]) + js_x * e_s)
                            + f_o * (complex(wa[5, i], wa[5, i + 1]) + jo_x * e_o))
-            xg[c, d, 1] = (f_s * (complex(wa[2, i], wa[2, i + 1]) + js_y * e_s)
+            xg[1, d, c] = (f_s * (complex(wa[2, i], wa[2, i + 1]) + js_y * e_s)
                            + f_o * (complex(wa[6, i], wa[6, i + 1]) + jo_y * e_o))
-            xg[c, d, 2] = (f_s * complex(wa[3, i], wa[3, i + 1]) + f_o * complex(wa[7, i], wa[7, i + 1])
+            xg[2, d, c] = (f_s * complex(wa[3, i], wa[3, i + 1]) + f_o * complex(wa[7, i], wa[7, i + 1])
                            + f * (gz * (inc1 - inc0) + q * tot))
         sd[c] = math.sqrt(m.omega[c] * kc * stokes_decay(kc, p[2], m.depth))
         s.sdg[b, c] = sd[c] * stokes_slope(kc, p[2], m.depth)
         if has_drift:
             for d in range(6):
-                s.dr[b, c, d] = f * f * s.dre[b, c, d]
-                s.drg[b, c, d] = 2.0 * q * s.dr[b, c, d]
+                s.dr[b, d, c] = f * f * s.dre[b, c, d]
+                s.drg[b, d, c] = 2.0 * q * s.dr[b, d, c]
     for d in range(3):
         s.ref[b, d] = p[d]
         s.fol[b, d] = p[d]
@@ -334,15 +334,16 @@ def follow(s, b, dx, dy, dz, xr, xi, dr, sd, c0, nc):
     First order in the move from the last refresh (:func:`refresh_loads`); its error is second order: ≈ ½ (2k d)² of
     a load at distance d for the ship's waves (0.7 % at 3.4 rad/s and 5 cm), against k d for a load held.
     """
-    xt, xg, d0, d1 = s.xt[b], s.xg[b], s.dr[b], s.drg[b]
+    for d in range(6):  # over the components, contiguous: the loops vectorise
+        x0, g0, g1, g2 = s.xt[b, d], s.xg[b, 0, d], s.xg[b, 1, d], s.xg[b, 2, d]
+        d0, d1, o_r, o_i, o_d = s.dr[b, d], s.drg[b, d], xr[d], xi[d], dr[d]
+        for c in range(nc):
+            cc = c0 + c
+            o_r[c] = x0[cc].real + g0[cc].real * dx + g1[cc].real * dy + g2[cc].real * dz
+            o_i[c] = x0[cc].imag + g0[cc].imag * dx + g1[cc].imag * dy + g2[cc].imag * dz
+            o_d[c] = d0[cc] + d1[cc] * dz
     for c in range(nc):
-        cc = c0 + c
-        for d in range(6):
-            x, g = xt[cc, d], xg[cc, d]
-            xr[d, c] = x.real + g[0].real * dx + g[1].real * dy + g[2].real * dz
-            xi[d, c] = x.imag + g[0].imag * dx + g[1].imag * dy + g[2].imag * dz
-            dr[d, c] = d0[cc, d] + d1[cc, d] * dz
-        sd[c] = s.sd[b, cc] + s.sdg[b, cc] * dz
+        sd[c] = s.sd[b, c0 + c] + s.sdg[b, c0 + c] * dz
 
 
 @hot()

@@ -95,6 +95,8 @@ class SimModel(NamedTuple):
     """The loads are re-interpolated when the seakeeping reference has moved this far, m."""
     follow_m: float
     """Between refreshes the loads are carried along their gradient to a point following it with this play, m."""
+    follow_step_m: float
+    """in steps of this much, m."""
     radiation_refresh_m: float
     """A∞, the memory residues and the mean drift are re-interpolated when it has moved this far, m."""
     transfer: np.ndarray
@@ -134,13 +136,14 @@ class SimState(NamedTuple):
     xt: np.ndarray
     sd: np.ndarray
     dr: np.ndarray
-    """(nb, nc, 6) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there;
-    (nb, nc, 6): the ship's share of the mean drift load per m² of amplitude there (ship axes)."""
+    """(nb, 6, nc) complex: load per unit phasor at ``ref``; (nb, nc): √(Stokes drift per m² of amplitude) there;
+    (nb, 6, nc): the ship's share of the mean drift load per m² of amplitude there (ship axes). DOF before
+    component: the layout of the kernel's wave pass."""
     xg: np.ndarray
     sdg: np.ndarray
     drg: np.ndarray
-    """Their gradients at ``ref``, which carry them between refreshes (:func:`hydro.sim.lookup.follow`): (nb, nc,
-    6, 3) complex ∂xt/∂(x, y, z), per m; (nb, nc) ∂sd/∂z and (nb, nc, 6) ∂dr/∂z (the mean drift's x, y variation is
+    """Their gradients at ``ref``, which carry them between refreshes (:func:`hydro.sim.lookup.follow`): (nb, 3, 6,
+    nc) complex ∂xt/∂(x, y, z), per m; (nb, nc) ∂sd/∂z and (nb, 6, nc) ∂dr/∂z (the mean drift's x, y variation is
     refreshed with A∞)."""
     cell: np.ndarray
     """(nb, 6): the box around ``ref`` in which that gradient holds (:func:`hydro.sim.lookup.cell_bounds`)."""
@@ -246,6 +249,7 @@ def build_model(db: HydroDatabase, cfg: SimConfig, sea: SeaState, start_s: Seque
         eng_lim=np.array([[e.max_volume_ml * 1e-6, e.max_rate_ml_s * 1e-6] for e in cfg.buoyancy_engines]),
         sim_dt=dt, refresh_m=float(cfg.table.refresh_m),
         radiation_refresh_m=float(cfg.table.radiation_refresh_m), follow_m=float(cfg.table.follow_m),
+        follow_step_m=float(cfg.table.follow_step_m),
         transfer=np.array([cfg.handover_rad_s**2, 2.0 * cfg.handover_damping_ratio * cfg.handover_rad_s,
                            cfg.reference_rad_s, cfg.handover_filter_rad_s, cfg.reference_max_offset_m,
                            cfg.handover_rad_s]),
@@ -336,9 +340,9 @@ def blank_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarra
     return SimState(y=y, act=act, phasor=amp * np.exp(1j * theta), theta=theta.copy(), amp=amp.copy(),
                     t=np.zeros(nb), steps=np.zeros(nb, dtype=np.int64), status=np.zeros(nb, dtype=np.int64),
                     ref=np.full((nb, 3), np.nan), ref_rad=np.full((nb, 3), np.nan), dre=np.zeros((nb, nc, 6)),
-                    xt=np.zeros((nb, nc, 6), dtype=complex),
-                    sd=np.zeros((nb, nc)), dr=np.zeros((nb, nc, 6)), xg=np.zeros((nb, nc, 6, 3), dtype=complex),
-                    sdg=np.zeros((nb, nc)), drg=np.zeros((nb, nc, 6)), cell=np.full((nb, 6), np.nan),
+                    xt=np.zeros((nb, 6, nc), dtype=complex),
+                    sd=np.zeros((nb, nc)), dr=np.zeros((nb, 6, nc)), xg=np.zeros((nb, 3, 6, nc), dtype=complex),
+                    sdg=np.zeros((nb, nc)), drg=np.zeros((nb, 6, nc)), cell=np.full((nb, 6), np.nan),
                     fol=np.full((nb, 3), np.nan),
                     minv=np.zeros((nb, 6, 6)), ainf=np.zeros((nb, 6, 6)), cr=np.zeros((nb, 6, 6 * nj)),
                     cur=np.repeat(model.current[None], nb, axis=0), quad=np.repeat(model.quad[None], nb, axis=0),
@@ -375,7 +379,7 @@ def steady_response(model: SimModel, state: SimState, b: int) -> tuple[np.ndarra
     stiff = np.zeros((6, 6))
     stiff[3, 3] = stiff[4, 4] = state.phys[b, 0] * state.phys[b, 2]
     lhs = (-(w**2)[:, None, None] * mass[None] + iw[:, :, None] * (kh + state.lind[b][None]) + stiff[None])
-    xi = np.linalg.solve(lhs, state.xt[b][..., None])[..., 0]
+    xi = np.linalg.solve(lhs, state.xt[b].T[..., None])[..., 0]
     return xi, np.stack([hc, hs], axis=-1)
 
 
@@ -385,7 +389,8 @@ def loads_at(state: SimState, b: int, p: np.ndarray) -> np.ndarray:
     X(ref) + ∇X·(p − ref) (:func:`hydro.sim.lookup.follow`); at p = ``state.fol[b]`` it is what the kernel applies
     now, its real part times the phasor being the force (N) and moment (N·m).
     """
-    return state.xt[b] + state.xg[b] @ (np.asarray(p, dtype=float) - state.ref[b])
+    dp = np.asarray(p, dtype=float) - state.ref[b]
+    return (state.xt[b] + np.tensordot(dp, state.xg[b], axes=1)).T
 
 
 def initial_state(model: SimModel, sea_amplitude: np.ndarray, sea_phase: np.ndarray, start_s: np.ndarray,

@@ -6,7 +6,7 @@ kernel's integration scheme step by step, so the two agree to rounding (``tests/
 
 1. re-interpolate the coefficients and the loads' gradient (:func:`refresh`) when the seakeeping reference x_s
    has moved ``refresh_m`` or left the box where that gradient holds; between, the loads are carried along it to
-   a point that follows x_s with ``follow_m`` of play (:func:`loads_along`);
+   a point that follows x_s with ``follow_m`` of play in steps of ``follow_step_m`` (:func:`loads_along`);
 2. advance the actuators (:func:`actuate`): thrust and vectoring angle by first-order lags, engine volumes by
    their clipped rates; their body wrench τ;
 3. the wave sums at mid-step (:func:`wave_sums`): each phasor P_c turned by e^{iω dt/2} and by e^{iδ/2},
@@ -249,13 +249,13 @@ def refresh_loads(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bo
     grad[..., 2] = scattered[:, None] * env[0][3] + outgoing[:, None] * env[1][3] + inc_z + slope[:, None] * total
     state.xt[b] = 0.0
     state.xg[b] = 0.0
-    state.xt[b, c] = total * decay[:, None]
-    state.xg[b, c] = grad * decay[:, None, None]
+    state.xt[b, :, c] = (total * decay[:, None]).T
+    state.xg[b, :, :, c] = (grad * decay[:, None, None]).transpose(2, 1, 0)
     state.sd[b, c] = np.sqrt(m.omega[c] * k * stokes_decay(k, float(p[2]), m.depth))
     state.sdg[b, c] = state.sd[b, c] * 0.5 * stokes_log_slope(k, float(p[2]), m.depth)
     if m.drift.shape[0]:
-        state.dr[b, c] = state.dre[b, c] * (decay**2)[:, None]
-        state.drg[b, c] = 2.0 * slope[:, None] * state.dr[b, c]
+        state.dr[b, :, c] = (state.dre[b, c] * (decay**2)[:, None]).T
+        state.drg[b, :, c] = 2.0 * slope[None, :] * state.dr[b, :, c]
     state.ref[b] = p
     state.fol[b] = p
     state.cell[b] = gradient_box(m, p)
@@ -268,8 +268,8 @@ def loads_along(state: SimState, b: int, p: np.ndarray) -> tuple[np.ndarray, np.
     Carried from its last refresh along the gradient: X(p) = X(ref) + ∇X · (p − ref).
     """
     dp = np.asarray(p, dtype=float) - state.ref[b]
-    return (state.xt[b] + state.xg[b] @ dp, state.sd[b] + state.sdg[b] * dp[2],
-            state.dr[b] + state.drg[b] * dp[2])
+    return ((state.xt[b] + np.tensordot(dp, state.xg[b], axes=1)).T, state.sd[b] + state.sdg[b] * dp[2],
+            (state.dr[b] + state.drg[b] * dp[2]).T)
 
 
 def refresh(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bool:
@@ -429,8 +429,8 @@ def step(model: SimModel, state: SimState, b: int, cmd: np.ndarray, n_steps: int
             break
         tau = actuate(m, act, cmd)
         dx = dt * m.transfer[TR_WS] * (y[XS - 3:XS] - y[XS:XS + 3])  # x_s's predicted move: the phasors follow it
-        gap = y[XS:XS + 3] - state.fol[b]  # the loads' point follows x_s with follow_m of play
-        if np.linalg.norm(gap) > m.follow_m:
+        gap = y[XS:XS + 3] - state.fol[b]  # the loads' point follows x_s with follow_m of play, in steps
+        if np.linalg.norm(gap) > m.follow_m + m.follow_step_m:
             state.fol[b] += (1.0 - m.follow_m / np.linalg.norm(gap)) * gap
         xt, sd, dr = loads_along(state, b, state.fol[b])
         fw, us, fd, phasor = wave_sums(phasor, xt[c], sd[c], dr[c], m.cos_b[c], m.sin_b[c], pg["half_turn"][c],

@@ -46,7 +46,7 @@ def test_the_thinned_far_table_gives_the_database_s_load_between_its_nodes(defau
         s = SM.blank_state(model, np.ones((1, 1)), np.zeros((1, 1)), p[None])
         assert lookup.refresh(model, s, 0, p, np.empty((2, 1), dtype=complex), np.empty((8, 12)),
                               np.empty((6, 12)))
-        got = s.xt[0, 0] * np.exp(-1j * model.k[0] * (p[0] * math.cos(h) + p[1] * math.sin(h)))  # origin's phase
+        got = s.xt[0, :, 0] * np.exp(-1j * model.k[0] * (p[0] * math.cos(h) + p[1] * math.sin(h)))  # origin's phase
         c = default_db.coefficients(p, w, h)
         want = c.excitation + c.coupling @ ship_rao(default_db, w, h)
         for g in (slice(0, 3), slice(3, 6)):

@@ -37,7 +37,7 @@ def _table_load(model, p):
     s = SM.blank_state(model, np.ones((1, nc)), np.zeros((1, nc)), np.asarray(p, dtype=float)[None])
     assert lookup.refresh(model, s, 0, np.asarray(p, dtype=float), np.empty((2, nc), dtype=complex),
                           np.empty((8, 12 * nc)), np.empty((6, 12)))
-    return s.xt[0]
+    return s.xt[0].T
 
 
 def _run(model, sea, start, duration, *, cmd=None, record_dt=None, **kw):

@@ -57,7 +57,7 @@ def test_the_gradient_is_the_derivative_of_the_interpolated_loads(models, name, 
         hi, lo = _refresh(model, sea, p + e), _refresh(model, sea, p - e)
         fd = (hi.xt[0] - lo.xt[0]) / (2 * h)
         scale = np.abs(s.xg[0]).max()
-        assert np.abs(s.xg[0, :, :, a] - fd).max() < 1e-6 * scale, (name, p, a)
+        assert np.abs(s.xg[0, a] - fd).max() < 1e-6 * scale, (name, p, a)
     fd_sd = (hi.sd[0] - lo.sd[0]) / (2 * h)  # a = 2: along z
     assert np.abs(s.sdg[0] - fd_sd).max() < 1e-6 * np.abs(s.sdg[0]).max()
     if model.drift.shape[0]:
@@ -81,7 +81,7 @@ def test_following_the_gradient_leaves_a_second_order_error(models, name, p):
         for d in (0.1, 0.02, 0.01):
             q = p + d * u
             assert np.all(s.cell[0, 0::2] <= q) and np.all(q <= s.cell[0, 1::2]), "the move leaves the box"
-            want = _refresh(model, sea, q).xt[0]
+            want = _refresh(model, sea, q).xt[0].T
             got = SM.loads_at(s, 0, q)
             errs[d] = np.abs(got - want).max() / np.abs(want).max()
         assert 3.0 < errs[0.02] / errs[0.01] < 5.0, errs

@@ -48,7 +48,7 @@ def test_the_mean_drift_load_is_the_databases_ship_share_at_the_auhs_position(de
     s = SM.initial_state(model, sea.amplitude[None], sea.phase[None], np.array([pos]))
     K.advance(model, s, np.zeros((1, K.N_COMMANDS)), 1, 0, np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1)), 0)
     p = s.phasor[0, 0]
-    got = np.real(s.dr[0, 0] * p * np.conj(p))  # Re(D P̄) of one component: what the kernel applies
+    got = np.real(s.dr[0, :, 0] * p * np.conj(p))  # Re(D P̄) of one component: what the kernel applies
     if pos[2] == -2.0:
         want = _ship_share(default_db, cfg, pos, omega, h) * a * a
     else:  # the multibody grid has one depth layer: its load carried by f(z)²
@@ -80,7 +80,7 @@ def test_the_slow_layer_accelerates_under_the_mean_drift_load(default_db):
             s.y[0, 10:13] = 0.0
         vel.append(rotation_matrix(s.y[0, 3:7]) @ s.y[0, 7:10])
         if m is model:
-            dr, ainf = s.dr[0, 0].copy(), s.ainf[0].copy()
+            dr, ainf = s.dr[0, :, 0].copy(), s.ainf[0].copy()
     force = dr * a * a  # Re(D P̄) of one component: a² T
     mass = model.mass_rb[:3, :3] + ainf[:3, :3]
     want = np.linalg.solve(mass, force[:3]) * 20.0

@@ -96,7 +96,7 @@ def test_a_free_auh_beside_the_hull_sinks_or_rises_as_its_mean_drift_load_says(d
                        wave_ramp_s=0.0)
     model = SM.build_model(default_db, cfg, sea, pos)
     s = _start(model, sea, pos)
-    a2t = s.amp[0] ** 2 * s.dr[0, :, 2]
+    a2t = s.amp[0] ** 2 * s.dr[0, 2, :]
     mass, q = float(s.mrb[0, 2, 2] + s.ainf[0, 2, 2]), float(model.quad[2])
     res = SM.run(model, s, np.zeros(K.N_COMMANDS), 600.0, 0.1)[0]
     assert res.status == K.STATUS_OK
