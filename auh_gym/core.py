@@ -302,7 +302,7 @@ class Engine:
         euler0 = np.array([0.0, 0.0, math.radians(sc.yaw_deg)])
         one = SM.blank_state(m, amp[None], phase[None], start[None], euler0=euler0)
         for name in ("y", "act", "phasor", "theta", "amp", "t", "steps", "status", "ref", "ref_rad", "xt", "sd", "dr",
-                     "dre", "minv", "ainf", "cr", "active"):
+                     "xg", "sdg", "drg", "cell", "fol", "dre", "minv", "ainf", "cr", "active"):
             getattr(s, name)[b] = getattr(one, name)[0]
         cd = math.radians(sc.current_direction_deg)
         s.cur[b] = (sc.current_speed_m_s * math.cos(cd), sc.current_speed_m_s * math.sin(cd), 0.0)

@@ -145,7 +145,8 @@ class TableConfig:
     ship's waves' load: 2.8 % at 3.4 rad/s, 0.1 % at the 1.6 rad/s of a 4 s sea."""
     follow_m: float = 0.01
     """Between refreshes the loads are carried along their gradient to a point that follows the seakeeping
-    reference with this much play, m: it moves, continuously, only when the reference is this far away. The
+    reference with this much play, m: it moves only when the reference is farther away (in steps of
+    ``follow_step_m``; ``follow_m`` + ``follow_step_m`` < ``refresh_m``), and a refresh leaves it where it is. The
     reference keeps a trace of the wave-frequency motion (a vehicle shaken by 0.1 m at 1.2 rad/s leaves ~5 mm),
     and loads that followed it would put a mean on the linear layer's loads, as loads taken along x̄ itself do; the
     play costs ≤ 2k·follow_m of a load while the vehicle moves, 2.4 % at 3.4 rad/s and 0.5 % at 1.6 rad/s."""
@@ -163,8 +164,8 @@ class TableConfig:
         check_range("table.half_height_m", self.half_height_m, 0.0, 10.0)
         check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
         check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
-        check_range("table.follow_m", self.follow_m, 0.0, self.refresh_m)
-        check_range("table.follow_step_m", self.follow_step_m, 0.0, self.follow_m)
+        check_range("table.follow_m", self.follow_m, 0.0, self.refresh_m, hi_open=True)
+        check_range("table.follow_step_m", self.follow_step_m, 0.0, self.refresh_m - self.follow_m, hi_open=True)
         check_range("table.radiation_refresh_m", self.radiation_refresh_m, self.refresh_m, 1.0)
 
 

@@ -198,7 +198,7 @@ def cell_bounds(m, p, out):
 
     The table's cell around p (above its top layer, up to the surface: that layer held) cut by the planes of the
     hull's waterplane box, where the phase of the scattered and radiated waves bends (the nearest hull point
-    stops moving), widened by :data:`BOX_MARGIN_M`. Within it the loads' gradient at the last refresh
+    stops moving), widened by :data:`BOX_MARGIN_M`, but not beyond the table's ends (and ``z_hold``) by more. Within it the loads' gradient at the last refresh
     (:func:`refresh_loads`) carries them along.
     """
     h0, h1 = m.hull[0], m.hull[1]
@@ -213,6 +213,11 @@ def cell_bounds(m, p, out):
     for a in range(3):
         out[2 * a] -= BOX_MARGIN_M
         out[2 * a + 1] += BOX_MARGIN_M
+    # but not more than that past the table's ends (nor above z_hold): a look-up there finds it has left the table
+    for a, ax in ((0, m.xs), (1, m.ys), (2, m.zs)):
+        if ax.shape[0] > 1:
+            out[2 * a] = max(out[2 * a], ax[0] - BOX_MARGIN_M)
+            out[2 * a + 1] = min(out[2 * a + 1], (ax[-1] if a < 2 else max(ax[-1], m.z_hold)) + BOX_MARGIN_M)
 
 
 @hot(fastmath=True)
@@ -288,8 +293,8 @@ def refresh_loads(m, s, b, p, wc, wa):
         a_o = kc * (p[0] * m.cos_b[c] + p[1] * m.sin_b[c]) - kc * dist
         rs[c] = complex(math.cos(a_s), math.sin(a_s))
         ro[c] = complex(math.cos(a_o), math.sin(a_o))
-    # the envelopes and their slopes along x, y, z, trilinear over the cell (scattered: rows 0–3 of wa, outgoing: 4–7);
-    # past the multibody grid the scattered envelope is zero (scatter_on)
+    # the envelopes and their slopes along x, y, z, trilinear over the cell (scattered: rows 0–3 of wa, outgoing: 4–7;
+    # past the multibody grid the scattered envelope is zero)
     n0, n1 = 12 * c0, 12 * c1
     _cell_sums(m.env_s, i0, i1, j0, j1, k0, k1, tx, gx, ty, gy, tz, gz, wa, 0, n0, n1)
     _cell_sums(m.env_o, i0, i1, j0, j1, k0, k1, tx, gx, ty, gy, tz, gz, wa, 4, n0, n1)
@@ -320,9 +325,11 @@ def refresh_loads(m, s, b, p, wc, wa):
             for d in range(6):
                 s.dr[b, d, c] = f * f * s.dre[b, c, d]
                 s.drg[b, d, c] = 2.0 * q * s.dr[b, d, c]
-    for d in range(3):
+    first = math.isnan(s.fol[b, 0])  # the loads' point stays where it is: set back to p, the loads would jump
+    for d in range(3):  # by their gradient times its 1 cm of play
         s.ref[b, d] = p[d]
-        s.fol[b, d] = p[d]
+        if first:
+            s.fol[b, d] = p[d]
     cell_bounds(m, p, s.cell[b])
     return True
 

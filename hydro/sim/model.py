@@ -143,8 +143,8 @@ class SimState(NamedTuple):
     sdg: np.ndarray
     drg: np.ndarray
     """Their gradients at ``ref``, which carry them between refreshes (:func:`hydro.sim.lookup.follow`): (nb, 3, 6,
-    nc) complex ∂xt/∂(x, y, z), per m; (nb, nc) ∂sd/∂z and (nb, 6, nc) ∂dr/∂z (the mean drift's x, y variation is
-    refreshed with A∞)."""
+    nc) complex ∂xt/∂(x, y, z), per m; (nb, nc) ∂sd/∂z and (nb, 6, nc) the slope in depth of dr's f(z)² (its
+    table's own variation in x, y and over its depth layers is refreshed with A∞)."""
     cell: np.ndarray
     """(nb, 6): the box around ``ref`` in which that gradient holds (:func:`hydro.sim.lookup.cell_bounds`)."""
     fol: np.ndarray

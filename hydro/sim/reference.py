@@ -183,7 +183,7 @@ def gradient_box(m: SimModel, p: np.ndarray) -> np.ndarray:
     """(6,) x lo, hi, y lo, hi, z lo, hi: the box around p in which the loads are one smooth function of p.
 
     The table's cell around p cut by the hull box's planes (above the top layer: from it up), widened by
-    ``BOX_MARGIN_M``.
+    ``BOX_MARGIN_M``, but not beyond the table's ends (and ``z_hold``) by more.
     """
     out = []
     for ax, v, half in ((m.xs, p[0], m.hull[0]), (m.ys, p[1], m.hull[1]), (m.zs, p[2], None)):
@@ -198,7 +198,11 @@ def gradient_box(m: SimModel, p: np.ndarray) -> np.ndarray:
             else:
                 i = int(np.clip(np.searchsorted(ax, v, side="left") - 1, 0, len(ax) - 2))
                 lo, hi = max(lo, ax[i]), min(hi, ax[i + 1])
-        out += [lo - BOX_MARGIN_M, hi + BOX_MARGIN_M]
+        lo, hi = lo - BOX_MARGIN_M, hi + BOX_MARGIN_M
+        if len(ax) > 1:  # not more than the margin past the table's ends (nor above z_hold)
+            top = ax[-1] if half is not None else max(ax[-1], m.z_hold)
+            lo, hi = max(lo, ax[0] - BOX_MARGIN_M), min(hi, top + BOX_MARGIN_M)
+        out += [lo, hi]
     return np.array(out)
 
 
@@ -257,7 +261,8 @@ def refresh_loads(model: SimModel, state: SimState, b: int, p: np.ndarray) -> bo
         state.dr[b, :, c] = (state.dre[b, c] * (decay**2)[:, None]).T
         state.drg[b, :, c] = 2.0 * slope[None, :] * state.dr[b, :, c]
     state.ref[b] = p
-    state.fol[b] = p
+    if np.isnan(state.fol[b, 0]):  # the first: the loads' point then stays (it follows x_s with its play)
+        state.fol[b] = p
     state.cell[b] = gradient_box(m, p)
     return True
 

@@ -102,9 +102,14 @@ def test_the_box_is_the_cell_cut_by_the_hull_planes(models):
     k = np.searchsorted(model.zs, p[2]) - 1
     want = [model.xs[i], min(model.xs[i + 1], half_l), max(model.ys[j], -half_b) if p[1] > -half_b else model.ys[j],
             min(model.ys[j + 1], -half_b) if p[1] < -half_b else model.ys[j + 1], model.zs[k], model.zs[k + 1]]
-    np.testing.assert_allclose(s.cell[0], np.array(want) + lookup.BOX_MARGIN_M * np.array([-1, 1] * 3))
-    high = _refresh(mods["beside"], sea, (3.2, -2.6, -1.1))  # above the top layer: from it to the surface
-    assert high.cell[0, 4] == mods["beside"].zs[-1] - lookup.BOX_MARGIN_M and high.cell[0, 5] == math.inf
+    want = np.array(want) + lookup.BOX_MARGIN_M * np.array([-1, 1] * 3)  # widened, but within the table
+    ends = np.array([model.xs[0], model.xs[-1], model.ys[0], model.ys[-1], model.zs[0],
+                     max(model.zs[-1], model.z_hold)]) + lookup.BOX_MARGIN_M * np.array([-1, 1] * 3)
+    want = np.clip(want, np.repeat(ends[0::2], 2), np.repeat(ends[1::2], 2))
+    np.testing.assert_allclose(s.cell[0], want)
+    high = _refresh(mods["beside"], sea, (3.2, -2.6, -1.1))  # above the top layer: from it up to z_hold
+    assert high.cell[0, 4] == mods["beside"].zs[-1] - lookup.BOX_MARGIN_M
+    assert high.cell[0, 5] == mods["beside"].z_hold + lookup.BOX_MARGIN_M
 
 
 def test_the_kernel_refreshes_on_leaving_the_box(models):
@@ -130,3 +135,31 @@ def test_the_kernel_refreshes_on_leaving_the_box(models):
     for x in refs[1:]:
         past = x - lookup.BOX_MARGIN_M - planes
         assert np.any((past >= 0.0) & (past <= u * model.sim_dt * 1.01)), (x, refs)
+
+
+def test_a_refresh_does_not_make_the_loads_jump(models):
+    """Driven at 0.25 m/s across the table beside the hull, the applied loads change at a refresh (every 10 cm, or a
+    new cell) by no more than at one of the loads' point's 2 mm steps: the refresh leaves that point where it was
+    (set back onto x_s it would jump by its 1 cm of play, six times a step)."""
+    mods, sea = models
+    model = mods["beside"]
+    u = np.array([0.25, -0.1, 0.02])
+    s = SM.initial_state(model, sea.amplitude[None], sea.phase[None], np.array([[1.6, -1.8, -2.1]]),
+                         nu0=np.concatenate([u, np.zeros(3)]))
+    cmd, rec, eta = np.zeros((1, K.N_COMMANDS)), np.zeros((1, 1, K.N_POSE)), np.zeros((1, 1))
+    last, last_ref, last_fol = SM.loads_at(s, 0, s.fol[0]), s.ref[0].copy(), s.fol[0].copy()
+    at_refresh, at_step = [], []
+    for _ in range(240):  # 12 s, 3 m
+        K.advance(model, s, cmd, 1, 0, rec, eta, 0)
+        assert s.status[0] == K.STATUS_OK
+        s.y[0, 3:7] = (1.0, 0.0, 0.0, 0.0)
+        s.y[0, 7:13] = np.concatenate([u, np.zeros(3)])
+        now = SM.loads_at(s, 0, s.fol[0])
+        jump = np.abs(now - last).max() / np.abs(now).max()
+        if np.any(s.ref[0] != last_ref):
+            at_refresh.append(jump)
+        elif np.any(s.fol[0] != last_fol):
+            at_step.append(jump)
+        last, last_ref, last_fol = now, s.ref[0].copy(), s.fol[0].copy()
+    assert len(at_refresh) >= 20 and len(at_step) >= 100
+    assert max(at_refresh) < 1.5 * max(at_step), (max(at_refresh), max(at_step))
