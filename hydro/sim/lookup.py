@@ -198,8 +198,8 @@ def cell_bounds(m, p, out):
 
     The table's cell around p (above its top layer, up to the surface: that layer held) cut by the planes of the
     hull's waterplane box, where the phase of the scattered and radiated waves bends (the nearest hull point
-    stops moving), widened by :data:`BOX_MARGIN_M`, but not beyond the table's ends (and ``z_hold``) by more. Within it the loads' gradient at the last refresh
-    (:func:`refresh_loads`) carries them along.
+    stops moving), widened by :data:`BOX_MARGIN_M`, but not beyond the table's ends (and ``z_hold``) by more.
+    Within it the loads' gradient at the last refresh (:func:`refresh_loads`) carries them along.
     """
     h0, h1 = m.hull[0], m.hull[1]
     lo, hi = (-math.inf, -h0) if p[0] < -h0 else ((h0, math.inf) if p[0] > h0 else (-h0, h0))
