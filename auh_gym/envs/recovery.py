@@ -93,9 +93,9 @@ N single envs seeded ``seed, seed + 1, …``).
   episode ends as in v2; the observation is of the total (slow ⊕ wave-frequency) motion.
 - v4 (issue 15): the wave loads follow the vehicle smoothly. The table look-up returns each load's gradient too,
   and between look-ups (every 10 cm of the seakeeping reference, or on leaving its table cell) the loads are
-  carried along it, where v3 held them for 1 cm and then jumped; A∞ and the memory are looked up every 50 cm (v3:
-  5 cm). The same accuracy at the 95th percentile, ten times better at the median, no jumps between look-ups, and
-  a tenth of the look-ups. Spaces, rewards and episode ends as in v3.
+  carried along it in 2 mm steps, where v3 held them for 1 cm and then jumped; A∞ and the memory are looked up
+  every 50 cm (v3: 5 cm). The same accuracy at the 95th percentile, ten times better at the median, jumps a fifth
+  of v3's, and a tenth of the look-ups. Spaces, rewards and episode ends as in v3.
 """
 
 from __future__ import annotations
