@@ -16,6 +16,10 @@ KNOT = 1852.0 / 3600.0
 KGF = 9.80665
 """One kilogram-force in N (standard gravity)."""
 
+DEEP_KH = 20.0
+"""Beyond this k·h (wavenumber times depth) the water counts as deep: tanh kh = 1 to 8e-18, and cosh ratios are
+taken as exponentials (which do not overflow)."""
+
 DOF_NAMES: tuple[str, ...] = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 """Rigid-body degrees of freedom, in this order everywhere (translations in m, rotations in rad)."""
 
@@ -60,7 +64,7 @@ def wavenumber(omega: float, depth: float = math.inf, g: float = G) -> float:
     if depth <= 0.0:
         raise ValueError(f"depth must be > 0 m or inf, got {depth}")
     k = omega * omega / g
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return k
     # Newton iterations on f(k) = g k tanh(k h) - ω², started from the deep-water value.
     for _ in range(50):

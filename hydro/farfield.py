@@ -32,11 +32,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydro.constants import DEEP_KH
+
 
 def depth_factor(k: float, z: np.ndarray | float, depth: float = math.inf) -> np.ndarray:
     """Vertical decay f(z) of a linear wave's potential: e^{kz}, or cosh(k(z+h))/cosh(kh) in depth h (m)."""
     z = np.asarray(z, dtype=float)
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return np.exp(k * z)
     return np.cosh(k * (z + depth)) / np.cosh(k * depth)
 
@@ -56,7 +58,7 @@ class SmallBodyModel(NamedTuple):
 
 def vertical_wavenumber(k: float, z: float, depth: float = math.inf) -> float:
     """f'(z)/f(z) of a linear wave's potential, rad/m: k in deep water, k tanh(k(z + h)) in depth h."""
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return k
     return k * math.tanh(k * (z + depth))
 

@@ -6,26 +6,21 @@ import math
 
 import numpy as np
 
+from hydro.constants import DEEP_KH
 from hydro.sim.jit import hot
 
 
 @hot()
 def bracket(ax, v):
     """Lower and upper node index along ``ax`` around v and the weight of the upper one (clamped to [0, 1])."""
-    n = ax.shape[0]
-    if n == 1:
-        return 0, 0, 0.0
-    i = 0
-    while i < n - 2 and v > ax[i + 1]:
-        i += 1
-    t = (v - ax[i]) / (ax[i + 1] - ax[i])
-    return i, i + 1, min(max(t, 0.0), 1.0)
+    i0, i1, t, _ = slope_bracket(ax, v)
+    return i0, i1, t
 
 
 @hot()
 def depth_decay(k, z, depth):
     """f(z) of a linear wave's potential and f'(z)/f(z): e^{kz} (k), or cosh(k(z + h))/cosh(kh) (k tanh k(z + h))."""
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return math.exp(k * z), k
     return math.cosh(k * (z + depth)) / math.cosh(k * depth), k * math.tanh(k * (z + depth))
 
@@ -33,7 +28,7 @@ def depth_decay(k, z, depth):
 @hot()
 def stokes_decay(k, z, depth):
     """Depth factor of the Stokes drift, U_s = a²ωk · this: e^{2kz}, or cosh 2k(z + h) / (2 sinh² kh)."""
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return math.exp(2.0 * k * z)
     return math.cosh(2.0 * k * (z + depth)) / (2.0 * math.sinh(k * depth) ** 2)
 
@@ -154,8 +149,8 @@ def slope_bracket(ax, v):
     i = 0
     while i < n - 2 and v > ax[i + 1]:
         i += 1
+    t = (v - ax[i]) / (ax[i + 1] - ax[i])
     g = 1.0 / (ax[i + 1] - ax[i])
-    t = (v - ax[i]) * g
     if t < 0.0:
         return i, i + 1, 0.0, 0.0
     if t > 1.0:
@@ -166,7 +161,7 @@ def slope_bracket(ax, v):
 @hot()
 def stokes_slope(k, z, depth):
     """d/dz of √(Stokes drift's depth factor) over itself: k, or k tanh 2k(z + h) (:func:`stokes_decay`)."""
-    if math.isinf(depth) or k * depth > 20.0:
+    if math.isinf(depth) or k * depth > DEEP_KH:
         return k
     return k * math.tanh(2.0 * k * (z + depth))
 
@@ -181,10 +176,8 @@ def _span(ax, v, lo, hi):
         return lo, min(hi, ax[0])
     if v > ax[-1]:
         return max(lo, ax[-1]), hi
-    i = 0
-    while i < n - 2 and v > ax[i + 1]:
-        i += 1
-    return max(lo, ax[i]), min(hi, ax[i + 1])
+    i0, i1, _, _ = slope_bracket(ax, v)
+    return max(lo, ax[i0]), min(hi, ax[i1])
 
 
 BOX_MARGIN_M = 0.02

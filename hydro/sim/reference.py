@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from hydro.constants import DEEP_KH
 from hydro.sim.kernel import (
     FREE,
     HL,
@@ -74,7 +75,7 @@ def depth_decay(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """f(z) of a linear wave's potential: e^{kz} in deep water (kh > 20), cosh k(z + h) / cosh kh."""
     if math.isinf(depth):
         return np.exp(k * z)
-    deep = k * depth > 20.0
+    deep = k * depth > DEEP_KH
     ks = np.where(deep, 0.0, k)  # the deep branch is taken there: no overflow in the other
     return np.where(deep, np.exp(k * z), np.cosh(ks * (z + depth)) / np.cosh(ks * depth))
 
@@ -83,7 +84,7 @@ def stokes_decay(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """Depth factor of the Stokes drift U_s = a²ωk · f_s: e^{2kz} (kh > 20), cosh 2k(z + h) / (2 sinh² kh)."""
     if math.isinf(depth):
         return np.exp(2.0 * k * z)
-    deep = k * depth > 20.0
+    deep = k * depth > DEEP_KH
     ks = np.where(deep, 1.0 / depth, k)
     return np.where(deep, np.exp(2.0 * k * z), np.cosh(2.0 * ks * (z + depth)) / (2.0 * np.sinh(ks * depth) ** 2))
 
@@ -92,14 +93,14 @@ def depth_slope(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """f'(z)/f(z) of :func:`depth_decay`: k, or k tanh k(z + h)."""
     if math.isinf(depth):
         return np.asarray(k, dtype=float).copy()
-    return np.where(k * depth > 20.0, k, k * np.tanh(k * (z + depth)))
+    return np.where(k * depth > DEEP_KH, k, k * np.tanh(k * (z + depth)))
 
 
 def stokes_log_slope(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """d/dz ln of :func:`stokes_decay`: 2k, or 2k tanh 2k(z + h)."""
     if math.isinf(depth):
         return 2.0 * np.asarray(k, dtype=float)
-    return np.where(k * depth > 20.0, 2.0 * k, 2.0 * k * np.tanh(2.0 * k * (z + depth)))
+    return np.where(k * depth > DEEP_KH, 2.0 * k, 2.0 * k * np.tanh(2.0 * k * (z + depth)))
 
 
 def axis_weights(ax: np.ndarray, v: float) -> tuple[slice, np.ndarray]:
