@@ -157,10 +157,19 @@ def read_rao_table(path: str | Path, case: CaseConfig) -> Observations:
 
 
 def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> complex:
-    """Complex amplitude X of x ≈ c + Re(X e^{iωt}) by least squares (the mean is fitted and dropped)."""
-    a = np.stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)], axis=1)
+    """Complex amplitude X of x ≈ c + d (t − t̄) + Re(X e^{iωt}) by least squares.
+
+    A mean and a drift (a free model in a flume wanders) are fitted beside it and dropped.
+    """
+    return complex(harmonics(t, x, omega))
+
+
+def harmonics(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
+    """:func:`_harmonic` of each column of x (m, k) at once (k,); of a vector x, a 0-d array."""
+    tc = t - t.mean()
+    a = np.stack([np.ones_like(t), tc, np.cos(omega * t), np.sin(omega * t)], axis=1)
     c = np.linalg.lstsq(a, x, rcond=None)[0]
-    return complex(c[1] - 1j * c[2])
+    return c[2] - 1j * c[3]
 
 
 def _misfit(t: np.ndarray, x: np.ndarray, omega: float) -> float:
@@ -186,8 +195,7 @@ def _wave_omega(t: np.ndarray, eta: np.ndarray) -> float:
 def read_time_series(path: str | Path, case: CaseConfig) -> Observations:
     """First-harmonic RAOs (with phase and uncertainty) of measured regular-wave time series.
 
-    Each run is cut to whole wave cycles after ``measurement.transient_s``; the RAO is fitted cycle by cycle
-    (motion harmonic over wave harmonic) and its mean and standard error across cycles are reported.
+    :func:`run_raos` per run, after ``measurement.transient_s``.
     """
     p = str(path)
     df = pd.read_csv(path, comment="#", skipinitialspace=True)
@@ -207,36 +215,61 @@ def read_time_series(path: str | Path, case: CaseConfig) -> Observations:
     if not motion:
         _fail(p, "no motion columns (e.g. roll_deg, heave_m)")
     runs = df.groupby("run", sort=True) if "run" in df.columns else [(0, df)]
-    rows: dict[str, list] = {k: [] for k in ("omega", "h", "dof", "value", "sigma", "unit")}
+    parts = []
     for run, g in runs:
         t = g["t_s"].to_numpy(float)
         if not (np.diff(t) > 0).all():
             _fail(p, f"run {run}: t_s must increase")
-        keep = t >= t[0] + case.measurement.transient_s
-        t, g = t[keep], g[keep]
-        eta = g["eta_m"].to_numpy(float)
-        w = _wave_omega(t, eta)
-        per = 2 * math.pi / w
-        n_cyc = int((t[-1] - t[0]) // per)
-        if n_cyc < MIN_CYCLES:
-            _fail(p, f"run {run}: {n_cyc} whole wave cycles (T = {per:.3f} s); at least {MIN_CYCLES} are needed")
-        cyc = [(t >= t[0] + i * per) & (t < t[0] + (i + 1) * per) for i in range(n_cyc)]
-        e_cyc = np.array([_harmonic(t[m], eta[m], w) for m in cyc])
-        height = 2.0 * float(np.mean(np.abs(e_cyc)))
-        for col, (dof, unit) in motion.items():
-            x = g[col].to_numpy(float) * (math.pi / 180.0 if unit == "deg" else 1.0)
-            r = np.array([_harmonic(t[m], x[m], w) for m in cyc]) / e_cyc
-            mean = complex(r.mean())
-            se = float(np.sqrt(0.5 * (r.real.var(ddof=1) + r.imag.var(ddof=1)) / n_cyc))
-            rows["omega"].append(w)
-            rows["h"].append(height)
-            rows["dof"].append(dof)
-            rows["value"].append(mean)
-            rows["sigma"].append(max(se, 1e-12))
-            rows["unit"].append("m/m" if unit == "m" else "deg/m")
-    return Observations(np.array(rows["omega"]), np.array(rows["h"]), np.array(rows["dof"], dtype=int),
-                        np.array(rows["value"], dtype=complex), np.ones(len(rows["omega"]), dtype=bool),
-                        np.array(rows["sigma"]), tuple(rows["unit"]))
+        cols = {c: (dof, unit, g[c].to_numpy(float) * (math.pi / 180.0 if unit == "deg" else 1.0))
+                for c, (dof, unit) in motion.items()}
+        try:
+            parts.append(run_raos(t, g["eta_m"].to_numpy(float), cols, case.measurement.transient_s))
+        except ValueError as exc:
+            _fail(p, f"run {run}: {exc}")
+    return join(parts)
+
+
+def run_raos(t: np.ndarray, eta: np.ndarray, motion: dict[str, tuple[int, str, np.ndarray]], transient_s: float
+             ) -> Observations:
+    """First-harmonic RAOs of one regular-wave run: motion ``{column: (dof, unit, values SI)}`` against ``eta``.
+
+    The run is cut to whole wave cycles after ``transient_s``; the RAO is fitted cycle by cycle (motion harmonic
+    over wave harmonic) and its mean and standard error across cycles are reported.
+    """
+    keep = t >= t[0] + transient_s
+    t, eta = t[keep], eta[keep]
+    w = _wave_omega(t, eta)
+    per = 2 * math.pi / w
+    n_cyc = int((t[-1] - t[0]) // per)
+    if n_cyc < MIN_CYCLES:
+        raise ValueError(f"{n_cyc} whole wave cycles (T = {per:.3f} s); at least {MIN_CYCLES} are needed")
+    cyc = [(t >= t[0] + i * per) & (t < t[0] + (i + 1) * per) for i in range(n_cyc)]
+    e_cyc = np.array([_harmonic(t[m], eta[m], w) for m in cyc])
+    height = 2.0 * float(np.mean(np.abs(e_cyc)))
+    rows: dict[str, list] = {k: [] for k in ("dof", "value", "sigma", "unit")}
+    for dof, unit, values in motion.values():
+        x = values[keep]
+        r = np.array([_harmonic(t[m], x[m], w) for m in cyc]) / e_cyc
+        rows["dof"].append(dof)
+        rows["value"].append(complex(r.mean()))
+        rows["sigma"].append(max(float(np.sqrt(0.5 * (r.real.var(ddof=1) + r.imag.var(ddof=1)) / n_cyc)), 1e-12))
+        rows["unit"].append("m/m" if unit == "m" else "deg/m")
+    n = len(rows["dof"])
+    return Observations(np.full(n, w), np.full(n, height), np.array(rows["dof"], dtype=int),
+                        np.array(rows["value"], dtype=complex), np.ones(n, dtype=bool), np.array(rows["sigma"]),
+                        tuple(rows["unit"]))
+
+
+def join(parts: list[Observations]) -> Observations:
+    """Observations one after another."""
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name: str) -> np.ndarray:
+        return np.concatenate([getattr(o, name) for o in parts])
+
+    return Observations(cat("omega"), cat("wave_height"), cat("dof"), cat("value"), cat("has_phase"), cat("sigma"),
+                        tuple(u for o in parts for u in o.unit))
 
 
 def read_measurements(paths: list[str | Path], case: CaseConfig) -> Observations:
@@ -247,13 +280,7 @@ def read_measurements(paths: list[str | Path], case: CaseConfig) -> Observations
             raise FileNotFoundError(f"measured data not found: {path}")
         head = pd.read_csv(path, comment="#", nrows=0, skipinitialspace=True).columns.str.strip()
         parts.append(read_time_series(path, case) if "t_s" in head else read_rao_table(path, case))
-    if len(parts) == 1:
-        return parts[0]
-    def cat(name: str) -> np.ndarray:
-        return np.concatenate([getattr(o, name) for o in parts])
-
-    return Observations(cat("omega"), cat("wave_height"), cat("dof"), cat("value"), cat("has_phase"), cat("sigma"),
-                        tuple(u for o in parts for u in o.unit))
+    return join(parts)
 
 
 def atomic_write(path: Path, write: Callable[[IO[Any]], Any], binary: bool = False) -> None:

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize, stats
 
+from hydro.calibration.case import CaseConfig
 from hydro.calibration.data import Observations, default_sigma
 from hydro.calibration.effects import LIBRARY, SIGNATURE_FEATURES, Effect, get_effect
 from hydro.calibration.model import CaseModel, Conditions, Terms
@@ -82,6 +83,19 @@ class Fit:
                 for e, t in zip(self.effects, self.thetas, strict=True)]
 
 
+def fixed_effects(case: CaseConfig) -> list[tuple[Effect, np.ndarray]]:
+    """The effects the case itself switches on, with their parameter vectors."""
+    return [(get_effect(e.id), get_effect(e.id).check(e.parameters)) for e in case.effects]
+
+
+def fill_terms(model: CaseModel, effects: list[tuple[Effect, np.ndarray]], cond: Conditions) -> Terms:
+    """What ``effects`` (with their parameter vectors) add to the equations at ``cond``."""
+    t = Terms(len(cond.omega))
+    for e, th in effects:
+        e.apply(t, model, cond, th)
+    return t
+
+
 class Problem:
     """Measured RAOs and the case's model: residuals, fits and predictions of any effect set."""
 
@@ -93,7 +107,7 @@ class Problem:
         self.row_combo = self.row_combo.ravel()
         self.cond = model.at(uniq[:, 0])
         self.amplitude = 0.5 * uniq[:, 1]
-        self.fixed = [(get_effect(e.id), get_effect(e.id).check(e.parameters)) for e in self.case.effects]
+        self.fixed = fixed_effects(self.case)
         self.n_obs = int(np.sum(1 + obs.has_phase))
         self.periods = np.unique(np.round(obs.period_s, 6))
         measured = {DOF_NAMES[i] for i in np.unique(obs.dof)}
@@ -105,10 +119,12 @@ class Problem:
     def response(self, cond: Conditions, amplitude: np.ndarray, effects: tuple[Effect, ...] = (),
                  thetas: tuple[np.ndarray, ...] = ()) -> np.ndarray:
         """Reported response (n, 6) at any conditions with the case's fixed effects plus ``effects``."""
-        t = Terms(len(amplitude))
-        for e, th in [*self.fixed, *zip(effects, thetas, strict=True)]:
-            e.apply(t, self.model, cond, th)
-        return self.model.respond(cond, amplitude, t)
+        return self.model.respond(cond, amplitude, self.terms(cond, effects, thetas))
+
+    def terms(self, cond: Conditions, effects: tuple[Effect, ...] = (), thetas: tuple[np.ndarray, ...] = ()
+              ) -> Terms:
+        """What the case's fixed effects plus ``effects`` add to the equations at ``cond``."""
+        return fill_terms(self.model, [*self.fixed, *zip(effects, thetas, strict=True)], cond)
 
     def predict(self, effects: tuple[Effect, ...] = (), thetas: tuple[np.ndarray, ...] = ()) -> np.ndarray:
         """Model RAO at every row (complex, SI)."""
