@@ -1,4 +1,4 @@
-"""``auh calibrate``: the calibration workflow (``--case --data --out``), ``synth`` and ``effects``."""
+"""``auh calibrate``: the calibration workflow (``--case --data --out``), ``synth``, ``simulate`` and ``effects``."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ class _EffectAction(argparse.Action):
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``calibrate`` (and ``calibrate synth``, ``calibrate effects``)."""
+    """Register ``calibrate`` (and ``calibrate synth``, ``calibrate simulate``, ``calibrate effects``)."""
     p = sub.add_parser("calibrate", help="name the effect the model misses from measured RAOs, fit it, report",
                        description="Compare measured RAOs (tables or time series) with a case's model, name the "
                                    "missing effect(s) from the library, fit them and write DIR/report.json, "
@@ -45,6 +45,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--data", type=Path, nargs="+", help="measured CSV file(s): RAO tables or time series")
     p.add_argument("--out", type=Path, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (BEM solve on first use)")
+    p.add_argument("--no-time-domain", action="store_true",
+                   help="skip the time-domain runs of the measured conditions (time_domain.png, report section)")
     p.set_defaults(func=cmd_calibrate)
     cs = p.add_subparsers(dest="calibrate_cmd", required=False)
     s = cs.add_parser("synth", help="measured-style data from the model with hidden effects switched on")
@@ -61,6 +63,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--seed", type=int, required=True)
     s.add_argument("--out", type=Path, required=True)
     s.set_defaults(func=cmd_synth)
+    r = cs.add_parser("simulate", help="measured-style time series from the case in the time domain "
+                                        "(regular waves, hidden effects, a simulation config's damping, noise)")
+    r.add_argument("--case", type=Path, required=True)
+    r.add_argument("--effect", action=_EffectAction, dest="hidden", default=[], metavar="ID",
+                   help="effect to hide in the data (repeatable; see `auh calibrate effects`)")
+    r.add_argument("--param", action=_EffectAction, dest="hidden", metavar="NAME=VALUE",
+                   help="a parameter of the --effect before it (unit as in the library)")
+    r.add_argument("--sim-config", type=Path, help="a simulation config whose damping (linear, quadratic, roll and "
+                                                   "pitch ratio) the vehicle has (default: none beyond the case's)")
+    r.add_argument("--noise-eta-m", type=float, default=0.001, help="wave gauge noise per sample, m (default 0.001)")
+    r.add_argument("--noise-deg", type=float, default=0.05, help="attitude noise per sample, deg (default 0.05)")
+    r.add_argument("--noise-m", type=float, default=0.001, help="translation noise per sample, m (default 0.001)")
+    r.add_argument("--cycles", type=int, default=20, help="wave periods recorded per run after settling (20)")
+    r.add_argument("--sample-hz", type=float, default=10.0, help="sampling rate of the record, Hz (10)")
+    r.add_argument("--seed", type=int, required=True)
+    r.add_argument("--out", type=Path, required=True)
+    r.set_defaults(func=cmd_simulate)
     e = cs.add_parser("effects", help="print the effects library as JSON")
     e.set_defaults(func=cmd_effects)
 
@@ -157,6 +176,61 @@ def cmd_synth(args: argparse.Namespace) -> int:
     return 0
 
 
+def simulate_case(case_path: Path, hidden: list[tuple[str, dict[str, float]]], sim_config: Path | None,
+                  noise: dict[str, float], seed: int, cycles: int = 20, sample_hz: float = 10.0) -> tuple[Any, Any]:
+    """Time series of every period at every wave height of the case, and the case.
+
+    The series: a DataFrame (:func:`hydro.calibration.timedomain.runs_frame`).
+    """
+    from hydro.calibration.case import load_case
+    from hydro.calibration.effects import get_effect
+    from hydro.calibration.fit import fill_terms, fixed_effects
+    from hydro.calibration.model import CaseModel
+    from hydro.calibration.timedomain import add_sim_damping, runs_frame, simulate_runs
+    from hydro.sim.config import load_sim_config
+
+    case = load_case(case_path)
+    for name, v in noise.items():
+        if not 0.0 <= v < math.inf:
+            raise ValueError(f"--noise-{name.replace('_', '-')} = {v}: must be finite and >= 0")
+    effects = tuple(get_effect(i) for i, _ in hidden)
+    thetas = tuple(e.check(p) for e, (_, p) in zip(effects, hidden, strict=True))
+    model = CaseModel(case, progress=False)
+    per = np.repeat(np.asarray(case.periods_s), len(case.wave_heights_m))
+    amp = 0.5 * np.tile(np.asarray(case.wave_heights_m), len(case.periods_s))
+    cond = model.at(2 * math.pi / per)
+    terms = fill_terms(model, [*fixed_effects(case), *zip(effects, thetas, strict=True)], cond)
+    if sim_config is not None:
+        terms = add_sim_damping(terms, model, load_sim_config(sim_config).damping)
+    runs = simulate_runs(model, cond, amp, terms, cycles=cycles, sample_hz=sample_hz)
+    unsettled = [f"{2 * math.pi / r.omega:.3g}" for r in runs if not r.settled]
+    if unsettled:
+        raise ValueError(f"the runs at T = {', '.join(unsettled)} s did not settle; give the vehicle damping "
+                         "(--sim-config, or a damping effect)")
+    return runs_frame(runs, [DOF_NAMES.index(d) for d in case.dofs], noise, seed), case
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Write a measured-style time series."""
+    from hydro.calibration.data import atomic_write
+
+    noise = {"eta_m": args.noise_eta_m, "deg": args.noise_deg, "m": args.noise_m}
+    try:
+        df, case = simulate_case(args.case, args.hidden or [], args.sim_config, noise, args.seed, args.cycles,
+                                 args.sample_hz)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"auh calibrate simulate: {exc}", file=sys.stderr)
+        return 2
+    hidden = "; ".join(f"{i} {p}" for i, p in args.hidden) or "none"
+    head = (f"# time series of case {case.name} in the time domain (auh calibrate simulate, seed {args.seed})\n"
+            f"# hidden effects: {hidden}; damping of {args.sim_config or 'the case alone'}\n"
+            f"# noise per sample: eta {args.noise_eta_m} m, rotations {args.noise_deg} deg, translations "
+            f"{args.noise_m} m; sampled at {args.sample_hz} Hz after each run settled\n")
+    atomic_write(args.out, lambda fh: (fh.write(head), df.to_csv(fh, index=False, float_format="%.7g")))
+    print(f"wrote {df['run'].nunique()} runs ({len(df)} samples) to {args.out}")
+    return 0
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Run the workflow and write the report."""
     from hydro.calibration.case import load_case
@@ -175,6 +249,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         obs = read_measurements(list(args.data), case)
         model = CaseModel(case, progress=not args.no_progress)
         result = calibrate(model, obs)
+        if not args.no_time_domain:
+            from hydro.calibration.timedomain import comparison
+
+            result["time_domain"] = comparison(result["_prob"], result["_fit"], result)
     except (ValueError, FileNotFoundError) as exc:
         print(f"auh calibrate: {exc}", file=sys.stderr)
         return 2
@@ -186,6 +264,11 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     print(f"verdict {result['verdict']}: {names}")
     print(f"mean relative RAO error {100 * result['baseline_error']:.1f} % -> {100 * result['final_error']:.1f} % "
           f"(leave-one-out {100 * result['loo_error']:.1f} %)")
+    if "time_domain" in result:
+        e = result["time_domain"]["error"]
+        print(f"time domain: simulator {100 * e['td_sim_default']:.1f} % before, {100 * e['td_sim_calibrated']:.1f} % "
+              f"with sim_config.yaml ({100 * e['td_sim_calibrated_experiment']:.1f} % with the experiment's effects); "
+              f"named effects {100 * e['td_named']:.1f} %")
     print(f"report in {out}/report.md")
     return 0
 

@@ -1,4 +1,7 @@
-"""Write a calibration's results: ``report.json``, ``report.md``, ``before_after.png``, ``corrected_case.yaml``.
+"""Write a calibration's results.
+
+``report.json``, ``report.md``, ``before_after.png``, ``time_domain.png``, ``corrected_case.yaml`` and
+``sim_config.yaml``.
 
 Every file is written atomically (temporary file in the same folder, then renamed).
 """
@@ -166,14 +169,81 @@ def markdown(result: dict[str, Any]) -> str:
                      f"{r['baseline']:.4g} | {r['corrected']:.4g} |")
     lines += ["", "Units as in the data (" + ", ".join(sorted({r['unit'] for r in result['conditions']})) + "). "
               "Before/after plot: `before_after.png`; corrected model: `corrected_case.yaml`.", ""]
+    if result.get("time_domain"):
+        lines += time_domain_markdown(result["time_domain"])
     return "\n".join(lines)
+
+
+TD_COLUMNS = ("sim_default", "sim_calibrated", "sim_calibrated_experiment", "named")
+TD_HEADS = ("simulator before", "simulator after (sim_config.yaml)", "simulator after + experiment", "named effects")
+
+
+def time_domain_markdown(td: dict[str, Any]) -> list[str]:
+    """The time-domain section of ``report.md``."""
+    err = td["error"]
+    lines = ["## In the time domain", "",
+             f"Each measured condition run in the time domain: {td['method']}, {td['cycles']} periods analysed.",
+             ""]
+    lines += [f"- `{k}`: {v}." for k, v in td["variants"].items()]
+    lines += ["", "| mean relative error | " + " | ".join(TD_HEADS) + " |", "|---|" + "---|" * len(TD_COLUMNS),
+              "| time domain | " + " | ".join(f"{100 * err[f'td_{k}']:.1f} %" for k in TD_COLUMNS) + " |",
+              "| frequency domain, same terms | " + " | ".join(f"{100 * err[f'fd_{k}']:.1f} %" for k in TD_COLUMNS)
+              + " |",
+              "| largest time/frequency-domain difference | "
+              + " | ".join(f"{100 * td[f'max_td_fd_difference_{k}']:.2g} %" for k in TD_COLUMNS) + " |", ""]
+    bad = {k: v for k, v in td["unsettled"].items() if v}
+    for k, v in bad.items():
+        at = ", ".join(f"{p:.3g}" for p in v)
+        lines.append(f"- `{k}` did not settle at T = {at} s (its harmonic is that of the last periods run).")
+    lines += ["| T (s) | DOF | measured | " + " | ".join(TD_HEADS) + " |", "|---|---|---|" + "---|" * len(TD_COLUMNS)]
+    for r in td["conditions"]:
+        lines.append(f"| {r['period_s']:.3g} | {r['dof']} | {r['measured']:.4g} | "
+                     + " | ".join(f"{r[f'td_{k}']:.4g}" for k in TD_COLUMNS) + " |")
+    lines += ["", "Time-domain plot: `time_domain.png`.", ""]
+    return lines
+
+
+def plot_time_domain(prob: Problem, td: dict[str, Any], path: Path) -> None:
+    """Measured RAO against the time-domain runs (markers) and the frequency domain before calibration (line)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    o = prob.obs
+    rows = td["conditions"]
+    dofs = sorted({r["dof"] for r in rows}, key=DOF_NAMES.index)
+    fig, axes = plt.subplots(len(dofs), 1, figsize=(7.0, 3.2 * len(dofs)), squeeze=False)
+    f_si = o.to_si_factor()
+    for ax, dof in zip(axes[:, 0], dofs, strict=True):
+        sel = [i for i, r in enumerate(rows) if r["dof"] == dof]
+        per = np.array([rows[i]["period_s"] for i in sel])
+        order = np.argsort(per)
+        base = np.abs(prob.predict())[sel] / f_si[sel]
+        ax.plot(per[order], base[order], ":", color="grey", lw=1.2, label="potential flow (frequency domain)")
+        ax.errorbar(per, [rows[i]["measured"] for i in sel], yerr=o.sigma[sel] / f_si[sel], fmt="o", color="k",
+                    ms=5, capsize=2, label="measured")
+        for k, (key, head) in enumerate(zip(TD_COLUMNS, TD_HEADS, strict=True)):
+            v = np.array([rows[i][f"td_{key}"] for i in sel])
+            ax.plot(per[order], v[order], ["s--", "^-", "D-", "x:"][k], ms=5, lw=1.0,
+                    label=f"{head}: {100 * td['error'][f'td_{key}']:.1f} %")
+        ax.set_ylim(0, 2.5 * max(rows[i]["measured"] for i in sel))
+        ax.set_xlabel("wave period (s)")
+        ax.set_ylabel(f"{dof} RAO ({rows[sel[0]]['unit']})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0, 0].set_title(f"{prob.case.name}: time-domain runs (mean relative error in the legend)", fontsize=9)
+    fig.tight_layout()
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=130), binary=True)
+    plt.close(fig)
 
 
 def write_report(result: dict[str, Any], out: str | Path, data_files: list[str], sigma_source: str) -> Path:
     """Write the report files into ``out``; return the folder.
 
-    report.json, report.md, corrected_case.yaml, sim_config.yaml (:mod:`hydro.calibration.simconfig`) and
-    before_after.png.
+    report.json, report.md, corrected_case.yaml, sim_config.yaml (:mod:`hydro.calibration.simconfig`),
+    before_after.png, and time_domain.png when the result holds a ``time_domain`` comparison
+    (:func:`hydro.calibration.timedomain.comparison`).
     """
     from hydro import __version__
 
@@ -200,4 +270,6 @@ def write_report(result: dict[str, Any], out: str | Path, data_files: list[str],
     text = sim_config_text(clean, prob.case.name, list(data_files), result["created"])
     atomic_write(out / "sim_config.yaml", lambda fh: fh.write(text))
     plot_before_after(prob, fit, out / "before_after.png")
+    if clean.get("time_domain"):
+        plot_time_domain(prob, clean["time_domain"], out / "time_domain.png")
     return out

@@ -30,13 +30,17 @@ NOT_CARRIED = {"roll_inertia": _MASS, "pitch_inertia": _MASS, "heave_inertia": _
                "attitude_sensor_lag": _MEASURE, "attitude_sensor_bias": _MEASURE,
                "attitude_accel_contamination": _MEASURE, "flume_side_wall": "the flume's, not the sea's"}
 """Why an effect is not carried, by id."""
+EXPERIMENT = {k for k, why in NOT_CARRIED.items() if why == _MEASURE or k == "flume_side_wall"}
+"""Effects of the experiment (its instruments, its flume), not of the vehicle: they belong with the measured data."""
 
 
 def calibrated_sim_config(result: dict[str, Any], base: Path = DEFAULT_SIM_CONFIG) -> tuple[dict[str, Any], list[str]]:
     """The simulation config (plain data, validated) with the calibrated damping, and the header's lines.
 
-    ``result``: :func:`hydro.calibration.fit.calibrate`'s (its ``effects``). With a quadratic damping named and
-    no linear one, the linear ratio is set to zero: the data were explained without it.
+    ``result``: :func:`hydro.calibration.fit.calibrate`'s (its ``effects``). What the calibration fitted replaces
+    the default's roll and pitch damping as a whole: with a quadratic damping named and no linear one, the linear
+    ratio is set to zero, and with a linear one named and no quadratic one, the quadratic roll and pitch drag: the
+    data were explained without it (the case's model held no other damping).
     """
     out = yaml.safe_load(Path(base).read_text()) or {}
     damping = out.setdefault("damping", {})
@@ -56,6 +60,13 @@ def calibrated_sim_config(result: dict[str, Any], base: Path = DEFAULT_SIM_CONFI
     elif quad:
         damping["roll_pitch_damping_ratio"] = 0.0
         lines.append("damping.roll_pitch_damping_ratio: 0 (the data were explained by quadratic damping alone)")
+    if ratios and not quad:
+        q = list(damping.get("quadratic", [0.0] * 6))
+        if q[3] or q[4]:
+            lines.append(f"damping.quadratic[3:5]: 0, 0 (was {q[3]:g}, {q[4]:g}: the data were explained by linear "
+                         "damping alone)")
+        q[3] = q[4] = 0.0
+        damping["quadratic"] = q
     if quad:
         q = list(damping.get("quadratic", [0.0] * 6))
         roll = float(quad.get("roll_quadratic_damping", quad.get("pitch_quadratic_damping", 0.0)))

@@ -56,8 +56,16 @@ def test_calibrate_writes_the_report_contract(synth_csv, tmp_path, capsys):
     assert e["id"] == "roll_linear_damping" and set(e) >= {"id", "parameters", "ci", "evidence"}
     assert e["parameters"]["damping_ratio"] == pytest.approx(0.12, rel=0.1)
     assert "damping_ratio" in e["ci"]
-    for f in ("report.md", "before_after.png", "corrected_case.yaml", "sim_config.yaml"):
+    for f in ("report.md", "before_after.png", "time_domain.png", "corrected_case.yaml", "sim_config.yaml"):
         assert (out / f).stat().st_size > 200
+    td = rep["time_domain"]  # the named effects in the time domain: as in the frequency domain where runs settle
+    assert set(td["variants"]) <= {k.removeprefix("td_") for k in td["error"]}
+    assert len(td["conditions"]) == rep["n_conditions"]
+    settled = [r for r in td["conditions"] if round(r["period_s"], 6) not in
+               {round(p, 6) for p in td["unsettled"]["named"]}]
+    assert settled and all(r["td_named"] == pytest.approx(r["fd_named"], rel=1e-3) for r in settled)
+    assert td["unsettled"]["named"]  # this synthetic vehicle has no pitch damping: its resonance never settles
+    assert "## In the time domain" in (out / "report.md").read_text()
     # the calibrated damping reaches the simulator: a complete config it reads as it is
     from hydro.sim.config import load_sim_config
 
@@ -111,3 +119,27 @@ def test_param_before_effect_is_an_error(tmp_path):
 def test_calibrate_needs_its_options(capsys):
     assert main(["calibrate", "--case", str(SYNTH)]) == 2
     assert "--data" in capsys.readouterr().err
+
+
+def test_simulated_time_series_name_the_hidden_drag(tmp_path, capsys):
+    """Series from the time-domain model (drag as |v|v, noise per sample) through the time-series path: the
+    frequency-domain fit names the drag hidden in them and sizes it."""
+    damped = ROOT / "configs" / "calibration" / "flume_synthetic_damped.yaml"
+    series = tmp_path / "series.csv"
+    assert main(["calibrate", "simulate", "--case", str(damped), "--effect", "roll_quadratic_damping", "--param",
+                 "coefficient=30", "--seed", "4", "--out", str(series)]) == 0
+    df = pd.read_csv(series, comment="#")
+    assert {"run", "t_s", "eta_m", "roll_deg", "pitch_deg", "heave_m"} <= set(df.columns)
+    assert df["run"].nunique() == 18
+    out = tmp_path / "rep"
+    assert main(["calibrate", "--case", str(damped), "--data", str(series), "--out", str(out), "--no-progress",
+                 "--no-time-domain"]) == 0
+    rep = json.loads((out / "report.json").read_text())
+    assert [e["id"] for e in rep["effects"]] == ["roll_quadratic_damping"]
+    assert rep["effects"][0]["parameters"]["coefficient"] == pytest.approx(30.0, rel=0.05)
+    assert "time_domain" not in rep
+
+
+def test_simulate_refuses_runs_that_do_not_settle(tmp_path, capsys):
+    assert main(["calibrate", "simulate", "--case", str(TABLE4), "--seed", "1", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "did not settle" in capsys.readouterr().err
