@@ -44,7 +44,8 @@ bench: bench-sim bench-env bench-calibration bench-distributed
 bench-sim: setup
 	$(PY) bench/bench_sim.py
 
-# The synthetic calibration study: every effect hidden at two sizes and two noise levels (about 10 min).
+# The synthetic calibration study: every effect hidden at two sizes and two noise levels, in time series of the
+# time-domain flume model and beside the flume's walls (about 3 min).
 bench-calibration: setup
 	$(PY) bench/bench_calibration.py
 

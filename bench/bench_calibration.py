@@ -8,7 +8,10 @@ the median shrink of the gap between the model and the noise-free truth (target 
 hidden effect, how often nothing is named (target ≥ 95 %); and on the reference study's own design (roll
 amplitudes only, one wave height: ``configs/calibration/flume_table4.yaml``), how often linear against quadratic
 roll damping comes out ``ambiguous``. Without the inverse crime: free-flooding water hidden in a BEM solve of the
-changed disc hull (``configs/calibration/flume_synthetic_disc.yaml``), not in the effect the model fits.
+changed disc hull (``configs/calibration/flume_synthetic_disc.yaml``), not in the effect the model fits; quadratic
+roll or pitch drag hidden in time series of the time-domain model (``configs/calibration/flume_synthetic_damped.yaml``,
+read by the measured data's time-series path); and the flume's walls in the truth (``flume_table4_walls.yaml``'s
+BEM with images), alone or with free-flooding water hidden, fitted by the model without walls.
 
     python bench/bench_calibration.py [--trials 10] [--jobs 2] [--out results/bench/calibration.json]
 """
@@ -122,6 +125,69 @@ def crime_free_trial(job: tuple[float, str, int]) -> dict:
     return out
 
 
+TD_CASE = ROOT / "configs" / "calibration" / "flume_synthetic_damped.yaml"
+TD_EFFECTS = ("roll_quadratic_damping", "pitch_quadratic_damping")
+"""Effects hidden in the time-domain trials: nonlinear ones, which the frequency domain only linearises."""
+TD_NOISE = {"eta_m": 0.001, "deg": 0.05, "m": 0.001}
+"""Noise per sample of the time-domain trials: wave gauge and translations 1 mm, attitude 0.05 deg."""
+
+
+def time_domain_trial(job: tuple[str | None, float, int]) -> dict:
+    """Time series from the time-domain model with a nonlinear effect hidden, through the time-series path."""
+    import tempfile
+
+    from hydro.calibration.case import load_case
+    from hydro.calibration.cli import simulate_case
+    from hydro.calibration.data import read_measurements
+    from hydro.calibration.fit import calibrate
+    from hydro.calibration.model import CaseModel
+
+    effect_id, size, seed = job
+    hidden = [(effect_id, {"coefficient": size})] if effect_id else []
+    df, case = simulate_case(TD_CASE, hidden, None, TD_NOISE, seed)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "series.csv"
+        df.to_csv(path, index=False)
+        obs = read_measurements([path], case)
+    if "td" not in _STATE:
+        _STATE["td"] = CaseModel(load_case(TD_CASE), progress=False)
+    res = calibrate(_STATE["td"], obs)
+    named = [e["id"] for e in res["effects"]]
+    out = {"effect": effect_id, "size": size, "seed": seed, "verdict": res["verdict"], "named": named,
+           "baseline_error": res["baseline_error"], "final_error": res["final_error"]}
+    if effect_id and named[:1] == [effect_id]:
+        out["param_rel_error"] = abs(res["effects"][0]["parameters"]["coefficient"] - size) / size
+    return out
+
+
+WALLS_CASE = ROOT / "configs" / "calibration" / "flume_table4_walls.yaml"
+
+
+def walls_trial(job: tuple[float, str, int]) -> dict:
+    """Data from the walled BEM (Table 4's case, roll with phases at both heights) with free-flooding water hidden
+    (``dv`` m³; 0: the walls alone), fitted by the model without walls."""
+    from hydro.calibration.case import load_case
+    from hydro.calibration.cli import synthesize_with_model
+    from hydro.calibration.fit import calibrate
+    from hydro.calibration.model import CaseModel
+
+    dv, noise, seed = job
+    if "walls" not in _STATE:
+        _STATE["walls"] = (CaseModel(load_case(WALLS_CASE), progress=False),
+                           CaseModel(load_case(TABLE4_CASE), progress=False))
+    truth, model = _STATE["walls"]
+    absolute, rel = NOISE[noise]
+    obs, _ = synthesize_with_model(truth, [("free_flooding_volume", {"volume_m3": dv})] if dv else [], absolute,
+                                   rel, seed)
+    res = calibrate(model, obs)
+    named = [e["id"] for e in res["effects"]]
+    out = {"effect": "walls" + (" + free_flooding_volume" if dv else " alone"), "dv": dv, "noise": noise,
+           "seed": seed, "verdict": res["verdict"], "named": named, "final_error": res["final_error"]}
+    if dv and named[:1] == ["free_flooding_volume"]:
+        out["param_rel_error"] = abs(res["effects"][0]["parameters"]["volume_m3"] - dv) / dv
+    return out
+
+
 def _tally(rs: list[dict], effect_id: str) -> tuple[float, float, list[str]]:
     """Of a cell's trials: the fraction naming ``effect_id`` alone first, its size's median relative error, and the
     other outcomes (verdict: names)."""
@@ -155,10 +221,15 @@ def main() -> int:
            for v in sizes for noise in (*NOISE, *TABLE4_NOISE) for t in range(args.trials)]
     flood_sizes = LIBRARY["free_flooding_volume"].sizes  # m³ of water hidden in the changed disc's BEM
     crime_free = [(dv, noise, 7000 + t) for dv in flood_sizes for noise in NOISE for t in range(args.trials)]
+    td_jobs = [(eid, size, 11000 + t) for eid in TD_EFFECTS for size in LIBRARY[eid].sizes
+               for t in range(args.trials)] + [(None, 0.0, 12000 + t) for t in range(args.trials)]
+    walls_jobs = [(dv, noise, 13000 + t) for dv in (0.0, *flood_sizes) for noise in NOISE for t in range(args.trials)]
     t0 = time.time()
     with Pool(args.jobs) as pool:
         results = list(pool.imap(trial, jobs + nulls + amb, chunksize=2))
         crime_res = list(pool.imap(crime_free_trial, crime_free, chunksize=max(1, args.trials)))
+        td_res = list(pool.imap(time_domain_trial, td_jobs, chunksize=2))
+        walls_res = list(pool.imap(walls_trial, walls_jobs, chunksize=2))
     wall = time.time() - t0
     main_res = results[:len(jobs)]
     null_res = results[len(jobs):len(jobs) + len(nulls)]
@@ -215,9 +286,43 @@ def main() -> int:
             print(f"  free_flooding_volume {dv:5.3f} m³ noise {noise:>4s}: named {100 * row['named_rate']:4.0f} %, "
                   f"size error {100 * row['param_median_rel_error']:5.1f} %, leave-one-out "
                   f"{100 * row['loo_error_median']:5.1f} %  {', '.join(wrong)[:60]}")
+    print("\nwithout the inverse crime, in time: series from the time-domain model (drag as |v|v, 20 periods at "
+          "10 Hz, noise 1 mm and 0.05 deg per sample), read by the time-series path, fitted by the frequency "
+          "domain (flume_synthetic_damped.yaml):")
+    td_rows = []
+    for eid in (*TD_EFFECTS, None):
+        for size in (LIBRARY[eid].sizes if eid else (0.0,)):
+            rs = [r for r in td_res if r["effect"] == eid and r["size"] == size]
+            if eid:
+                rate, perr, wrong = _tally(rs, eid)
+            else:
+                rate, perr = float(np.mean([not r["named"] for r in rs])), math.nan
+                wrong = sorted({f"{r['verdict']}:{'+'.join(r['named'])}" for r in rs if r["named"]})
+            alone = float(np.mean([r["named"] == [eid] for r in rs])) if eid else rate
+            td_rows.append({"effect": eid, "size": size, "named_rate": rate, "named_alone_rate": alone,
+                             "param_median_rel_error": perr})
+            label = f"{eid} {size:g}" if eid else "nothing hidden (nothing named)"
+            print(f"  {label:34s}: {100 * rate:4.0f} % (alone {100 * alone:4.0f} %), size error {100 * perr:5.2f} %  "
+                  f"{', '.join(wrong)[:60]}")
+    print("\nthe flume's walls in the truth (BEM with images, flume_table4_walls.yaml; roll with phases at both "
+          "heights), fitted by the model without walls:")
+    walls_rows = []
+    for dv in (0.0, *flood_sizes):
+        for noise in NOISE:
+            rs = [r for r in walls_res if r["dv"] == dv and r["noise"] == noise]
+            if dv:
+                rate, perr, wrong = _tally(rs, "free_flooding_volume")
+            else:
+                rate, perr = float(np.mean([not r["named"] for r in rs])), math.nan
+                wrong = sorted({f"{r['verdict']}:{'+'.join(r['named'])}" for r in rs if r["named"]})
+            walls_rows.append({"dv_m3": dv, "noise": noise, "named_rate": rate, "param_median_rel_error": perr})
+            label = f"walls + free_flooding_volume {dv:g} m³" if dv else "walls alone (nothing named)"
+            print(f"  {label:40s} noise {noise:>4s}: {100 * rate:4.0f} %, size error {100 * perr:5.1f} %  "
+                  f"{', '.join(wrong)[:60]}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"cells": cells, "null_nothing_named": null_ok, "table4_design": amb_rows,
-                                    "crime_free": crime_rows, "trials": results + crime_res, "wall_s": wall},
+                                    "crime_free": crime_rows, "time_domain": td_rows, "walls": walls_rows,
+                                    "trials": results + crime_res + td_res + walls_res, "wall_s": wall},
                                    indent=1, default=float))
     print(f"details in {args.out}")
     return 0
