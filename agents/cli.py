@@ -34,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr = sub.add_parser("train", help="train a policy with Stable-Baselines3 from an RL-Zoo-style config")
     tr.add_argument("--algo", required=True, choices=["ppo", "sac", "td3"])
     tr.add_argument("--config", default=None, help="hyperparameter YAML (default configs/agents/ALGO.yml)")
-    tr.add_argument("--env-id", default="auh_gym/AUHRecovery-v4")
+    tr.add_argument("--env-id", default="auh_gym/AUHRecovery-v5")
     tr.add_argument("--timesteps", type=int, default=None, help="default: the config's n_timesteps")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--n-envs", type=int, default=None)
@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--grid", nargs="*", default=[], metavar="KEY=V1,V2",
                     help="hyperparameters to sweep over the config's, e.g. learning_rate=3e-4,1e-3 "
                          "policy_kwargs.net_arch=[[64,64],[128,128]] (all combinations)")
-    sw.add_argument("--env-id", default="auh_gym/AUHRecovery-v4")
+    sw.add_argument("--env-id", default="auh_gym/AUHRecovery-v5")
     sw.add_argument("--timesteps", type=int, default=None, help="per trial (default: the config's n_timesteps)")
     sw.add_argument("--n-envs", type=int, default=None)
     sw.add_argument("--eval-every", type=int, default=50_000, help="steps between a trial's periodic evaluations")

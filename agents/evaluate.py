@@ -95,7 +95,7 @@ def load_scenarios(path: str | Path) -> ScenarioSet:
     episodes = int(data.get("episodes", 8))
     if episodes < 1:
         raise ValueError(f"{p}: episodes = {episodes}; allowed: ≥ 1")
-    return ScenarioSet(str(data.get("env_id", "auh_gym/AUHRecovery-v4")), episodes, int(data.get("seed", 0)),
+    return ScenarioSet(str(data.get("env_id", "auh_gym/AUHRecovery-v5")), episodes, int(data.get("seed", 0)),
                        tuple(out), str(path))
 
 

@@ -107,7 +107,7 @@ class TrainArgs:
     """The arguments of one training run (those of `auh train`)."""
 
     algo: str
-    env_id: str = "auh_gym/AUHRecovery-v4"
+    env_id: str = "auh_gym/AUHRecovery-v5"
     config: str | None = None
     timesteps: int | None = None
     seed: int = 0

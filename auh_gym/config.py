@@ -144,9 +144,16 @@ class ModelRandomisation:
     inertia_rel: float = 0.1
     """Roll, pitch and yaw moments of inertia."""
     damping_rel: float = 0.2
-    """Quadratic drag and linear damping."""
+    """Quadratic drag and linear damping (roll and pitch's ratio of critical too, unless ``calibrated_damping``)."""
+    calibrated_damping: bool = True
+    """Draw the roll and pitch damping ratio within the simulation config's calibrated 95 % interval
+    (``damping.roll_pitch_damping_ratio_interval``, which ``auh calibrate`` writes): triangular, from the interval's
+    low end through the config's ratio to its high end. Without an interval in the config, or false: the ratio is
+    scaled by ``damping_rel`` with the rest."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.calibrated_damping, bool):
+            raise ValueError(f"model.calibrated_damping must be true or false, got {self.calibrated_damping!r}")
         check_range("model.mass_rel", self.mass_rel, 0.0, 0.05)
         check_range("model.inertia_rel", self.inertia_rel, 0.0, 0.5)
         check_range("model.damping_rel", self.damping_rel, 0.0, 0.9)

@@ -61,7 +61,7 @@ from hydro.sim.table import default_cache_dir
 from hydro.waves import spectrum
 
 OPTION_KEYS = ("hs_m", "tp_s", "heading_deg", "current_speed_m_s", "current_direction_deg", "start_m", "yaw_deg",
-               "sensor_quality", "mass_scale", "inertia_scale", "damping_scale")
+               "sensor_quality", "mass_scale", "inertia_scale", "damping_scale", "roll_pitch_damping_ratio")
 """Keys ``reset(options=...)`` accepts: each fixes that part of the scenario for the episode."""
 
 
@@ -80,6 +80,8 @@ class Scenario(NamedTuple):
     mass_scale: float
     inertia_scale: float
     damping_scale: float
+    roll_pitch_damping_ratio: float
+    """Roll and pitch linear damping as a fraction of critical (:class:`auh_gym.config.ModelRandomisation`)."""
 
 
 def obs_bounds(n_act: int, privileged: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -244,6 +246,7 @@ class Engine:
                      mass_scale=1.0 + c.model.mass_rel * u(-1.0, 1.0),
                      inertia_scale=1.0 + c.model.inertia_rel * u(-1.0, 1.0),
                      damping_scale=1.0 + c.model.damping_rel * u(-1.0, 1.0))
+        drawn["roll_pitch_damping_ratio"] = self._damping_ratio(float(rng.random()), drawn["damping_scale"])
         drawn.update(opts)
         try:
             drawn["start_m"] = tuple(float(v) for v in drawn["start_m"])
@@ -253,6 +256,18 @@ class Engine:
         sc = Scenario(**drawn)
         self._check(sc)
         return sc
+
+    def _damping_ratio(self, q: float, damping_scale: float) -> float:
+        """The episode's roll and pitch damping ratio at quantile ``q`` of its distribution (see ``draw``)."""
+        d = self.sim.damping
+        iv = d.roll_pitch_damping_ratio_interval
+        if not (self.cfg.model.calibrated_damping and iv is not None):
+            return d.roll_pitch_damping_ratio * damping_scale
+        a, m, b = iv[0], d.roll_pitch_damping_ratio, iv[1]  # triangular (a, m, b): its inverse distribution
+        if b <= a:
+            return m
+        cut = (m - a) / (b - a)
+        return a + math.sqrt(q * (b - a) * (m - a)) if q < cut else b - math.sqrt((1.0 - q) * (b - a) * (b - m))
 
     def _check(self, sc: Scenario) -> None:
         from hydro.config import check_range
@@ -269,6 +284,11 @@ class Engine:
         check_range("mass_scale", sc.mass_scale, 0.9, 1.1)
         check_range("inertia_scale", sc.inertia_scale, 0.2, 5.0)
         check_range("damping_scale", sc.damping_scale, 0.0, 10.0)
+        check_range("roll_pitch_damping_ratio", sc.roll_pitch_damping_ratio, 0.0, 2.0)
+        if sc.roll_pitch_damping_ratio > 0.0 and self.sim.damping.roll_pitch_damping_ratio <= 0.0:
+            raise ValueError(f"roll_pitch_damping_ratio = {sc.roll_pitch_damping_ratio}: the simulation config has "
+                             "no roll and pitch damping ratio to scale (damping.roll_pitch_damping_ratio = 0); "
+                             "allowed: 0")
         p = np.asarray(sc.start_m, dtype=float)
         if p.shape != (3,) or not np.all(np.isfinite(p)):
             raise ValueError(f"start_m = {sc.start_m!r}; allowed: three finite numbers (x, y, z in m, ship frame)")
@@ -307,7 +327,10 @@ class Engine:
         cd = math.radians(sc.current_direction_deg)
         s.cur[b] = (sc.current_speed_m_s * math.cos(cd), sc.current_speed_m_s * math.sin(cd), 0.0)
         s.quad[b] = d.quad[0] * sc.damping_scale
-        s.lind[b] = d.lind[0] * sc.damping_scale
+        lin = np.diag(np.asarray(self.sim.damping.linear, dtype=float))
+        zeta = self.sim.damping.roll_pitch_damping_ratio  # the defaults' roll and pitch part is linear in the ratio
+        s.lind[b] = lin * sc.damping_scale + ((d.lind[0] - lin) * (sc.roll_pitch_damping_ratio / zeta) if zeta > 0.0
+                                              else 0.0)
         mrb = d.mrb[0].copy()
         mrb[:3, :3] *= sc.mass_scale
         mrb[3:, 3:] *= sc.inertia_scale

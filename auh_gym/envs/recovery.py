@@ -8,8 +8,8 @@ model (:mod:`hydro.sim`) and must reach the recovery station (default (3, −2.4
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v4`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v4``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v4`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v5`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v5``
+(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v5`` (no waves, no current).
 
 ## Action Space
 ``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
@@ -96,6 +96,12 @@ N single envs seeded ``seed, seed + 1, …``).
   carried along it in 2 mm steps, where v3 held them for 1 cm and then jumped; A∞ and the memory are looked up
   every 50 cm (v3: 5 cm). The same accuracy at the 95th percentile, ten times better at the median, jumps a fifth
   of v3's, and a tenth of the look-ups. Spaces, rewards and episode ends as in v3.
+- v5 (issue 16): the roll and pitch damping the flume calibrated. The simulation config's ratio of critical is
+  0.1023 (was an assumed 0.1) and its quadratic roll and pitch drag none (was an assumed 10.3 N·m·s²/rad²), as
+  ``auh calibrate`` on the reference study's Table 4 writes them; each episode draws the ratio within the
+  calibration's 95 % interval [0.084, 0.277] (triangular, mode 0.1023; v4: ±20 % with the other damping), reported
+  as ``roll_pitch_damping_ratio`` in the scenario and accepted as a reset option. Spaces, rewards and episode ends
+  as in v4.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 # SAC hyperparameters, RL-Zoo style (keyed by env id).
-auh_gym/AUHRecovery-v4:
+auh_gym/AUHRecovery-v5:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 5e5
@@ -14,7 +14,7 @@ auh_gym/AUHRecovery-v4:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHRecoveryCalm-v4:
+auh_gym/AUHRecoveryCalm-v5:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 3e5
@@ -25,7 +25,7 @@ auh_gym/AUHRecoveryCalm-v4:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHStationKeep-v4:
+auh_gym/AUHStationKeep-v5:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 3e5

@@ -1,4 +1,4 @@
-# auh_gym/AUHRecovery-v4: from tens of metres out to the recovery station, then hold it.
+# auh_gym/AUHRecovery-v5: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines
 sim_dt_s: 0.05
@@ -35,6 +35,7 @@ model:                                # ± relative spread per episode
   mass_rel: 0.002
   inertia_rel: 0.1
   damping_rel: 0.2
+  calibrated_damping: true           # roll/pitch damping ratio within the sim config's calibrated interval
 sensors:
   preset: typical
   quality: [0.5, 1.5]                 # noise multiplier per episode

@@ -1,4 +1,4 @@
-# auh_gym/AUHRecoveryCalm-v4: the recovery task in calm water, no current (a curriculum's first stage).
+# auh_gym/AUHRecoveryCalm-v5: the recovery task in calm water, no current (a curriculum's first stage).
 base: configs/env/recovery.yaml
 sea:
   hs_m: [0.0, 0.0]

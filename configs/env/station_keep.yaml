@@ -1,4 +1,4 @@
-# auh_gym/AUHStationKeep-v4: start near the station and hold it for the whole episode.
+# auh_gym/AUHStationKeep-v5: start near the station and hold it for the whole episode.
 base: configs/env/recovery.yaml
 time_limit_s: 120.0
 start:

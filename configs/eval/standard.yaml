@@ -2,7 +2,7 @@
 # Each scenario fixes parts of the recovery env's scenario through reset options (the rest is drawn from the
 # episode's seed: start pose, wave phases, model spread, sensor quality) and may override the env config.
 # Units are in the key names. Headings: 0 following, 90 beam (from the weather side y < 0), 180 head.
-env_id: auh_gym/AUHRecovery-v4
+env_id: auh_gym/AUHRecovery-v5
 episodes: 8            # per scenario; `auh evaluate --episodes N` overrides
 seed: 0                # episode k of every scenario uses seed + k
 scenarios:

@@ -10,11 +10,17 @@ handover_rad_s: 0.03           # the seakeeping layer's free DOFs hand low-frequ
 handover_damping_ratio: 1.0
 handover_filter_rad_s: 0.15    # corner of the low-pass whose motion is handed over
 damping:
-  # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README)
-  quadratic: [113.0, 113.0, 483.0, 10.3, 10.3, 1.0]
+  # quadratic drag on the velocity relative to the water (N s^2/m^2; N m s^2/rad^2), assumed C_d (see README);
+  # roll and pitch: none, the flume's roll data were explained by the linear ratio below alone
+  quadratic: [113.0, 113.0, 483.0, 0.0, 0.0, 1.0]
   linear: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-  roll_pitch_damping_ratio: 0.1   # fraction of critical (the study's eq. 16); the flume's Table 4 calibrates
-                                  # 0.102, 95 % interval 0.084-0.28 (auh calibrate, docs/calibration.md)
+  # roll and pitch linear damping as a fraction of critical (the study's eq. 16), calibrated on the reference
+  # study's flume roll data (Table 4): `auh calibrate --case configs/calibration/flume_table4.yaml --data
+  # data/measured/table4_roll.csv` names roll_linear_damping 0.1023 with its bootstrap 95 % interval (its
+  # look-alike, quadratic roll drag, ties on those data: docs/calibration.md); was 0.1 and 10.3 N m s^2/rad^2
+  # of quadratic drag, assumed. The envs draw the ratio within the interval per episode.
+  roll_pitch_damping_ratio: 0.1023
+  roll_pitch_damping_ratio_interval: [0.084, 0.277]
   wave_amplitude_m: 0.5           # where auh hydro rao --config linearises the quadratic drag
 current:
   speed_m_s: 0.0

@@ -266,9 +266,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
           f"(leave-one-out {100 * result['loo_error']:.1f} %)")
     if "time_domain" in result:
         e = result["time_domain"]["error"]
-        print(f"time domain: simulator {100 * e['td_sim_default']:.1f} % before, {100 * e['td_sim_calibrated']:.1f} % "
-              f"with sim_config.yaml ({100 * e['td_sim_calibrated_experiment']:.1f} % with the experiment's effects); "
-              f"named effects {100 * e['td_named']:.1f} %")
+        pct = {k: f"{100 * v:.1f} %" for k, v in e.items()}
+        print(f"time domain: simulator {pct['td_sim_default']} as shipped, {pct['td_sim_calibrated']} with "
+              f"sim_config.yaml ({pct['td_sim_calibrated_experiment']} with the experiment's effects); named effects "
+              f"{pct['td_named']}")
     print(f"report in {out}/report.md")
     return 0
 

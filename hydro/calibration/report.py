@@ -175,7 +175,8 @@ def markdown(result: dict[str, Any]) -> str:
 
 
 TD_COLUMNS = ("sim_default", "sim_calibrated", "sim_calibrated_experiment", "named")
-TD_HEADS = ("simulator before", "simulator after (sim_config.yaml)", "simulator after + experiment", "named effects")
+TD_HEADS = ("simulator as shipped", "simulator after (sim_config.yaml)", "simulator after + experiment",
+            "named effects")
 
 
 def time_domain_markdown(td: dict[str, Any]) -> list[str]:

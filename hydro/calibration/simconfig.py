@@ -57,8 +57,13 @@ def calibrated_sim_config(result: dict[str, Any], base: Path = DEFAULT_SIM_CONFI
         ci = named[src]["ci"].get("damping_ratio")
         lines.append(f"damping.roll_pitch_damping_ratio: {ratios[0]:.4g} (was {old}) from {src}"
                      + (f", 95 % interval [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else ""))
+        if ci and ci[0] <= ratios[0] <= ci[1]:  # the envs' randomisation draws within it
+            damping["roll_pitch_damping_ratio_interval"] = [float(ci[0]), float(ci[1])]
+        else:
+            damping.pop("roll_pitch_damping_ratio_interval", None)
     elif quad:
         damping["roll_pitch_damping_ratio"] = 0.0
+        damping.pop("roll_pitch_damping_ratio_interval", None)
         lines.append("damping.roll_pitch_damping_ratio: 0 (the data were explained by quadratic damping alone)")
     if ratios and not quad:
         q = list(damping.get("quadratic", [0.0] * 6))

@@ -246,7 +246,8 @@ def runs_frame(runs: list[FlumeRun], dofs: list[int], noise: dict[str, float], s
 
 VARIANTS = {
     "named": "the model with the named effects (the frequency domain's 'after'), in the time domain",
-    "sim_default": "the simulator before calibration: configs/sim/default.yaml's damping on the case's model",
+    "sim_default": "the simulator as shipped, before this calibration: configs/sim/default.yaml's damping on the "
+                   "case's model",
     "sim_calibrated": "the simulator after calibration: DIR/sim_config.yaml's damping on the case's model",
     "sim_calibrated_experiment": "DIR/sim_config.yaml's damping and the named effects of the experiment (wave gauge, "
                                  "attitude sensor, flume), which the simulator does not carry",

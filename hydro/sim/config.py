@@ -40,12 +40,26 @@ class DampingConfig:
     """Linear roll and pitch damping as a fraction of critical, 2ζ√((I + ΔI)K) (the study's eq. 16)."""
     wave_amplitude_m: float = 0.5
     """Wave amplitude at which ``auh hydro rao --config`` linearises the quadratic drag, m."""
+    roll_pitch_damping_ratio_interval: tuple[float, float] | None = None
+    """A calibration's 95 % interval [low, high] of ``roll_pitch_damping_ratio`` (``auh calibrate`` writes it); the
+    envs' model randomisation draws the ratio within it (:class:`auh_gym.config.ModelRandomisation`). None: unknown."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "quadratic", _six("damping.quadratic", self.quadratic))
         object.__setattr__(self, "linear", _six("damping.linear", self.linear))
         check_range("damping.roll_pitch_damping_ratio", self.roll_pitch_damping_ratio, 0.0, 2.0)
         check_range("damping.wave_amplitude_m", self.wave_amplitude_m, 0.0, 30.0, lo_open=True)
+        iv = self.roll_pitch_damping_ratio_interval
+        if iv is not None:
+            name = "damping.roll_pitch_damping_ratio_interval"
+            if not isinstance(iv, list | tuple) or len(iv) != 2:
+                raise ValueError(f"{name} must be a [low, high] pair, got {iv!r}")
+            lo, hi = float(iv[0]), float(iv[1])
+            check_range(f"{name}[0]", lo, 0.0, self.roll_pitch_damping_ratio)
+            check_range(f"{name}[1]", hi, self.roll_pitch_damping_ratio, 2.0)
+            if self.roll_pitch_damping_ratio <= 0.0:
+                raise ValueError(f"{name} = {[lo, hi]} needs damping.roll_pitch_damping_ratio > 0, got 0")
+            object.__setattr__(self, "roll_pitch_damping_ratio_interval", (lo, hi))
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from agents.baselines import (
     station_axes,
 )
 
-CALM, RECOVERY = "auh_gym/AUHRecoveryCalm-v4", "auh_gym/AUHRecovery-v4"
+CALM, RECOVERY = "auh_gym/AUHRecoveryCalm-v5", "auh_gym/AUHRecovery-v5"
 
 
 def _episode(env_id: str, cls: type, seed: int, options: dict | None = None) -> tuple[dict, int]:
@@ -50,7 +50,7 @@ def test_the_baselines_reach_and_hold_the_station_in_a_following_sea(cls):
 
 
 def test_predict_batches_and_episode_start_restarts_only_those_envs():
-    vec = gym.make_vec("auh_gym/AUHStationKeep-v4", num_envs=3)  # near the station: the integrators run
+    vec = gym.make_vec("auh_gym/AUHStationKeep-v5", num_envs=3)  # near the station: the integrators run
     pol = PIDPolicy(EnvFacts.of(vec))
     obs, _ = vec.reset(seed=0)
     act, _ = pol.predict(obs)

@@ -12,7 +12,7 @@ from agents.leaderboard import load_results, markdown
 from agents.policies import policy_factory
 
 SMALL = """
-env_id: auh_gym/AUHRecovery-v4
+env_id: auh_gym/AUHRecovery-v5
 episodes: 2
 seed: 5
 scenarios:

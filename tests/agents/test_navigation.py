@@ -11,7 +11,7 @@ import pytest
 import auh_gym  # noqa: F401
 from agents.navigation import NavigationFilter, rotation_ship_from_body
 
-CALM = "auh_gym/AUHRecoveryCalm-v4"
+CALM = "auh_gym/AUHRecoveryCalm-v5"
 
 
 def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -16,7 +16,7 @@ from agents.policies import TrainedPolicy, policy_factory
 from agents.train import load_hyperparams
 
 ROOT = Path(__file__).resolve().parents[2]
-ENV = "auh_gym/AUHStationKeep-v4"
+ENV = "auh_gym/AUHStationKeep-v5"
 SMALL = {
     "ppo": {"policy": "MlpPolicy", "n_envs": 2, "n_timesteps": 1024, "normalize": True, "n_steps": 256,
             "batch_size": 128, "n_epochs": 2, "policy_kwargs": {"net_arch": [32, 32]}},
@@ -105,7 +105,7 @@ def test_shipped_configs_are_valid_for_every_registered_env():
 def test_rl_zoo_trains_the_env_from_the_committed_config(tmp_path):
     """The issue's command, with the committed ``configs/agents/ppo.yml`` and a short budget."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "auh_gym/AUHRecovery-v4",
+    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "auh_gym/AUHRecovery-v5",
                           "--gym-packages", "auh_gym", "-conf", "configs/agents/ppo.yml", "-n", "512",
                           "-params", "n_envs:2", "batch_size:128", "--log-folder", str(tmp_path / "logs"),
                           "--seed", "0", "--eval-freq", "-1", "--save-freq", "-1"],

@@ -8,7 +8,7 @@ import numpy as np
 
 import auh_gym  # noqa: F401  (registers the ids)
 
-RECOVERY, KEEP, CALM = "auh_gym/AUHRecovery-v4", "auh_gym/AUHStationKeep-v4", "auh_gym/AUHRecoveryCalm-v4"
+RECOVERY, KEEP, CALM = "auh_gym/AUHRecovery-v5", "auh_gym/AUHStationKeep-v5", "auh_gym/AUHRecoveryCalm-v5"
 N_WRENCH = 5
 
 

@@ -135,6 +135,35 @@ def test_reset_draws_every_part_of_the_scenario_inside_its_range_and_options_fix
     assert info["scenario"]["current_direction_deg"] == free["current_direction_deg"]
 
 
+def test_roll_pitch_damping_ratio_is_drawn_within_the_calibrated_interval():
+    """Triangular over the sim config's interval with its ratio as the mode: inside it, spread over it, its mean
+    (a + m + b)/3; and the episode's roll damping is that ratio of the defaults' critical damping."""
+    env = gym.make(CALM)
+    eng = env.unwrapped.engine
+    d = eng.sim.damping
+    lo, hi = d.roll_pitch_damping_ratio_interval
+    vals = np.array([env.reset(seed=s)[1]["scenario"]["roll_pitch_damping_ratio"] for s in range(300)])
+    assert vals.min() >= lo and vals.max() <= hi
+    assert vals.min() < lo + 0.1 * (hi - lo) and vals.max() > hi - 0.3 * (hi - lo)
+    assert vals.mean() == pytest.approx((lo + d.roll_pitch_damping_ratio + hi) / 3, rel=0.05)
+    base = eng._defaults.lind[0]
+    for zeta in (0.05, 0.3):
+        env.reset(seed=1, options={"roll_pitch_damping_ratio": zeta, "damping_scale": 1.0})
+        lind = eng.state.lind[0]
+        assert lind[3, 3] == pytest.approx(base[3, 3] * zeta / d.roll_pitch_damping_ratio, rel=1e-12)
+        assert lind[4, 4] == pytest.approx(base[4, 4] * zeta / d.roll_pitch_damping_ratio, rel=1e-12)
+    with pytest.raises(ValueError, match="roll_pitch_damping_ratio"):
+        env.reset(seed=1, options={"roll_pitch_damping_ratio": 3.0})
+
+
+def test_without_calibrated_damping_the_ratio_scales_with_the_rest():
+    env = gym.make(CALM, overrides={"model": {"calibrated_damping": False}})
+    d = env.unwrapped.engine.sim.damping
+    for s in range(5):
+        sc = env.reset(seed=s)[1]["scenario"]
+        assert sc["roll_pitch_damping_ratio"] == pytest.approx(d.roll_pitch_damping_ratio * sc["damping_scale"])
+
+
 def test_randomised_mass_changes_the_motion():
     env = gym.make(CALM)
     acts = np.tile(np.array([0.0, 0.0, 0.3, 0.0, 0.0], np.float32), (30, 1))

@@ -72,6 +72,9 @@ def test_calibrate_writes_the_report_contract(synth_csv, tmp_path, capsys):
     sim, default = load_sim_config(out / "sim_config.yaml"), load_sim_config(ROOT / "configs" / "sim" / "default.yaml")
     assert sim.damping.roll_pitch_damping_ratio == pytest.approx(e["parameters"]["damping_ratio"], rel=1e-9)
     assert sim.damping.roll_pitch_damping_ratio != default.damping.roll_pitch_damping_ratio
+    lo, hi = sim.damping.roll_pitch_damping_ratio_interval  # the envs draw within the calibration's interval
+    assert [lo, hi] == pytest.approx(e["ci"]["damping_ratio"], rel=1e-9)
+    assert sim.damping.quadratic[3:5] == (0.0, 0.0)  # a ratio fitted alone: the data needed no quadratic drag
     assert sim.database == default.database and sim.thrusters == default.thrusters
     header = [x for x in (out / "sim_config.yaml").read_text().splitlines() if x.startswith("#")]
     assert any("roll_pitch_damping_ratio" in x and "roll_linear_damping" in x for x in header)

@@ -201,3 +201,16 @@ def test_a_mass_matrix_that_is_not_axisymmetric_is_refused(default_db):
     state.mrb[0, :3, :3] *= 1.1  # scaled masses and inertias keep the symmetry
     state.mrb[0, 3:, 3:] *= 0.9
     SM.settle(model, state, [0])
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"roll_pitch_damping_ratio": 0.1, "roll_pitch_damping_ratio_interval": (0.12, 0.3)}, r"interval\[0\]"),
+    ({"roll_pitch_damping_ratio": 0.1, "roll_pitch_damping_ratio_interval": (0.05, 0.08)}, r"interval\[1\]"),
+    ({"roll_pitch_damping_ratio": 0.0, "roll_pitch_damping_ratio_interval": (0.0, 0.2)}, "> 0"),
+    ({"roll_pitch_damping_ratio": 0.1, "roll_pitch_damping_ratio_interval": (0.1,)}, "pair"),
+])
+def test_a_damping_interval_must_hold_its_ratio(kw, match):
+    with pytest.raises(ValueError, match=match):
+        DampingConfig(**kw)
+    assert DampingConfig(roll_pitch_damping_ratio=0.1,
+                         roll_pitch_damping_ratio_interval=[0.08, 0.3]).roll_pitch_damping_ratio_interval == (0.08, 0.3)
