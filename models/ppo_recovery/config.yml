@@ -1,6 +1,6 @@
 algo: ppo
-env_id: auh_gym/AUHRecovery-v4
-seed: 0
+env_id: auh_gym/AUHRecovery-v5
+seed: 1
 config_file: configs/agents/ppo_residual.yml
 hyperparams:
   policy: MlpPolicy
