@@ -30,19 +30,23 @@ def _six(name: str, values: Any) -> tuple[float, ...]:
 class DampingConfig:
     """Viscous damping the potential-flow database cannot give, per DOF of the AUH (body frame)."""
 
-    quadratic: tuple[float, ...] = (113.0, 113.0, 483.0, 10.3, 10.3, 1.0)
+    quadratic: tuple[float, ...] = (113.0, 113.0, 483.0, 0.0, 0.0, 1.0)
     """Quadratic drag per DOF on the velocity relative to the water, N·s²/m² (translations) and
     N·m·s²/rad² (rotations). Default: ½ρC_dA with C_d = 0.5 on the 1.0 × 0.44 m side area (surge, sway),
-    C_d = 1.2 on the 0.785 m² disc (heave), the disc's ½ρC_d∫|x|³dA = 10.3 (roll, pitch), 1.0 assumed (yaw)."""
+    C_d = 1.2 on the 0.785 m² disc (heave), 1.0 assumed (yaw); none in roll and pitch, whose damping the flume
+    calibrated as the linear ratio below (env v4 assumed the disc's ½ρC_d∫|x|³dA = 10.3 there)."""
     linear: tuple[float, ...] = (0.0,) * 6
     """Linear damping per DOF, N·s/m or N·m·s/rad."""
-    roll_pitch_damping_ratio: float = 0.1
-    """Linear roll and pitch damping as a fraction of critical, 2ζ√((I + ΔI)K) (the study's eq. 16)."""
+    roll_pitch_damping_ratio: float = 0.1023
+    """Linear roll and pitch damping as a fraction of critical, 2ζ√((I + ΔI)K) (the study's eq. 16); default: the
+    reference study's flume roll data calibrated (``auh calibrate``, docs/calibration.md; v4 assumed 0.1)."""
     wave_amplitude_m: float = 0.5
     """Wave amplitude at which ``auh hydro rao --config`` linearises the quadratic drag, m."""
     roll_pitch_damping_ratio_interval: tuple[float, float] | None = None
     """A calibration's 95 % interval [low, high] of ``roll_pitch_damping_ratio`` (``auh calibrate`` writes it); the
-    envs' model randomisation draws the ratio within it (:class:`auh_gym.config.ModelRandomisation`). None: unknown."""
+    envs' model randomisation draws the ratio within it (:class:`auh_gym.config.ModelRandomisation`). None: unknown
+    (the default here: an interval belongs to the ratio it was measured with; configs/sim/default.yaml gives the
+    flume calibration's [0.084, 0.277] with its ratio)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "quadratic", _six("damping.quadratic", self.quadratic))

@@ -1,6 +1,7 @@
 """`auh simulate`, `auh hydro rao --config` and the simulation config, on the small synthetic database."""
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 
@@ -130,8 +131,13 @@ def test_rao_refuses_config_and_damping_flags_together(tmp_path, sim_yaml, capsy
 def test_default_sim_yaml_equals_dataclass_defaults():
     got, want = load_sim_config(ROOT / "configs" / "sim" / "default.yaml"), SimConfig()
     for name in ("database", "sim_dt_s", "ctrl_dt_s", "wave_ramp_s", "wave_frame_filter_s", "munk_filter_s",
-                 "damping", "current", "buoyancy_engines", "table"):
+                 "current", "buoyancy_engines", "table"):
         assert getattr(got, name) == getattr(want, name), name
+    # the damping too, but for the calibration's interval, which only the YAML gives (an interval belongs to the
+    # ratio it was measured with, so the dataclass cannot default it for any ratio a user sets)
+    assert dataclasses.replace(got.damping, roll_pitch_damping_ratio_interval=None) == want.damping
+    lo, hi = got.damping.roll_pitch_damping_ratio_interval
+    assert lo < want.damping.roll_pitch_damping_ratio < hi
     for a, b in zip(got.thrusters, want.thrusters, strict=True):  # the YAML rounds cos 45° to 4 digits
         assert np.allclose(a.position_m, b.position_m, atol=1e-4)
         assert np.allclose(a.direction, b.direction, atol=1e-4)
