@@ -157,23 +157,49 @@ def read_rao_table(path: str | Path, case: CaseConfig) -> Observations:
 
 
 def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> complex:
-    """Complex amplitude X of x ≈ c + d (t − t̄) + Re(X e^{iωt}) by least squares.
+    """Complex amplitude X of x ≈ c + Re(X e^{iωt} + X₂ e^{2iωt} + X₃ e^{3iωt}) by least squares over a cycle.
 
-    A mean and a drift (a free model in a flume wanders) are fitted beside it and dropped.
+    The mean and the second and third harmonics (as many as the samples allow) are fitted beside it and dropped:
+    a cycle of samples is never exactly a period long, and they would leak in. No drift is fitted here: over one
+    cycle a drift column is not orthogonal to sin ωt and lets the higher harmonics in (0.78 of a second
+    harmonic's amplitude, 0.52 of a third's); :func:`detrend` takes a run's drift out first.
     """
-    return complex(harmonics(t, x, omega))
+    cols = [np.ones_like(t)]
+    for k in range(1, max(1, min(3, (len(t) - 1) // 2 - 1)) + 1):
+        cols += [np.cos(k * omega * t), np.sin(k * omega * t)]
+    c = np.linalg.lstsq(np.stack(cols, axis=1), x, rcond=None)[0]
+    return complex(c[1] - 1j * c[2])
 
 
 def harmonics(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
-    """:func:`_harmonic` of each column of x (m, k) at once (k,); of a vector x, a 0-d array."""
-    tc = t - t.mean()
-    a = np.stack([np.ones_like(t), tc, np.cos(omega * t), np.sin(omega * t)], axis=1)
+    """Complex amplitudes X (k,) of the columns of x (m, k) ≈ drift(t) + Re(X e^{iωt}), over many cycles.
+
+    Of a vector x, a 0-d array. The drift, a quadratic in time (a free model in a flume wanders), is fitted
+    beside them and dropped.
+    """
+    return _fit_drift(t, x, omega)[1]
+
+
+def _fit_drift(t: np.ndarray, x: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """The drift (a quadratic in time: a free DOF's slow transient bends) and the first harmonic.
+
+    Fitted together with the second and third harmonics.
+    """
+    tc = (t - t.mean()) / max(float(np.ptp(t)), 1e-300)
+    waves = [f(k * omega * t) for k in (1, 2, 3) for f in (np.cos, np.sin)]  # t sin 2ωt is not orthogonal to t
+    a = np.stack([np.ones_like(t), tc, tc**2, *waves], axis=1)
     c = np.linalg.lstsq(a, x, rcond=None)[0]
-    return c[2] - 1j * c[3]
+    return c[0] + np.multiply.outer(tc, c[1]) + np.multiply.outer(tc**2, c[2]), c[3] - 1j * c[4]
+
+
+def detrend(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
+    """The record less its drift (a quadratic in time), fitted over the whole record beside the harmonic at ω."""
+    return x - _fit_drift(t, x, omega)[0]
 
 
 def _misfit(t: np.ndarray, x: np.ndarray, omega: float) -> float:
-    a = np.stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)], axis=1)
+    """Residual of a mean and three harmonics of ω fitted to x (the higher ones would pull the estimate of ω)."""
+    a = np.stack([np.ones_like(t)] + [f(k * omega * t) for k in (1, 2, 3) for f in (np.cos, np.sin)], axis=1)
     return float(np.linalg.lstsq(a, x, rcond=None)[1].sum())
 
 
@@ -244,11 +270,12 @@ def run_raos(t: np.ndarray, eta: np.ndarray, motion: dict[str, tuple[int, str, n
     if n_cyc < MIN_CYCLES:
         raise ValueError(f"{n_cyc} whole wave cycles (T = {per:.3f} s); at least {MIN_CYCLES} are needed")
     cyc = [(t >= t[0] + i * per) & (t < t[0] + (i + 1) * per) for i in range(n_cyc)]
+    eta = detrend(t, eta, w)  # a drift over the run, then cycle by cycle without one (see _harmonic)
     e_cyc = np.array([_harmonic(t[m], eta[m], w) for m in cyc])
     height = 2.0 * float(np.mean(np.abs(e_cyc)))
     rows: dict[str, list] = {k: [] for k in ("dof", "value", "sigma", "unit")}
     for dof, unit, values in motion.values():
-        x = values[keep]
+        x = detrend(t, values[keep], w)
         r = np.array([_harmonic(t[m], x[m], w) for m in cyc]) / e_cyc
         rows["dof"].append(dof)
         rows["value"].append(complex(r.mean()))

@@ -192,6 +192,9 @@ def time_domain_markdown(td: dict[str, Any]) -> list[str]:
               + " |",
               "| largest time/frequency-domain difference | "
               + " | ".join(f"{100 * td[f'max_td_fd_difference_{k}']:.2g} %" for k in TD_COLUMNS) + " |", ""]
+    if abs(err["td_sim_default"] - err["td_sim_calibrated"]) < 1e-3:
+        lines += ["- The simulator as shipped already carries this calibration's damping (or one that predicts the "
+                  "same): its columns agree.", ""]
     bad = {k: v for k, v in td["unsettled"].items() if v}
     for k, v in bad.items():
         at = ", ".join(f"{p:.3g}" for p in v)

@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from hydro.calibration.data import ROTATION_DOFS, harmonics, run_raos
+from hydro.calibration.data import MIN_CYCLES, ROTATION_DOFS, harmonics, run_raos
 from hydro.calibration.fit import Fit, Problem
 from hydro.calibration.model import CaseModel, Conditions, Terms
 from hydro.constants import DOF_NAMES
@@ -47,9 +47,13 @@ RAMP_CYCLES = 3.0
 WINDOW_CYCLES = 4
 """Settling is judged on successive windows of this many periods."""
 SETTLE_TOL = 1e-5
-"""A run has settled when the first harmonics of two successive windows agree to this fraction (of the largest)."""
+"""A run has settled when the first harmonics of two successive windows agree to this fraction, DOF by DOF."""
 MIN_SETTLE_CYCLES = 10
 """Fewest periods run before settling is judged."""
+SETTLE_DECAYS = 12.0
+"""...and fewest decay times of the slowest free oscillation (e^{−12} ≈ 6e-6 of it left), from the eigenvalues of
+the linear system with the drag equivalently linearised: windows alone can be fooled when the free oscillation's
+period fits a whole number of times into one."""
 MAX_SETTLE_S = 1500.0
 """Longest a run is left to settle, in s; one that has not by then is reported as not settled."""
 
@@ -133,8 +137,8 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
 
     ``cycles`` periods are recorded at ``sample_hz`` (the instruments' rate; the integration steps are finer).
     """
-    if cycles < 3:
-        raise ValueError(f"cycles = {cycles}: at least 3 wave periods must be recorded")
+    if cycles < MIN_CYCLES:
+        raise ValueError(f"cycles = {cycles}: at least {MIN_CYCLES} wave periods must be recorded")
     if not 0.0 < sample_hz <= 1000.0:
         raise ValueError(f"sample_hz = {sample_hz}: must lie in (0, 1000] Hz")
     if terms.cg_dz:
@@ -142,6 +146,7 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
     g = model.case.water.g_m_s2
     mass = model.mass + np.diag(terms.d_mass)
     k = model.stiffness + np.diag(terms.d_stiffness)
+    tau = _decay_times(cond, amplitude_m, terms, mass, k)
     runs = []
     for i, w in enumerate(np.asarray(cond.omega, dtype=float)):
         a_t = float(amplitude_m[i]) * terms.amplitude_factor
@@ -159,18 +164,19 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
         win = max(2, round(WINDOW_CYCLES * per * sample_hz))
         bufs = [np.empty((win, 6)) for _ in range(3)]
         prev, settled = None, False
+        t_min = max(MIN_SETTLE_CYCLES * per, SETTLE_DECAYS * tau[i])
         while t < MAX_SETTLE_S:
             _advance(x, v, t, dt, win, every, *args, *bufs)
             times = t + dt_s * np.arange(1, win + 1)
             t = float(times[-1])
             now = harmonics(times, bufs[0], w)
-            if prev is not None and t >= MIN_SETTLE_CYCLES * per:
-                scale = max(float(np.abs(now).max()), 1e-300)
-                if float(np.abs(now - prev).max()) <= SETTLE_TOL * scale:
+            if prev is not None and t >= t_min:
+                size = np.abs(now)
+                if np.all(np.abs(now - prev) <= SETTLE_TOL * size + 1e-9 * size.max()):
                     settled = True
                     break
             prev = now
-        n_rec = max(2, round(cycles * per * sample_hz))
+        n_rec = math.ceil(cycles * per * sample_hz) + 1  # spans the whole cycles
         out = [np.empty((n_rec, 6)) for _ in range(3)]
         settle_s = t
         _advance(x, v, t, dt, n_rec, every, *args, *out)
@@ -178,6 +184,36 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
         runs.append(FlumeRun(times, a_t * np.cos(w * times) / terms.amplitude_factor,
                              _instruments(times, out[0], out[2], w, g, terms, i), float(w), settled, settle_s))
     return runs
+
+
+def _decay_times(cond: Conditions, amplitude_m: np.ndarray, terms: Terms, mass: np.ndarray, k: np.ndarray
+                 ) -> np.ndarray:
+    """Decay time 1/σ (s, (n,)) of the slowest free oscillation at each condition (inf: one that does not decay).
+
+    From the eigenvalues of the linear system at the wave's frequency, the drag taken at its equivalent
+    linearisation on the frequency domain's motion; non-oscillatory modes (a free DOF's drift) are left out, since
+    the harmonic analysis fits a drift, and so are modes of DOFs the wave leaves at rest (pitch in beam waves).
+    """
+    from hydro.motion import solve_motion_batch
+
+    force = cond.excitation if terms.force_gain is None else cond.excitation * terms.force_gain[:, None]
+    force = force + terms.b_linear * cond.velocity
+    amp = np.asarray(amplitude_m, dtype=float) * terms.amplitude_factor
+    xi = solve_motion_batch(cond.omega, mass, k, cond.added_mass, cond.damping + np.diag(terms.b_linear), force,
+                            terms.b_quadratic, amp, cond.velocity)
+    rel = np.abs(cond.velocity - 1j * cond.omega[:, None] * xi) * amp[:, None]
+    out = np.empty(len(cond.omega))
+    for i in range(len(cond.omega)):
+        b = cond.damping[i] + np.diag(terms.b_linear + 8.0 / (3.0 * math.pi) * terms.b_quadratic * rel[i])
+        m_inv = np.linalg.inv(mass + cond.added_mass[i])
+        a = np.block([[np.zeros((6, 6)), np.eye(6)], [-m_inv @ k, -m_inv @ b]])
+        lam, vec = np.linalg.eig(a)
+        active = np.abs(xi[i]) > 1e-6 * np.abs(xi[i]).max()  # a mode in DOFs the wave does not move stays at rest
+        share = np.linalg.norm(vec[:6][active], axis=0) / np.maximum(np.linalg.norm(vec[:6], axis=0), 1e-300)
+        osc = lam[(np.abs(lam.imag) > 1e-6) & (share > 1e-3)]
+        sigma = float(np.min(-osc.real)) if osc.size else math.inf
+        out[i] = 1.0 / sigma if sigma > 0.0 else math.inf
+    return out
 
 
 def _instruments(t: np.ndarray, x: np.ndarray, acc: np.ndarray, omega: float, g: float, terms: Terms, i: int

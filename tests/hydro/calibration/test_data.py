@@ -126,3 +126,18 @@ def test_mixed_files_are_joined(tmp_path, case):
     assert o.n == 5 and o.has_phase.sum() == 4
     with pytest.raises(FileNotFoundError):
         read_measurements([tmp_path / "nope.csv"], case)
+
+
+@pytest.mark.parametrize("start_s", [0.0, 0.37, 1.1])
+def test_higher_harmonics_do_not_leak_into_the_first(tmp_path, case, start_s):
+    """A second-order wave at the gauge and a motion that follows only its first harmonic: the first harmonics'
+    ratio is 1 wherever the record starts, and a slow drift beside them changes nothing."""
+    t = np.arange(start_s, start_s + 60.0, 0.05)
+    w = 2 * math.pi / 3.0
+    eta = 0.05 * np.cos(w * t) + 0.009 * np.cos(2 * w * t + 0.4) + 0.002 * np.cos(3 * w * t + 1.0)
+    heave = 0.05 * np.cos(w * t) + 0.01 + 0.002 * t + 1e-4 * t**2
+    p = tmp_path / "h.csv"
+    np.savetxt(p, np.stack([t, eta, heave], 1), delimiter=",", header="t_s,eta_m,heave_m", comments="")
+    o = read_time_series(p, case)
+    assert o.value[0] == pytest.approx(1.0, abs=1e-4)
+    assert o.wave_height[0] == pytest.approx(0.1, rel=1e-4)

@@ -100,3 +100,23 @@ def test_harmonics_fit_a_drift_beside_the_wave():
     w = 2 * math.pi / 2.5
     x = 0.3 + 0.02 * t + 0.5 * np.cos(w * t + 0.7)
     assert complex(harmonics(t, x, w)) == pytest.approx(0.5 * np.exp(0.7j), abs=1e-12)
+
+
+def test_a_free_oscillation_whose_period_fits_the_windows_is_not_taken_for_settled(table4):
+    """With roll damping 0.001 of critical, at ωn/ω = 0.75 a free roll oscillation comes back in phase in every
+    4-period window; its decay time (a few hundred seconds) says it has not gone."""
+    model, _, amp = table4
+    wn = model.natural_omega(3)
+    one = model.at(np.array([0.75 * wn]))
+    (run,) = simulate_runs(model, one, amp[:1], _terms(model, one, ("roll_linear_damping", {"damping_ratio": 0.001})))
+    assert not run.settled
+    (damped,) = simulate_runs(model, one, amp[:1], _terms(model, one, ("roll_linear_damping", {"damping_ratio": 0.1})))
+    assert damped.settled
+
+
+def test_cycles_recorded_are_cycles_analysed(table4):
+    model, cond, amp = table4
+    one = model.at(cond.omega[:1])
+    (run,) = simulate_runs(model, one, amp[:1], _terms(model, one, ("roll_linear_damping", {"damping_ratio": 0.1})),
+                           cycles=3)
+    assert (run.t_s[-1] - run.t_s[0]) >= 3 * 2 * math.pi / run.omega
