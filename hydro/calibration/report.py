@@ -174,9 +174,9 @@ def markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-TD_COLUMNS = ("sim_default", "sim_calibrated", "sim_calibrated_experiment", "named")
-TD_HEADS = ("simulator as shipped", "simulator after (sim_config.yaml)", "simulator after + experiment",
-            "named effects")
+TD_COLUMNS = ("case", "sim_default", "sim_calibrated", "sim_calibrated_experiment", "named")
+TD_HEADS = ("case as it stood", "simulator as shipped", "simulator after (sim_config.yaml)",
+            "simulator after + experiment", "named effects")
 
 
 def time_domain_markdown(td: dict[str, Any]) -> list[str]:
@@ -199,6 +199,8 @@ def time_domain_markdown(td: dict[str, Any]) -> list[str]:
     for k, v in bad.items():
         at = ", ".join(f"{p:.3g}" for p in v)
         lines.append(f"- `{k}` did not settle at T = {at} s (its harmonic is that of the last periods run).")
+    if bad:
+        lines.append("")
     lines += ["| T (s) | DOF | measured | " + " | ".join(TD_HEADS) + " |", "|---|---|---|" + "---|" * len(TD_COLUMNS)]
     for r in td["conditions"]:
         lines.append(f"| {r['period_s']:.3g} | {r['dof']} | {r['measured']:.4g} | "
@@ -229,7 +231,7 @@ def plot_time_domain(prob: Problem, td: dict[str, Any], path: Path) -> None:
                     ms=5, capsize=2, label="measured")
         for k, (key, head) in enumerate(zip(TD_COLUMNS, TD_HEADS, strict=True)):
             v = np.array([rows[i][f"td_{key}"] for i in sel])
-            ax.plot(per[order], v[order], ["s--", "^-", "D-", "x:"][k], ms=5, lw=1.0,
+            ax.plot(per[order], v[order], ["v:", "s--", "^-", "D-", "x:"][k], ms=5, lw=1.0,
                     label=f"{head}: {100 * td['error'][f'td_{key}']:.1f} %")
         ax.set_ylim(0, 2.5 * max(rows[i]["measured"] for i in sel))
         ax.set_xlabel("wave period (s)")

@@ -281,6 +281,7 @@ def runs_frame(runs: list[FlumeRun], dofs: list[int], noise: dict[str, float], s
 
 
 VARIANTS = {
+    "case": "the case's model as it stood (the frequency domain's 'before'), in the time domain",
     "named": "the model with the named effects (the frequency domain's 'after'), in the time domain",
     "sim_default": "the simulator as shipped, before this calibration: configs/sim/default.yaml's damping on the "
                    "case's model",
@@ -301,7 +302,7 @@ def comparison(prob: Problem, fit: Fit, result: dict[str, Any], *, cycles: int =
     model, o = prob.model, prob.obs
     sims = {"sim_default": load_sim_config(DEFAULT_SIM_CONFIG),
             "sim_calibrated": SimConfig.from_dict(calibrated_sim_config(result)[0])}
-    terms = {"named": prob.terms(prob.cond, fit.effects, fit.thetas)}
+    terms = {"case": prob.terms(prob.cond), "named": prob.terms(prob.cond, fit.effects, fit.thetas)}
     terms |= {k: add_sim_damping(prob.terms(prob.cond), model, c.damping) for k, c in sims.items()}
     exp = [(e, th) for e, th in zip(fit.effects, fit.thetas, strict=True) if e.id in EXPERIMENT]
     terms["sim_calibrated_experiment"] = add_sim_damping(
