@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from agents.navigation import O_RATES, NavConfig, NavigationFilter
+from hydro.constants import LLOYD_EQUIVALENT
 
 N_WRENCH = 5
 
@@ -216,7 +217,7 @@ def station_axes(db_path: str | None = None, station_m: tuple[float, float, floa
     lin = np.asarray(sim.damping.linear)[:3]
     quad = np.asarray(sim.damping.quadratic)[:3]
     lag = max(t.time_constant_s for t in sim.thrusters)
-    return [AxisModel(mass + float(added[i]), float(lin[i] + 8.0 / (3.0 * np.pi) * quad[i] * drag_speed_m_s), lag)
+    return [AxisModel(mass + float(added[i]), float(lin[i] + LLOYD_EQUIVALENT * quad[i] * drag_speed_m_s), lag)
             for i in range(3)]
 
 

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from hydro.atomic import atomic_text
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The root parser with all subcommands."""
@@ -133,9 +135,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
     figs = plots(docs, args.out)
     md = args.out / "leaderboard.md"
     body = "# Leaderboard\n\n" + table + "\n" + "\n".join(f"![{f.stem}]({f.name})" for f in figs) + "\n"
-    tmp = md.with_suffix(".md.tmp")
-    tmp.write_text(body)
-    tmp.replace(md)
+    atomic_text(md, body)
     print(table)
     print(f"wrote {md} and {', '.join(str(f) for f in figs)}")
     return 0

@@ -30,9 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
 import subprocess
-import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -43,6 +41,7 @@ import yaml
 
 from auh_gym.config import resolve
 from auh_gym.core import N_BASE_OBS
+from hydro.atomic import atomic_write
 
 METRICS = ("success_rate", "time_to_station_s", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg",
            "energy_used", "collisions", "breaches")
@@ -314,11 +313,4 @@ def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: Sce
 
 def write_json(doc: Mapping[str, Any], out: str | Path) -> Path:
     """Write atomically (a temp file in the same folder, then rename)."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-    with os.fdopen(fd, "w") as fh:
-        json.dump(doc, fh, indent=1)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, out)
-    return out
+    return atomic_write(out, lambda fh: json.dump(doc, fh, indent=1))

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.evaluate import METRICS
+from hydro.atomic import atomic_path
 
 HEADERS = {"success_rate": "success", "time_to_station_s": "time to station (s)",
            "rms_position_m": "RMS position (m)", "rms_heave_m": "RMS heave (m)", "rms_roll_deg": "RMS roll (°)",
@@ -95,7 +96,8 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     fig.suptitle("first episode of each scenario: position relative to the station (ship frame, m; + = station)")
     fig.tight_layout()
     p = out / "trajectories.png"
-    fig.savefig(p, dpi=110)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     written.append(p)
     keys = ("success_rate", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg", "energy_used")
@@ -113,7 +115,8 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     fig.suptitle("success and motion at the station, per scenario")
     fig.tight_layout()
     p = out / "station_motion.png"
-    fig.savefig(p, dpi=110)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     written.append(p)
     return written

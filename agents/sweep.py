@@ -247,7 +247,7 @@ def write_sweep(trials: Sequence[Trial], out: Path, backend: str = "local", wall
                 ) -> dict[str, Any]:
     """``sweep.json``, ``sweep.csv``, ``sweep.md`` and the plots, from the finished trials in ``out``."""
     from agents.leaderboard import markdown, plots
-    from agents.train import atomic_text
+    from hydro.atomic import atomic_text
 
     docs, rows = [], []
     keys = list(dict(trials[0].params)) if trials else []

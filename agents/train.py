@@ -21,7 +21,6 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import json
-import os
 import platform
 import shlex
 import sys
@@ -31,6 +30,8 @@ from typing import Any
 
 import numpy as np
 import yaml
+
+from hydro.atomic import atomic_path, atomic_text
 
 ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = ("policy", "n_envs", "n_timesteps", "normalize", "policy_kwargs", "env_kwargs", "noise_type", "noise_std",
@@ -135,13 +136,6 @@ def _versions() -> dict[str, Any]:
             "numba": numba.__version__, "git_revision": _git_revision(), "platform": platform.platform()}
 
 
-def atomic_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (a temp file beside it, then rename)."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any], normalize: bool, monitor: str | None = None,
                  training: bool = True, residual: dict[str, Any] | None = None) -> Any:
     """The SB3 VecEnv of a run: native batched envs, episode monitor, optional VecNormalize."""
@@ -238,15 +232,14 @@ def train(args: TrainArgs) -> Path:
     ])
     model.learn(total_timesteps=total, callback=callbacks, progress_bar=args.progress, tb_log_name=args.algo,
                 reset_num_timesteps=reset)
-    tmp = run / ".model.tmp.zip"
-    model.save(str(tmp))
-    os.replace(tmp, run / "model.zip")
+    with atomic_path(run / "model.zip") as tmp:
+        model.save(str(tmp))
     if normalize:
-        env.save(str(run / ".vecnormalize.tmp"))
-        os.replace(run / ".vecnormalize.tmp", run / "vecnormalize.pkl")
+        with atomic_path(run / "vecnormalize.pkl") as tmp:
+            env.save(str(tmp))
     if normalize and (run / "best" / "best_model.zip").is_file():
-        env.save(str(run / "best" / ".vecnormalize.tmp"))
-        os.replace(run / "best" / ".vecnormalize.tmp", run / "best" / "vecnormalize.pkl")
+        with atomic_path(run / "best" / "vecnormalize.pkl") as tmp:
+            env.save(str(tmp))
     env.close()
     eval_env.close()
     plot_training_curve(run)
@@ -300,6 +293,7 @@ def plot_training_curve(run: str | Path) -> Path | None:
     fig.suptitle(run.name)
     fig.tight_layout()
     out = run / "training_curve.png"
-    fig.savefig(out, dpi=110)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return out

@@ -16,6 +16,7 @@ from numba import njit, prange
 from auh_gym import rewards, sensors
 from hydro.sim import kernel as V
 from hydro.sim.jit import hot
+from hydro.sim.kinematics import euler_angles
 
 CHUNK = 128
 """Steps of noise drawn at once per env."""
@@ -121,13 +122,6 @@ def _commands(e, b, a, cmd):
     cmd[9] = rate * p[P_RATE]
 
 
-@hot()
-def _euler(y):
-    w, x, yy, z = y[3], y[4], y[5], y[6]
-    roll = math.atan2(2 * (w * x + yy * z), 1 - 2 * (x * x + yy * yy))
-    pitch = math.asin(min(max(2 * (w * yy - z * x), -1.0), 1.0))
-    yaw = math.atan2(2 * (w * z + x * yy), 1 - 2 * (yy * yy + z * z))
-    return roll, pitch, yaw
 
 
 POST_WORK = 51
@@ -181,7 +175,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     pose = pw[38:51]
     V.total_pose(y, pose)
     pos = pose[0:3]
-    roll, pitch, yaw = _euler(pose)
+    roll, pitch, yaw = euler_angles(pose[3], pose[4], pose[5], pose[6])
     V.rotation(pose, 3, r)
     nu_b = pw[21:27]
     for d in range(3):

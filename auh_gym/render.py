@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hydro.sim.kinematics import euler_angles
+
 if TYPE_CHECKING:
     from auh_gym.core import Engine
 
@@ -118,13 +120,11 @@ def _ship_outline(half_l: float, half_b: float):
 
 
 def _yaw(q: np.ndarray) -> float:
-    w, x, y, z = q
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return float(euler_angles(*(float(v) for v in q[:4]))[2])
 
 
 def _pitch(q: np.ndarray) -> float:
-    w, x, y, z = q
-    return math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    return float(euler_angles(*(float(v) for v in q[:4]))[1])
 
 
 def _surface(m, s, e, b: int, xs: np.ndarray, y: float, t: float, ramp_s: float) -> np.ndarray:

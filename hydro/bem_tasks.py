@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from hydro.atomic import atomic_path
 from hydro.config import HydroConfig
 
 
@@ -225,9 +226,8 @@ stay in double precision.
 
 # ------------------------------------------------------------------------------------------------ cache
 def _save_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **arrays)  # type: ignore[arg-type]
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        np.savez(tmp, **arrays)  # type: ignore[arg-type]
 
 
 def solve_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.ndarray]:

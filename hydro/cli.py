@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hydro.atomic import atomic_path
+
 if TYPE_CHECKING:
     from hydro.rao import ExtraDamping
 
@@ -222,14 +224,11 @@ def cmd_waves(args: argparse.Namespace) -> int:
     cols = {"eta_m": sea.elevation(t)}
     for x, y in args.point:
         cols[f"eta_m_at_{x:g}_{y:g}"] = sea.elevation(t, x, y)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(args.out.suffix + ".tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(args.out) as tmp, tmp.open("w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(["t_s", *cols])
         for n, tn in enumerate(t):
             wr.writerow([f"{tn:.4f}", *(f"{c[n]:.6f}" for c in cols.values())])
-    tmp.replace(args.out)
     shown = t <= min(args.duration_s, 600.0)
     png = plot_lines(t[shown], {k: v[shown] for k, v in cols.items()}, "t (s)", "η (m)",
                      f"{args.spectrum} Hs {args.hs_m:g} m, Tp {args.tp_s:g} s, seed {args.seed}; record Hs = "
@@ -297,14 +296,11 @@ def write_rao_csv(path: Path, omegas: np.ndarray, raos: np.ndarray) -> Path:
     """Write the long-format RAO CSV (columns omega_rad_s, dof, amplitude, unit, phase_deg) atomically."""
     from hydro.rao import rao_rows
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["omega_rad_s", "dof", "amplitude", "unit", "phase_deg"])
         for row in rao_rows(omegas, raos):
             w.writerow([f"{row[0]:.6g}", row[1], f"{row[2]:.6g}", row[3], f"{row[4]:.3f}"])
-    tmp.replace(path)
     return path
 
 
@@ -335,15 +331,12 @@ def write_drift_csv(path: Path, omegas: np.ndarray, earth: np.ndarray, body: np.
     """Write the long-format drift CSV (columns of :data:`DRIFT_COLUMNS`) atomically."""
     from hydro.constants import DOF_NAMES
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(DRIFT_COLUMNS)
         for n, om in enumerate(omegas):
             for i, dof in enumerate(DOF_NAMES):
                 w.writerow([f"{om:.6g}", dof, f"{earth[n, i]:.6g}", f"{body[n, i]:.6g}", "N m/m2" if i > 2 else "N/m2"])
-    tmp.replace(path)
     return path
 
 
@@ -425,11 +418,9 @@ def write_station_csv(path: Path, res: dict[str, np.ndarray]) -> Path:
     """CSV of the station map, ranked: rank, x_m, y_m, rim_index_m, sig_<dof> (m or deg)."""
     from hydro.constants import DOF_NAMES
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
     xi = {float(x): i for i, x in enumerate(res["x"])}
     yi = {float(y): j for j, y in enumerate(res["y"])}
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["rank", "x_m", "y_m", "rim_index_m"] + [f"sig_{d}_{'deg' if i > 2 else 'm'}"
                                                              for i, d in enumerate(DOF_NAMES)])
@@ -437,7 +428,6 @@ def write_station_csv(path: Path, res: dict[str, np.ndarray]) -> Path:
             sig = res["significant"][xi[x], yi[y]]
             vals = [sig[i] * (180 / math.pi if i > 2 else 1.0) for i in range(6)]
             w.writerow([n, f"{x:g}", f"{y:g}", f"{v:.5g}"] + [f"{s:.5g}" for s in vals])
-    tmp.replace(path)
     return path
 
 

@@ -20,6 +20,10 @@ DEEP_KH = 20.0
 """Beyond this k·h (wavenumber times depth) the water counts as deep: tanh kh = 1 to 8e-18, and cosh ratios are
 taken as exponentials (which do not overflow)."""
 
+LLOYD_EQUIVALENT = 8.0 / (3.0 * math.pi)
+"""Equivalent linearisation of quadratic drag b|v|v for a sinusoidal v of amplitude V: B_eq = (8/3π) b V, the
+first harmonic's share (Lloyd's energy equivalence)."""
+
 DOF_NAMES: tuple[str, ...] = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 """Rigid-body degrees of freedom, in this order everywhere (translations in m, rotations in rad)."""
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hydro.atomic import atomic_text
 from hydro.bodies import AUH, Ship
 from hydro.config import FarGridConfig, FrequencyConfig, HydroConfig, NearGridConfig, load_hydro_config
 from hydro.constants import DOF_NAMES
@@ -189,7 +190,7 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
            "|---|---|---|---|---|"]
     md += [f"| {p} | {a33:.2f} | {a44:.4f} | {x5:.4f} | {wn:.4f} |"
            for p, a33, a44, x5, wn in alone_convergence(base)]
-    (out / "convergence.md").write_text("\n".join(md) + "\n")
+    atomic_text(out / "convergence.md", "\n".join(md) + "\n")
     plot_lines(np.arange(len(LEVELS)), {"max relative change": np.array([summary[n] for n, *_ in LEVELS])},
                "level (" + ", ".join(n for n, *_ in LEVELS) + ")", "vs finest", "RAO mesh convergence",
                out / "convergence.png")

@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,7 @@ import numpy as np
 import xarray as xr
 
 from hydro import __version__
+from hydro.atomic import atomic_path
 from hydro.bodies import AUH, Ship
 from hydro.config import HydroConfig
 from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS, wavenumber
@@ -396,17 +395,9 @@ def _put_inflow(ds: xr.Dataset, cfg: HydroConfig, tasks: dict[str, dict[str, np.
 def write_database(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to netCDF atomically (temporary file in the same folder, then rename)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     enc = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars if ds[v].ndim >= 2}
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=enc)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a database is meant to be shared
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from hydro.constants import LLOYD_EQUIVALENT
+
 LOG = logging.getLogger(__name__)
 _EQLIN_ITERATIONS = 50
 _EQLIN_RTOL = 1e-8
@@ -107,7 +109,7 @@ def solve_motion_batch(omegas: np.ndarray, mass: np.ndarray, stiffness: np.ndarr
     beq = np.zeros((n, 6))
     eye = np.eye(6)
     for _ in range(_EQLIN_ITERATIONS):
-        beq_new = 8.0 / (3.0 * math.pi) * bq * np.abs(u - 1j * w[:, None] * xi) * amp[:, None]
+        beq_new = LLOYD_EQUIVALENT * bq * np.abs(u - 1j * w[:, None] * xi) * amp[:, None]
         beq = beq + _EQLIN_RELAXATION * (beq_new - beq)
         z = base + 1j * w[:, None, None] * beq[:, :, None] * eye
         xi_new = np.linalg.solve(z, (force + beq * u)[..., None])[..., 0]

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from hydro.atomic import atomic_path
 from hydro.constants import DOF_NAMES
 
 ZERO_RAO = 1e-9
@@ -26,10 +27,8 @@ def _plt() -> Any:
 
 
 def _save(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    fig.savefig(tmp, dpi=130, bbox_inches="tight")
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
     _plt().close(fig)
     return path
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hydro.atomic import atomic_text
 from hydro.cli import STATION_MAP_DAMPING_RATIO as ZETA
 from hydro.cli import ranked, write_rao_csv, write_station_csv
 from hydro.constants import DOF_NAMES
@@ -293,11 +294,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
         lines.append("")
     steps.update(1)
     steps.close()
-    path = out / "report.md"
-    tmp = path.with_suffix(".md.tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
-    return path
+    return atomic_text(out / "report.md", "\n".join(lines) + "\n")
 
 
 DRIFT_Y = np.concatenate([np.linspace(-40.0, -2.6, 40), np.linspace(2.6, 20.0, 18)])

@@ -212,7 +212,7 @@ def simulate_case(case_path: Path, hidden: list[tuple[str, dict[str, float]]], s
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Write a measured-style time series."""
-    from hydro.calibration.data import atomic_write
+    from hydro.atomic import atomic_write
 
     noise = {"eta_m": args.noise_eta_m, "deg": args.noise_deg, "m": args.noise_m}
     try:

@@ -10,9 +10,6 @@ RAO table columns: ``period_s`` or ``omega_rad_s``; optional ``wave_height_m``; 
 from __future__ import annotations
 
 import math
-import os
-import tempfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -20,6 +17,7 @@ from typing import IO, Any
 import numpy as np
 import pandas as pd
 
+from hydro.atomic import atomic_write
 from hydro.calibration.case import CaseConfig
 from hydro.constants import DOF_NAMES
 
@@ -308,20 +306,6 @@ def read_measurements(paths: list[str | Path], case: CaseConfig) -> Observations
         head = pd.read_csv(path, comment="#", nrows=0, skipinitialspace=True).columns.str.strip()
         parts.append(read_time_series(path, case) if "t_s" in head else read_rao_table(path, case))
     return join(parts)
-
-
-def atomic_write(path: Path, write: Callable[[IO[Any]], Any], binary: bool = False) -> None:
-    """Call ``write(file)`` on a temporary file beside ``path``, then rename it over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb" if binary else "w") as fh:
-            write(fh)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; reports and data are meant to be shared
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def write_rao_table(obs: Observations, path: str | Path, header: str = "") -> Path:

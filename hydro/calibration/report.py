@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.calibration.data import atomic_write
+from hydro.atomic import atomic_write
 from hydro.calibration.fit import Fit, Problem
 from hydro.constants import DOF_NAMES
 

@@ -37,7 +37,7 @@ from numba import njit
 from hydro.calibration.data import MIN_CYCLES, ROTATION_DOFS, harmonics, run_raos
 from hydro.calibration.fit import Fit, Problem
 from hydro.calibration.model import CaseModel, Conditions, Terms
-from hydro.constants import DOF_NAMES
+from hydro.constants import DOF_NAMES, LLOYD_EQUIVALENT
 from hydro.sim.config import DampingConfig, SimConfig, load_sim_config
 
 STEPS_PER_CYCLE = 64
@@ -204,7 +204,7 @@ def _decay_times(cond: Conditions, amplitude_m: np.ndarray, terms: Terms, mass: 
     rel = np.abs(cond.velocity - 1j * cond.omega[:, None] * xi) * amp[:, None]
     out = np.empty(len(cond.omega))
     for i in range(len(cond.omega)):
-        b = cond.damping[i] + np.diag(terms.b_linear + 8.0 / (3.0 * math.pi) * terms.b_quadratic * rel[i])
+        b = cond.damping[i] + np.diag(terms.b_linear + LLOYD_EQUIVALENT * terms.b_quadratic * rel[i])
         m_inv = np.linalg.inv(mass + cond.added_mass[i])
         a = np.block([[np.zeros((6, 6)), np.eye(6)], [-m_inv @ k, -m_inv @ b]])
         lam, vec = np.linalg.eig(a)

@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydro.atomic import atomic_path
 from hydro.config import check_range
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
@@ -140,17 +141,14 @@ def _first_contact(db: HydroDatabase, pos_s: np.ndarray) -> tuple[int, int] | No
 
 def write_simulation_csv(path: Path, rec: SimulationRecord) -> Path:
     """Write the CSV contract (:data:`CSV_COLUMNS`) atomically; rows after an early stop are left out."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
     ok = np.isfinite(rec.auh[:, 0])
     deg = np.array([1.0, 1.0, 1.0, 180 / math.pi, 180 / math.pi, 180 / math.pi])
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(CSV_COLUMNS)
         for i in np.nonzero(ok)[0]:
             w.writerow([f"{rec.t_s[i]:.4f}", f"{rec.eta_m[i]:.6f}", *(f"{v:.6g}" for v in rec.auh[i] * deg),
                         *(f"{v:.6g}" for v in rec.ship[i] * deg)])
-    tmp.replace(path)
     return path
 
 

@@ -17,13 +17,13 @@ import hashlib
 import logging
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from hydro.atomic import atomic_write
 from hydro.coefficients import nearest_passive
 from hydro.database import HydroDatabase
 from hydro.drift_model import DriftModel
@@ -483,12 +483,4 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
         arrays["drift_z"], arrays["drift_omega"] = table.drift.z, table.drift.omega
         for i, h in enumerate(heads):
             arrays[f"drift_{i}"] = narrow(table.drift.load[h])
-    fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write(path, lambda f: np.savez_compressed(f, **arrays), binary=True)  # type: ignore[arg-type]
