@@ -210,7 +210,8 @@ def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
     return summarize(scenario, r["per_episode"], r["track"])
 
 
-def _git_revision() -> str | None:
+def git_revision() -> str | None:
+    """The checkout's short git revision, or None outside a git checkout."""
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=10,
                              cwd=Path(__file__).resolve().parents[1])
@@ -307,7 +308,7 @@ def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: Sce
     overall["collisions"] = sum(r["collisions"] for r in results.values())
     overall["breaches"] = sum(r["breaches"] for r in results.values())
     return {"policy": policy_name, "env_id": scenarios.env_id, "scenario_file": scenarios.path, "episodes": n,
-            "seed": s, "git_revision": _git_revision(), "wall_time_s": round(time.perf_counter() - t0, 1),
+            "seed": s, "git_revision": git_revision(), "wall_time_s": round(time.perf_counter() - t0, 1),
             "overall": overall, "scenarios": results}
 
 

@@ -129,11 +129,11 @@ def _versions() -> dict[str, Any]:
     import stable_baselines3
     import torch
 
-    from agents.evaluate import _git_revision
+    from agents.evaluate import git_revision
 
     return {"python": platform.python_version(), "numpy": np.__version__, "torch": torch.__version__,
             "stable_baselines3": stable_baselines3.__version__, "gymnasium": gymnasium.__version__,
-            "numba": numba.__version__, "git_revision": _git_revision(), "platform": platform.platform()}
+            "numba": numba.__version__, "git_revision": git_revision(), "platform": platform.platform()}
 
 
 def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any], normalize: bool, monitor: str | None = None,

@@ -38,7 +38,6 @@ from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cac
     TASK_VERSIONS,
     Piece,
     Task,
-    _solve_item,
     capytaine_version,
     far_points_half,
     load_task,
@@ -48,6 +47,7 @@ from hydro.bem_tasks import (  # noqa: E402, F401  (the build's planning and cac
     plan_pieces,
     plan_tasks,
     run_tasks,
+    solve_item,
     solve_piece,
     solver_method,
 )
@@ -141,7 +141,7 @@ def mesh_sha256(mesh: Any) -> str:
     return h.hexdigest()
 
 
-def _rigid_body(mesh: Any, cg: np.ndarray, mass: float, name: str, lid: Any = None) -> Any:
+def rigid_body(mesh: Any, cg: np.ndarray, mass: float, name: str, lid: Any = None) -> Any:
     """A Capytaine rigid body (six DOFs about ``cg``, m) on ``mesh`` (and an interior ``lid``)."""
     return cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=cg),
                             center_of_mass=cg, mass=mass, name=name)
@@ -150,7 +150,7 @@ def _rigid_body(mesh: Any, cg: np.ndarray, mass: float, name: str, lid: Any = No
 def _auh_body(auh: AUH, pos_s: tuple[float, float, float]) -> Any:
     """FloatingBody of the AUH with its CG at ``pos_s`` (m, ship frame), on a plain mesh."""
     cg = np.asarray(pos_s, dtype=float)
-    return _rigid_body(auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.bg]))), cg, auh.mass, AUH_NAME)
+    return rigid_body(auh_mesh(auh, tuple(cg + np.array([0.0, 0.0, auh.bg]))), cg, auh.mass, AUH_NAME)
 
 
 def plain_auh_mesh(auh: AUH, z_cg: float) -> Any:
@@ -158,15 +158,15 @@ def plain_auh_mesh(auh: AUH, z_cg: float) -> Any:
     return auh_mesh(auh).merged().translated((0.0, 0.0, z_cg + auh.bg), name=AUH_NAME)
 
 
-def _check_body(cfg: HydroConfig, z_cg: float) -> tuple[Any, Any]:
+def check_body(cfg: HydroConfig, z_cg: float) -> tuple[Any, Any]:
     """(body, merged mesh) of the AUH of ``cfg.auh`` (its own mesh) alone, CG at (0, 0, z_cg) m: the checks' body."""
     auh = AUH(cfg.auh, cfg.water)
     mesh = plain_auh_mesh(auh, z_cg)
-    return _rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME), mesh
+    return rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME), mesh
 
 
 @functools.lru_cache(maxsize=4)
-def _multibody(auh_cfg: AUHConfig, ship_cfg: ShipConfig, water: WaterConfig, pos_s: tuple[float, float, float]
+def multibody(auh_cfg: AUHConfig, ship_cfg: ShipConfig, water: WaterConfig, pos_s: tuple[float, float, float]
                ) -> Any:
     """AUH at ``pos_s`` + ship, built once per process and position (meshing costs ~ a quarter of a piece's solve).
 
@@ -179,16 +179,17 @@ def _multibody(auh_cfg: AUHConfig, ship_cfg: ShipConfig, water: WaterConfig, pos
 
 @functools.lru_cache(maxsize=2)
 def _ship_body_cached(ship_cfg: ShipConfig, water: WaterConfig) -> Any:
-    """:func:`_ship_body`, built once per process (every multibody position reuses the ship's meshes)."""
-    return _ship_body(Ship(ship_cfg, water))
+    """:func:`ship_body`, built once per process (every multibody position reuses the ship's meshes)."""
+    return ship_body(Ship(ship_cfg, water))
 
 
-def _ship_body(ship: Ship) -> Any:
+def ship_body(ship: Ship) -> Any:
+    """The ship as a Capytaine rigid body with its lid (irregular frequencies)."""
     hull, lid = ship_meshes(ship)
-    return _rigid_body(hull, ship.center_of_mass, ship.mass, SHIP_NAME, lid)
+    return rigid_body(hull, ship.center_of_mass, ship.mass, SHIP_NAME, lid)
 
 
-def _solve(solver: Any, problems: list[Any], n_threads: int | None) -> list[Any]:
+def solve(solver: Any, problems: list[Any], n_threads: int | None) -> list[Any]:
     """Solve ``problems``; raise ``RuntimeError`` with Capytaine's reason if any of them failed.
 
     ``n_threads`` limits Capytaine's thread pools for these problems; ``None`` leaves them as the caller set them
@@ -203,7 +204,8 @@ def _solve(solver: Any, problems: list[Any], n_threads: int | None) -> list[Any]
     return list(results)
 
 
-def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig | WaterConfig) -> list[Any]:
+def problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig | WaterConfig) -> list[Any]:
+    """The radiation problems of every DOF of ``body`` and a diffraction problem per heading, at ``omega``."""
     w = cfg if isinstance(cfg, WaterConfig) else cfg.water
     kw = dict(omega=float(omega), rho=w.rho_kg_m3, g=w.g_m_s2, water_depth=w.depth_m)
     rad = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in body.dofs]
@@ -211,7 +213,7 @@ def _problems(body: Any, omega: float, headings: np.ndarray, cfg: HydroConfig | 
     return rad + dif
 
 
-def _split(results: list[Any], body_name: str | None, radiating_body: str | None, n_heading: int,
+def split_results(results: list[Any], body_name: str | None, radiating_body: str | None, n_heading: int,
            omega: float, problems: list[Any], loads: bool = True) -> dict[str, np.ndarray]:
     """Added mass, damping (6 × 6), FK and diffraction (heading × 6) on ``body_name``'s DOFs, ours."""
     rows = [capytaine_dof_name(d, body_name) for d in DOF_NAMES]
@@ -276,7 +278,7 @@ def clear_solvers() -> None:
     _SOLVERS.clear()
 
 
-def _solver(method: str) -> Any:
+def solver_for(method: str) -> Any:
     """One BEM solver per formulation and process (its engine and Green-function tables are reused)."""
     if method not in _SOLVERS:
         gf = cpt.Delhommeau(floating_point_precision=GREEN_FUNCTION_PRECISION[method])
@@ -287,17 +289,17 @@ def _solver(method: str) -> Any:
 def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int | None = 1) -> dict[str, np.ndarray]:
     """Solve one piece with Capytaine; return its arrays in our conventions (no frequency axis).
 
-    ``n_threads``: Capytaine's threads per problem (``None``: as the caller set them, see :func:`_solve`).
+    ``n_threads``: Capytaine's threads per problem (``None``: as the caller set them, see :func:`solve`).
     """
     task = piece.task
-    solver = _solver(solver_method(task.kind))
+    solver = solver_for(solver_method(task.kind))
     headings = cfg.all_headings_rad
     if task.kind == "ship":
         w = float(cfg.frequencies.omegas[task.index[0]])
-        body = _ship_body(Ship(cfg.ship, cfg.water))
-        pbs = _problems(body, w, headings, cfg)
-        res = _solve(solver, pbs, n_threads)
-        d = _split(res, None, None, len(headings), w, pbs)
+        body = ship_body(Ship(cfg.ship, cfg.water))
+        pbs = problems(body, w, headings, cfg)
+        res = solve(solver, pbs, n_threads)
+        d = split_results(res, None, None, len(headings), w, pbs)
         d.update(_far_field(solver, res, cfg))
         return d
     if piece.part is None:
@@ -311,33 +313,33 @@ def run_piece(piece: Piece, cfg: HydroConfig, n_threads: int | None = 1) -> dict
     w = float(cfg.frequencies.omegas[piece.part])
     if task.kind == "alone_near":  # the reference for the ship's increment: the multibody's AUH mesh
         z = cfg.near_grid.z_m[task.index[0]]
-        body = _alone_body_cached(cfg.auh, cfg.water, z)
-        pbs = _problems(body, w, np.array([0.0]), cfg)
-        res = _solve(solver, pbs, n_threads)
-        d = _split(res, None, None, 1, w, pbs)
+        body = alone_body_cached(cfg.auh, cfg.water, z)
+        pbs = problems(body, w, np.array([0.0]), cfg)
+        res = solve(solver, pbs, n_threads)
+        d = split_results(res, None, None, 1, w, pbs)
         out = {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
         q = _drift_forms(solver, res, pbs, None, cfg, (0.0, 0.0, z))  # (6, 6, 6): wave, then the AUH's motions
         out.update(drift_ww=np.real(q[:, 0, 0]), drift_wr=q[:, 0, 1:], drift_rr=q[:, 1:, 1:])
         return out
     if task.kind == "alone_increment":  # the small-body model of the ship's increment is calibrated on this mesh
-        body = _alone_body_cached(cfg.auh, cfg.water, cfg.alone_z_m[task.index[0]])
-        pbs = _problems(body, w, np.array([0.0]), cfg)
-        d = _split(_solve(solver, pbs, n_threads), None, None, 1, w, pbs)
+        body = alone_body_cached(cfg.auh, cfg.water, cfg.alone_z_m[task.index[0]])
+        pbs = problems(body, w, np.array([0.0]), cfg)
+        d = split_results(solve(solver, pbs, n_threads), None, None, 1, w, pbs)
         return {"added_mass": d["added_mass"], "froude_krylov": d["froude_krylov"][0],
                 "diffraction": d["diffraction"][0]}
     if task.kind == "near":
         i, j, k = task.index
         ng = cfg.near_grid
         pos = (ng.x_m[i], ng.y_m[j], ng.z_m[k])
-        body = _multibody(cfg.auh, cfg.ship, cfg.water, pos)
-        pbs = _problems(body, w, headings, cfg)
-        res = _solve(solver, pbs, n_threads)
-        own = _split(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
-        cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
+        body = multibody(cfg.auh, cfg.ship, cfg.water, pos)
+        pbs = problems(body, w, headings, cfg)
+        res = solve(solver, pbs, n_threads)
+        own = split_results(res, AUH_NAME, AUH_NAME, len(headings), w, pbs)
+        cross = split_results(res, AUH_NAME, SHIP_NAME, len(headings), w, pbs, loads=False)
         out = {"added_mass": own["added_mass"], "damping": own["damping"],
                "coupling_added_mass": cross["added_mass"], "coupling_damping": cross["damping"],
                "froude_krylov": own["froude_krylov"], "diffraction": own["diffraction"]}
-        out.update(_near_drift(solver, res, pbs, cfg, pos))
+        out.update(near_drift(solver, res, pbs, cfg, pos))
         return out
     raise ValueError(f"task.kind = {task.kind!r}; allowed: {sorted(TASK_VERSIONS)}")
 
@@ -351,25 +353,25 @@ def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None)
     am = cfg.alone_mesh
     auh_cfg = dataclasses.replace(cfg.auh, n_profile=am.n_profile, n_theta=am.n_theta)
     z = cfg.alone_z_m[task.index[0]]
-    body = _alone_body_cached(auh_cfg, cfg.water, z)
+    body = alone_body_cached(auh_cfg, cfg.water, z)
     omegas = cfg.alone_omegas
     w_ = cfg.water
     if part == len(omegas):  # infinite frequency: the free surface acts as φ = 0
         pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=np.inf, rho=w_.rho_kg_m3, g=w_.g_m_s2,
                                     water_depth=w_.depth_m) for d in body.dofs]
-        res = _solve(_solver("direct"), pbs, n_threads)
+        res = solve(solver_for("direct"), pbs, n_threads)
         names = [capytaine_dof_name(d) for d in DOF_NAMES]
         rad = {r.radiating_dof: r for r in res}
         return {"added_mass_inf": np.array([[rad[c].added_mass[r] for c in names] for r in names])}
     w = float(omegas[part])
-    pbs = _problems(body, w, np.array([0.0]), cfg)
-    d = _split(_solve(_solver("direct"), pbs, n_threads), None, None, 1, w, pbs)
+    pbs = problems(body, w, np.array([0.0]), cfg)
+    d = split_results(solve(solver_for("direct"), pbs, n_threads), None, None, 1, w, pbs)
     out = {k: (v[0] if k in ("froude_krylov", "diffraction") else v) for k, v in d.items()}
     if part < cfg.frequencies.count:
-        src_solver = _solver(DRIFT_METHOD)
-        res = _solve(src_solver, pbs, n_threads)
+        src_solver = solver_for(DRIFT_METHOD)
+        res = solve(src_solver, pbs, n_threads)
         cs = config_control_surface(cfg, (0.0, 0.0, z), near_ship=False)
-        vel = _surface_velocity(src_solver, res, pbs, cs.points)
+        vel = surface_velocity(src_solver, res, pbs, cs.points)
         wave, motions = vel[-1], _auh_motion_fields(vel, res, None)
         dr = cfg.drift
         turned = np.stack([rotated_fields(wave, dr.n_polar, dr.n_azimuth, m) for m in range(dr.n_azimuth)])
@@ -380,7 +382,7 @@ def _alone_piece(task: Task, part: int, cfg: HydroConfig, n_threads: int | None)
     return out
 
 
-def _surface_velocity(solver: Any, results: list[Any], problems: list[Any], points: np.ndarray) -> np.ndarray:
+def surface_velocity(solver: Any, results: list[Any], problems: list[Any], points: np.ndarray) -> np.ndarray:
     """Total first-order velocity (results, points, 3) at ``points``, ours.
 
     The source distribution's field, plus the incident wave's for a diffraction problem.
@@ -426,12 +428,12 @@ def _drift_forms(solver: Any, results: list[Any], problems: list[Any], body_name
                  cg_s: tuple[float, float, float]) -> np.ndarray:
     """Drift form (6, 6, 6) of an AUH-alone solve at heading 0 over (wave, surge … pitch)."""
     cs = config_control_surface(cfg, cg_s, near_ship=False)
-    vel = _surface_velocity(solver, results, problems, cs.points)
+    vel = surface_velocity(solver, results, problems, cs.points)
     basis = np.concatenate([vel[-1:], _auh_motion_fields(vel, results, body_name)])
     return surface_qtf(basis, cs, np.asarray(cg_s, dtype=float), cfg.water.rho_kg_m3)
 
 
-def _near_drift(solver: Any, results: list[Any], problems: list[Any], cfg: HydroConfig,
+def near_drift(solver: Any, results: list[Any], problems: list[Any], cfg: HydroConfig,
                 pos: tuple[float, float, float]) -> dict[str, np.ndarray]:
     """Drift-form blocks of a multibody piece over its waves, the ship's radiation and the AUH's.
 
@@ -440,7 +442,7 @@ def _near_drift(solver: Any, results: list[Any], problems: list[Any], cfg: Hydro
     known only once the ship pieces are done, combines W and S when the database is assembled.
     """
     cs = config_control_surface(cfg, pos, near_ship=True)
-    vel = _surface_velocity(solver, results, problems, cs.points)
+    vel = surface_velocity(solver, results, problems, cs.points)
     nh = len(cfg.all_headings_rad)
     index = {r.radiating_dof: i for i, r in enumerate(results) if hasattr(r, "radiating_dof")}
     ship = np.stack([vel[index[capytaine_dof_name(d, SHIP_NAME)]] for d in DOF_NAMES])
@@ -459,15 +461,15 @@ def run_task(task: Task, cfg: HydroConfig, n_threads: int = 1) -> dict[str, np.n
 
 
 @functools.lru_cache(maxsize=4)
-def _alone_body_cached(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float) -> Any:
-    """:func:`_alone_body`, built once per process and depth (the fine mesh's meshing outweighs its solve)."""
-    return _alone_body(AUH(auh_cfg, water), z_cg)
+def alone_body_cached(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float) -> Any:
+    """:func:`alone_body`, built once per process and depth (the fine mesh's meshing outweighs its solve)."""
+    return alone_body(AUH(auh_cfg, water), z_cg)
 
 
-def _alone_body(auh: AUH, z_cg: float) -> Any:
+def alone_body(auh: AUH, z_cg: float) -> Any:
     """The AUH alone with its CG at (0, 0, z_cg), on the (faster) axisymmetric mesh."""
     mesh = auh_mesh(auh).translated((0.0, 0.0, z_cg + auh.bg))
-    return _rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
+    return rigid_body(mesh, np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
 
 
 def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float, rao: np.ndarray) -> np.ndarray:
@@ -480,14 +482,14 @@ def far_field_drift(cfg: HydroConfig, z_cg: float, omega: float, heading: float,
     import xarray as xr
     from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
 
-    body, _ = _check_body(cfg, z_cg)
+    body, _ = check_body(cfg, z_cg)
     names = [capytaine_dof_name(dd) for dd in DOF_NAMES]
     w = cfg.water
     theta = np.linspace(-0.5, 2 * np.pi + 0.5, 721)  # Capytaine asks the headings strictly inside the range
     beta = float(np.mod(heading, 2 * np.pi))
     ds = xr.Dataset(coords={"omega": [omega], "wave_direction": [beta], "theta": theta, "radiating_dof": names,
                             "rho": w.rho_kg_m3, "g": w.g_m_s2, "water_depth": w.depth_m})
-    data = _solver("indirect").fill_dataset(ds, body, hydrostatics=False, progress_bar=False)
+    data = solver_for("indirect").fill_dataset(ds, body, hydrostatics=False, progress_bar=False)
     x = xr.DataArray(np.asarray(from_capytaine(rao), dtype=complex).reshape(1, 1, 6),
                      dims=["omega", "wave_direction", "radiating_dof"],
                      coords={"omega": [omega], "wave_direction": [beta], "radiating_dof": names})
@@ -506,7 +508,7 @@ def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int
     i, j = task.index
     speed = kn2ms(cfg.inflow_speeds_kn[i])
     pos = cfg.inflow_positions_m[j]
-    body = _multibody(cfg.auh, cfg.ship, cfg.water, tuple(pos))
+    body = multibody(cfg.auh, cfg.ship, cfg.water, tuple(pos))
     names = [capytaine_dof_name(d, b) for b in (AUH_NAME, SHIP_NAME) for d in DOF_NAMES]
     w_ = cfg.water
     w = float(cfg.inflow_frequencies.omegas[part])
@@ -517,7 +519,7 @@ def _inflow(task: Task, part: int, cfg: HydroConfig, solver: Any, n_threads: int
                   wave_direction=math.radians(hdeg))
         pbs = [cpt.RadiationProblem(body=body, radiating_dof=d, **kw) for d in names]
         pbs.append(cpt.DiffractionProblem(body=body, **kw))
-        res = _solve(solver, pbs, n_threads)
+        res = solve(solver, pbs, n_threads)
         we = float(res[0].encounter_omega)
         rows["added_mass"].append([[res[c].forces[r].real / we**2 for c in range(12)] for r in names])
         rows["damping"].append([[res[c].forces[r].imag / we for c in range(12)] for r in names])

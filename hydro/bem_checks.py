@@ -16,20 +16,20 @@ import numpy as np
 from hydro.bem import (
     AUH_NAME,
     SHIP_NAME,
-    _alone_body_cached,
-    _check_body,
-    _multibody,
-    _near_drift,
-    _problems,
-    _ship_body,
-    _solve,
-    _solver,
-    _split,
-    _surface_velocity,
     airy_waves_potential,
     airy_waves_velocity,
+    alone_body_cached,
+    check_body,
     field_velocity,
+    multibody,
+    near_drift,
+    problems,
+    ship_body,
+    solve,
+    solver_for,
     solver_method,
+    split_results,
+    surface_velocity,
 )
 from hydro.bodies import Ship
 from hydro.config import HydroConfig
@@ -47,31 +47,31 @@ def direct_solve(cfg: HydroConfig, pos_s: tuple[float, float, float], omega: flo
     database's interpolation and its far-field models against the truth (tests/hydro/test_database_direct.py).
     """
     headings = cfg.all_headings_rad
-    solver = _solver("indirect")
-    body = _multibody(cfg.auh, cfg.ship, cfg.water, tuple(float(v) for v in pos_s))
-    pbs = _problems(body, omega, headings, cfg)
-    res = _solve(solver, pbs, 1)
-    own = _split(res, AUH_NAME, AUH_NAME, len(headings), omega, pbs)
-    cross = _split(res, AUH_NAME, SHIP_NAME, len(headings), omega, pbs, loads=False)
+    solver = solver_for("indirect")
+    body = multibody(cfg.auh, cfg.ship, cfg.water, tuple(float(v) for v in pos_s))
+    pbs = problems(body, omega, headings, cfg)
+    res = solve(solver, pbs, 1)
+    own = split_results(res, AUH_NAME, AUH_NAME, len(headings), omega, pbs)
+    cross = split_results(res, AUH_NAME, SHIP_NAME, len(headings), omega, pbs, loads=False)
     out = {"added_mass": own["added_mass"], "damping": own["damping"], "coupling_added_mass": cross["added_mass"],
            "coupling_damping": cross["damping"], "excitation": own["froude_krylov"] + own["diffraction"]}
-    out.update(_near_drift(solver, res, pbs, cfg, (float(pos_s[0]), float(pos_s[1]), float(pos_s[2]))))
+    out.update(near_drift(solver, res, pbs, cfg, (float(pos_s[0]), float(pos_s[1]), float(pos_s[2]))))
     z = float(pos_s[2])
-    coarse = _alone_body_cached(cfg.auh, cfg.water, z)
-    pbc = _problems(coarse, omega, np.array([0.0]), cfg)
-    rc = _solve(_solver(solver_method("alone_near")), pbc, 1)
-    dc = _split(rc, None, None, 1, omega, pbc)
+    coarse = alone_body_cached(cfg.auh, cfg.water, z)
+    pbc = problems(coarse, omega, np.array([0.0]), cfg)
+    rc = solve(solver_for(solver_method("alone_near")), pbc, 1)
+    dc = split_results(rc, None, None, 1, omega, pbc)
     out.update(coarse_added_mass=dc["added_mass"], coarse_damping=dc["damping"],
                coarse_excitation=(dc["froude_krylov"] + dc["diffraction"])[0])
     fine_cfg = dataclasses.replace(cfg.auh, n_profile=cfg.alone_mesh.n_profile, n_theta=cfg.alone_mesh.n_theta)
-    fine = _alone_body_cached(fine_cfg, cfg.water, z)
-    pbf = _problems(fine, omega, np.array([0.0]), cfg)
-    df = _split(_solve(_solver("direct"), pbf, 1), None, None, 1, omega, pbf)
+    fine = alone_body_cached(fine_cfg, cfg.water, z)
+    pbf = problems(fine, omega, np.array([0.0]), cfg)
+    df = split_results(solve(solver_for("direct"), pbf, 1), None, None, 1, omega, pbf)
     out.update(fine_added_mass=df["added_mass"], fine_damping=df["damping"],
                fine_excitation=(df["froude_krylov"] + df["diffraction"])[0])
-    ship = _ship_body(Ship(cfg.ship, cfg.water))
-    pbs_s = _problems(ship, omega, headings, cfg)
-    ds_ = _split(_solve(_solver(solver_method("ship")), pbs_s, 1), None, None, len(headings), omega, pbs_s)
+    ship = ship_body(Ship(cfg.ship, cfg.water))
+    pbs_s = problems(ship, omega, headings, cfg)
+    ds_ = split_results(solve(solver_for(solver_method("ship")), pbs_s, 1), None, None, len(headings), omega, pbs_s)
     out.update(ship_added_mass=ds_["added_mass"], ship_damping=ds_["damping"],
                ship_excitation=ds_["froude_krylov"] + ds_["diffraction"])
     return out
@@ -85,10 +85,10 @@ def ship_flow(cfg: HydroConfig, omega: float, points: np.ndarray, step_m: float 
     and its scattered waves (per m of incident amplitude, every heading of ``cfg.all_headings_rad``), ours.
     """
     pts = np.atleast_2d(np.asarray(points, dtype=float))
-    body = _ship_body(Ship(cfg.ship, cfg.water))
-    pbs = _problems(body, float(omega), cfg.all_headings_rad, cfg)
-    solver = _solver(solver_method("ship"))
-    res = _solve(solver, pbs, 1)
+    body = ship_body(Ship(cfg.ship, cfg.water))
+    pbs = problems(body, float(omega), cfg.all_headings_rad, cfg)
+    solver = solver_for(solver_method("ship"))
+    res = solve(solver, pbs, 1)
     n = len(pts)
     dx, dy = np.array([step_m, 0.0, 0.0]), np.array([0.0, step_m, 0.0])
     vel = field_velocity(solver, res, np.concatenate([pts, pts + dx, pts - dx, pts + dy, pts - dy]))
@@ -124,14 +124,14 @@ def alone_drift(cfg: HydroConfig, z_cg: float, omega: float, headings: Sequence[
     third, independent route.
     """
     cg = np.array([0.0, 0.0, z_cg])
-    body, mesh = _check_body(cfg, z_cg)
-    solver = _solver("indirect")
+    body, mesh = check_body(cfg, z_cg)
+    solver = solver_for("indirect")
     nh = len(headings)
-    pbs = _problems(body, omega, np.asarray(headings, dtype=float), cfg)
-    res = _solve(solver, pbs, 1)
-    d = _split(res, None, None, nh, omega, pbs)
+    pbs = problems(body, omega, np.asarray(headings, dtype=float), cfg)
+    res = solve(solver, pbs, 1)
+    d = split_results(res, None, None, nh, omega, pbs)
     cs = surface if surface is not None else config_control_surface(cfg, (0.0, 0.0, z_cg), near_ship=False)
-    vel = _surface_velocity(solver, res, pbs, cs.points)
+    vel = surface_velocity(solver, res, pbs, cs.points)
     index = {r.radiating_dof: i for i, r in enumerate(res) if hasattr(r, "radiating_dof")}
     rows = list(range(len(res) - nh, len(res))) + [index[capytaine_dof_name(dd)] for dd in DOF_NAMES[:MOTIONS]]
     rho = cfg.water.rho_kg_m3

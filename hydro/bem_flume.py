@@ -17,14 +17,14 @@ from hydro.bem import (
     AUH_NAME,
     GREEN_FUNCTION_PRECISION,
     DefaultMatrixEngine,
-    _alone_body,
-    _problems,
-    _rigid_body,
-    _solve,
-    _split,
+    alone_body,
     cpt,
     plain_auh_mesh,
+    problems,
+    rigid_body,
+    solve,
     solver_method,
+    split_results,
 )
 from hydro.bodies import AUH
 from hydro.config import AUHConfig, WaterConfig
@@ -38,8 +38,8 @@ def _sweep(solver: Any, body: Any, water: WaterConfig, omegas: np.ndarray, headi
     headings = np.asarray(headings_rad, dtype=float)
     out: dict[str, list[np.ndarray]] = {}
     for w in tqdm(np.asarray(omegas, dtype=float), desc=label, disable=not progress):
-        pbs = _problems(body, float(w), headings, water)
-        d = _split(_solve(solver, pbs, n_threads), None, None, len(headings), float(w), pbs)
+        pbs = problems(body, float(w), headings, water)
+        d = split_results(solve(solver, pbs, n_threads), None, None, len(headings), float(w), pbs)
         for key, v in d.items():
             out.setdefault(key, []).append(v)
     return {key: np.stack(v) for key, v in out.items()}
@@ -57,7 +57,7 @@ def solve_auh_alone(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, omegas:
         ``added_mass``, ``damping`` (n_omega, 6, 6) about the CG, ``froude_krylov``, ``diffraction``
         (n_omega, n_heading, 6) per m of wave amplitude, phase at the CG, our e^{+iωt} convention.
     """
-    body = _alone_body(AUH(auh_cfg, water), z_cg)
+    body = alone_body(AUH(auh_cfg, water), z_cg)
     solver = cpt.BEMSolver(method=solver_method("alone"))
     return _sweep(solver, body, water, omegas, headings_rad, n_threads, "BEM (AUH alone)", progress)
 
@@ -135,7 +135,7 @@ def solve_auh_in_channel(auh_cfg: AUHConfig, water: WaterConfig, z_cg: float, om
     like solves. ``n_exact``, ``n_point``: :func:`hydro.channel.image_tiers`.
     """
     auh = AUH(auh_cfg, water)
-    body = _rigid_body(plain_auh_mesh(auh, z_cg), np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
+    body = rigid_body(plain_auh_mesh(auh, z_cg), np.array([0.0, 0.0, z_cg]), auh.mass, AUH_NAME)
     gf = cpt.Delhommeau(floating_point_precision=GREEN_FUNCTION_PRECISION["indirect"])
     engine = (DefaultMatrixEngine(green_function=gf) if width_m is None else
               ChannelEngine(float(width_m), auh_cfg.diameter_m, n_exact, n_point, green_function=gf))

@@ -243,7 +243,8 @@ def solve_piece(piece: Piece, cfg: HydroConfig, n_threads: int = 1) -> dict[str,
     return arrays
 
 
-def _solve_item(item: tuple[Piece, HydroConfig, int]) -> dict[str, np.ndarray]:
+def solve_item(item: tuple[Piece, HydroConfig, int]) -> dict[str, np.ndarray]:
+    """:func:`solve_piece` of a (piece, config, threads) item (a pool's job)."""
     return solve_piece(*item)
 
 
@@ -292,7 +293,7 @@ def run_tasks(cfg: HydroConfig, cache_root: Path, n_jobs: int = 2, progress: boo
     n_threads = 1 if backend == "ray" else max(1, (os.cpu_count() or 2) // max(1, n_jobs))
     bar = tqdm(total=len(pieces), initial=len(pieces) - len(todo), desc=f"BEM pieces ({backend})", unit="piece",
                disable=not progress)
-    results = map_unordered(solve or _solve_item, [(p, cfg, n_threads) for p in todo], backend=backend,
+    results = map_unordered(solve or solve_item, [(p, cfg, n_threads) for p in todo], backend=backend,
                             jobs=n_jobs, address=address, max_retries=max_retries, labels=[p.name for p in todo])
     for i, arrays in results:
         piece = todo[i]

@@ -36,7 +36,7 @@ def check_range(name: str, value: float, lo: float = -math.inf, hi: float = math
     return v
 
 
-def _from_mapping(cls: type, data: dict[str, Any] | None, where: str) -> Any:
+def from_mapping(cls: type, data: dict[str, Any] | None, where: str) -> Any:
     """Build dataclass ``cls`` from a mapping, rejecting unknown keys by name."""
     data = dict(data or {})
     known = {f.name for f in fields(cls)}
@@ -467,7 +467,7 @@ class HydroConfig:
                 for kk, vv in list(v.items()):
                     if vv in ("inf", ".inf"):
                         v[kk] = math.inf
-                kwargs[k] = _from_mapping(sub[k], v, k)
+                kwargs[k] = from_mapping(sub[k], v, k)
             elif k in ("headings_deg", "alone_z_m", "inflow_speeds_kn", "inflow_headings_deg"):
                 kwargs[k] = tuple(v)
             elif k == "inflow_positions_m":

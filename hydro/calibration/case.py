@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig, _from_mapping, check_range
+from hydro.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig, check_range, from_mapping
 from hydro.constants import DOF_NAMES, wavenumber
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -300,20 +300,20 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> CaseConfig:
             v = dict(v or {})
             if v.get("depth_m") in ("inf", ".inf"):
                 v["depth_m"] = math.inf
-            kw[k] = _from_mapping(WaterConfig, v, k)
+            kw[k] = from_mapping(WaterConfig, v, k)
         elif k == "auh":
-            kw[k] = _from_mapping(AUHConfig, v, k)
+            kw[k] = from_mapping(AUHConfig, v, k)
         elif k == "flume":
-            kw[k] = None if v is None else _from_mapping(FlumeConfig, v, k)
+            kw[k] = None if v is None else from_mapping(FlumeConfig, v, k)
         elif k == "measurement":
-            kw[k] = _from_mapping(MeasurementConfig, v, k)
+            kw[k] = from_mapping(MeasurementConfig, v, k)
         elif k == "calibration":
-            kw[k] = _from_mapping(CalibrationSettings, v, k)
+            kw[k] = from_mapping(CalibrationSettings, v, k)
         elif k == "bem":
             v = dict(v or {})
             if "frequencies" in v:
-                v["frequencies"] = _from_mapping(FrequencyConfig, v["frequencies"], "bem.frequencies")
-            kw[k] = _from_mapping(BemConfig, v, k)
+                v["frequencies"] = from_mapping(FrequencyConfig, v["frequencies"], "bem.frequencies")
+            kw[k] = from_mapping(BemConfig, v, k)
         elif k == "effects":
             items = []
             for i, e in enumerate(v or []):

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.config import _from_mapping, check_range
+from hydro.config import check_range, from_mapping
 
 
 def _six(name: str, values: Any) -> tuple[float, ...]:
@@ -266,18 +266,18 @@ class SimConfig:
         kw: dict[str, Any] = {}
         for k, v in data.items():
             if k == "damping":
-                kw[k] = _from_mapping(DampingConfig, v, "damping")
+                kw[k] = from_mapping(DampingConfig, v, "damping")
             elif k == "current":
-                kw[k] = _from_mapping(CurrentConfig, v, "current")
+                kw[k] = from_mapping(CurrentConfig, v, "current")
             elif k == "table":
-                kw[k] = _from_mapping(TableConfig, v, "table")
+                kw[k] = from_mapping(TableConfig, v, "table")
             elif k == "thrusters":
-                kw[k] = tuple(_from_mapping(ThrusterConfig, t, "thrusters[]") for t in v)
+                kw[k] = tuple(from_mapping(ThrusterConfig, t, "thrusters[]") for t in v)
             elif k == "buoyancy_engines":
-                kw[k] = tuple(_from_mapping(BuoyancyEngineConfig, e, "buoyancy_engines[]") for e in v)
+                kw[k] = tuple(from_mapping(BuoyancyEngineConfig, e, "buoyancy_engines[]") for e in v)
             else:
                 kw[k] = v
-        return _from_mapping(SimConfig, kw, "sim config")
+        return from_mapping(SimConfig, kw, "sim config")
 
 
 def load_sim_config(path: str | Path) -> SimConfig:

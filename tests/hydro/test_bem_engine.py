@@ -41,7 +41,7 @@ def test_assembled_matrices_equal_the_whole_mesh_evaluation_bit_for_bit(tiny_cfg
     for omega in (0.5, 2.0):
         k = omega**2 / tiny_cfg.water.g_m_s2
         for pos in [(ng.x_m[1], ng.y_m[0], ng.z_m[0]), (ng.x_m[3], ng.y_m[1], ng.z_m[0])]:
-            mesh = bem._multibody(tiny_cfg.auh, tiny_cfg.ship, tiny_cfg.water, pos).mesh_including_lid
+            mesh = bem.multibody(tiny_cfg.auh, tiny_cfg.ship, tiny_cfg.water, pos).mesh_including_lid
             s, kk = eng._build_matrices_with_symmetries(mesh, mesh, wavenumber=k, adjoint_double_layer=adjoint, **KW)
             s0, k0 = _whole(eng, mesh, wavenumber=k, adjoint_double_layer=adjoint)
             assert s.shape == s0.shape == (mesh.nb_faces, mesh.nb_faces)
@@ -58,8 +58,8 @@ def test_a_mesh_that_does_not_end_with_the_kept_ship_is_not_matched(tiny_cfg) ->
     other_ship = ShipConfig(length_m=4.0, beam_m=1.0, draft_m=0.31, panel_size_m=0.5, lid_panel_size_m=0.5)
     ng = tiny_cfg.near_grid
     pos = (ng.x_m[1], ng.y_m[0], ng.z_m[0])
-    for mesh in (bem._multibody(tiny_cfg.auh, other_ship, tiny_cfg.water, pos).mesh_including_lid,
-                 bem._alone_body(bem.AUH(tiny_cfg.auh, tiny_cfg.water), -1.5).mesh.merged()):
+    for mesh in (bem.multibody(tiny_cfg.auh, other_ship, tiny_cfg.water, pos).mesh_including_lid,
+                 bem.alone_body(bem.AUH(tiny_cfg.auh, tiny_cfg.water), -1.5).mesh.merged()):
         assert eng.blocks.head_size(mesh) is None
         s, kk = eng._build_matrices_with_symmetries(mesh, mesh, wavenumber=0.3, adjoint_double_layer=True, **KW)
         s0, k0 = _whole(eng, mesh, wavenumber=0.3, adjoint_double_layer=True)
@@ -80,11 +80,11 @@ def test_whole_pieces_are_unchanged_by_the_kept_blocks(tiny_cfg, monkeypatch, ki
     bem.clear_solvers()
     bem.run_piece(warm, tiny_cfg)
     kept = bem.run_piece(piece, tiny_cfg)
-    assert bem._solver(bem.solver_method(kind)).engine.blocks.hits >= 1
+    assert bem.solver_for(bem.solver_method(kind)).engine.blocks.hits >= 1
     bem.clear_solvers()
     monkeypatch.setattr(bem._CachingEngine, "keep", lambda self, mesh: None)
     plain = bem.run_piece(piece, tiny_cfg)
-    assert bem._solver(bem.solver_method(kind)).engine.blocks.hits == 0
+    assert bem.solver_for(bem.solver_method(kind)).engine.blocks.hits == 0
     bem.clear_solvers()
     assert set(kept) == set(plain)
     for key in plain:
@@ -95,7 +95,7 @@ def test_the_kept_blocks_are_bounded(tiny_cfg) -> None:
     eng = _engine()
     eng.keep(bem._ship_body_cached(tiny_cfg.ship, tiny_cfg.water).mesh_including_lid)
     ng = tiny_cfg.near_grid
-    mesh = bem._multibody(tiny_cfg.auh, tiny_cfg.ship, WaterConfig(), (ng.x_m[1], ng.y_m[0], ng.z_m[0])
+    mesh = bem.multibody(tiny_cfg.auh, tiny_cfg.ship, WaterConfig(), (ng.x_m[1], ng.y_m[0], ng.z_m[0])
                           ).mesh_including_lid
     for i in range(KEPT_BLOCKS + 3):
         eng._build_matrices_with_symmetries(mesh, mesh, wavenumber=0.1 + 0.01 * i, adjoint_double_layer=True, **KW)

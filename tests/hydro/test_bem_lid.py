@@ -16,7 +16,7 @@ import capytaine as cpt
 import numpy as np
 import pytest
 
-from hydro.bem import LID_DEPTH_FRACTION, _multibody, _ship_body, ship_meshes
+from hydro.bem import LID_DEPTH_FRACTION, multibody, ship_body, ship_meshes
 from hydro.bodies import Ship
 from hydro.config import AUHConfig, ShipConfig, WaterConfig
 
@@ -61,7 +61,7 @@ def test_every_lid_lies_inside_its_hulls_waterplane_and_covers_it(cfg: ShipConfi
 
 def test_the_bodies_the_build_solves_carry_that_lid() -> None:
     cfg = SHIPS[0]
-    for body in (_ship_body(Ship(cfg, WATER)), _multibody(AUHConfig(), cfg, WATER, (3.0, -2.4, -2.0))):
+    for body in (ship_body(Ship(cfg, WATER)), multibody(AUHConfig(), cfg, WATER, (3.0, -2.4, -2.0))):
         lid = body.lid_mesh
         assert lid is not None
         v = np.asarray(lid.vertices)

@@ -60,7 +60,7 @@ def test_ray_build_equals_local_build_with_a_lost_worker(tmp_path, local_build, 
     pieces = bem.plan_pieces(cfg)
     assert len(pieces) == 28 and len({p.key(cfg) for p in pieces}) == 28
     # the worker solving this piece dies on its first attempt; Ray runs the piece again elsewhere
-    fault = FailOnce(str(tmp_path / "crash"), bem._solve_item, crash=True, target="near_1_0_0@w1")
+    fault = FailOnce(str(tmp_path / "crash"), bem.solve_item, crash=True, target="near_1_0_0@w1")
     cache, timings = bem.run_tasks(cfg, tmp_path / "cache", backend="ray", progress=False, solve=fault)
     assert fault.attempts() == 2 and sorted(timings) == sorted(p.name for p in pieces)
     path, _ = build_database(cfg, tmp_path / "ray.nc", cache, backend="ray", progress=False)  # all cached now
@@ -73,7 +73,7 @@ def test_a_stopped_ray_build_resumes_where_it_stopped(tmp_path, local_build, ray
 
     cfg = micro_config()
     cache = tmp_path / "cache"
-    never = FailOnce(str(tmp_path / "never"), bem._solve_item, always=True, target="ship_1")
+    never = FailOnce(str(tmp_path / "never"), bem.solve_item, always=True, target="ship_1")
     with pytest.raises(TaskFailedError, match=r"task ship_1 failed 2 time\(s\)"):
         bem.run_tasks(cfg, cache, backend="ray", progress=False, max_retries=1, solve=never)
     # the build stopped on its failing piece; what finished before (or alongside) is in the cache
