@@ -1,6 +1,8 @@
-"""The house's rules, checked on the source (issue 17): what a module may import and how long it may grow.
+"""The house's rules, checked on the source: what a module may import and how long it may grow.
 
 - ``auh_gym`` never imports ``agents``, and ``hydro`` neither (dependencies point one way: agents → auh_gym → hydro);
+  ``hydro`` imports no RL library, and Capytaine only in ``hydro/bem.py``; loading a database and computing RAOs
+  do not import Capytaine;
 - no module takes another module's private name (``from x import _y``, or ``x._y`` on an imported module): what
   another module needs is public;
 - no module is longer than 600 lines.
@@ -11,6 +13,9 @@ Import cycles and imports that run up a layer are checked once ``hydro`` is spli
 from __future__ import annotations
 
 import ast
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -86,3 +91,24 @@ def test_no_private_name_of_another_module(name, path):
 def test_no_module_is_over_600_lines(name, path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{name} has {n} lines (at most {MAX_LINES}): split it along a seam"
+
+
+def _top_imports(path: Path) -> set[str]:
+    return set(re.findall(r"^\s*(?:from|import)\s+([a-zA-Z_][\w]*)", path.read_text(), flags=re.M))
+
+
+def test_hydro_has_no_rl_imports_and_one_capytaine_importer():
+    capy = []
+    for f in sorted((ROOT / "hydro").rglob("*.py")):
+        mods = _top_imports(f)
+        assert not mods & {"gymnasium", "stable_baselines3", "torch", "auh_gym", "agents"}, f
+        if "capytaine" in mods:
+            capy.append(f.name)
+    assert capy == ["bem.py"]
+
+
+def test_loading_and_rao_do_not_import_capytaine():
+    code = ("import sys, hydro.database, hydro.rao, hydro.report, hydro.cli; "
+            "print(sorted(m for m in ('capytaine', 'gymnasium', 'torch') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip() == "[]"
