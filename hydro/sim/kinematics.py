@@ -1,4 +1,4 @@
-"""Attitude kinematics of the time domain in plain numpy: quaternions, ZYX Euler angles, rotations, body velocities.
+"""Attitude kinematics of the time domain: quaternions, ZYX Euler angles, rotations, body velocities.
 
 Quaternions are unit (w, x, y, z) and turn body axes into ship axes; Euler angles are ZYX (roll φ, pitch θ, yaw ψ),
 rad. The kernel's own scalar forms are :func:`hydro.sim.kernel.rotation` and :func:`hydro.sim.kernel.total_pose`;
