@@ -188,10 +188,11 @@ def walls_trial(job: tuple[float, str, int]) -> dict:
     return out
 
 
-def _tally(rs: list[dict], effect_id: str) -> tuple[float, float, list[str]]:
-    """Of a cell's trials: the fraction naming ``effect_id`` alone first, its size's median relative error, and the
-    other outcomes (verdict: names)."""
-    ok = [r for r in rs if r["verdict"] == "named" and r["named"][:1] == [effect_id]]
+def _tally(rs: list[dict], effect_id: str | None) -> tuple[float, float, list[str]]:
+    """Of a cell's trials: the fraction naming ``effect_id`` first (None: naming nothing), its size's median
+    relative error, and the other outcomes (verdict: names)."""
+    ok = [r for r in rs if (r["verdict"] == "named" and r["named"][:1] == [effect_id] if effect_id
+                            else not r["named"])]
     perr = [r["param_rel_error"] for r in rs if "param_rel_error" in r]
     wrong = sorted({f"{r['verdict']}:{'+'.join(r['named'])}" for r in rs if r not in ok})
     return len(ok) / len(rs), float(np.median(perr)) if perr else math.nan, wrong
@@ -293,11 +294,7 @@ def main() -> int:
     for eid in (*TD_EFFECTS, None):
         for size in (LIBRARY[eid].sizes if eid else (0.0,)):
             rs = [r for r in td_res if r["effect"] == eid and r["size"] == size]
-            if eid:
-                rate, perr, wrong = _tally(rs, eid)
-            else:
-                rate, perr = float(np.mean([not r["named"] for r in rs])), math.nan
-                wrong = sorted({f"{r['verdict']}:{'+'.join(r['named'])}" for r in rs if r["named"]})
+            rate, perr, wrong = _tally(rs, eid)
             alone = float(np.mean([r["named"] == [eid] for r in rs])) if eid else rate
             td_rows.append({"effect": eid, "size": size, "named_rate": rate, "named_alone_rate": alone,
                              "param_median_rel_error": perr})
@@ -310,11 +307,7 @@ def main() -> int:
     for dv in (0.0, *flood_sizes):
         for noise in NOISE:
             rs = [r for r in walls_res if r["dv"] == dv and r["noise"] == noise]
-            if dv:
-                rate, perr, wrong = _tally(rs, "free_flooding_volume")
-            else:
-                rate, perr = float(np.mean([not r["named"] for r in rs])), math.nan
-                wrong = sorted({f"{r['verdict']}:{'+'.join(r['named'])}" for r in rs if r["named"]})
+            rate, perr, wrong = _tally(rs, "free_flooding_volume" if dv else None)
             walls_rows.append({"dv_m3": dv, "noise": noise, "named_rate": rate, "param_median_rel_error": perr})
             label = f"walls + free_flooding_volume {dv:g} m³" if dv else "walls alone (nothing named)"
             print(f"  {label:40s} noise {noise:>4s}: {100 * rate:4.0f} %, size error {100 * perr:5.1f} %  "

@@ -125,6 +125,12 @@ def synthesize(case_path: Path, hidden: list[tuple[str, dict[str, float]]], nois
     return obs, case
 
 
+def every_condition(case: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Every period (s) at every wave height (m) of the case, as two aligned arrays, periods outermost."""
+    return (np.repeat(np.asarray(case.periods_s), len(case.wave_heights_m)),
+            np.tile(np.asarray(case.wave_heights_m), len(case.periods_s)))
+
+
 def synthesize_with_model(model: Any, hidden: list[tuple[str, dict[str, float]]], noise: dict[str, float],
                           noise_rel: float, seed: int) -> tuple[Any, np.ndarray]:
     """Every condition of the model's case (each period at each wave height, each DOF), with phases.
@@ -140,8 +146,7 @@ def synthesize_with_model(model: Any, hidden: list[tuple[str, dict[str, float]]]
     case = model.case
     effects = tuple(get_effect(i) for i, _ in hidden)
     thetas = tuple(e.check(p) for e, (_, p) in zip(effects, hidden, strict=True))
-    per = np.repeat(np.asarray(case.periods_s), len(case.wave_heights_m))
-    hts = np.tile(np.asarray(case.wave_heights_m), len(case.periods_s))
+    per, hts = every_condition(case)
     dofs = [DOF_NAMES.index(d) for d in case.dofs]
     w = np.repeat(2 * math.pi / per, len(dofs))
     h = np.repeat(hts, len(dofs))
@@ -196,8 +201,8 @@ def simulate_case(case_path: Path, hidden: list[tuple[str, dict[str, float]]], s
     effects = tuple(get_effect(i) for i, _ in hidden)
     thetas = tuple(e.check(p) for e, (_, p) in zip(effects, hidden, strict=True))
     model = CaseModel(case, progress=False)
-    per = np.repeat(np.asarray(case.periods_s), len(case.wave_heights_m))
-    amp = 0.5 * np.tile(np.asarray(case.wave_heights_m), len(case.periods_s))
+    per, hts = every_condition(case)
+    amp = 0.5 * hts
     cond = model.at(2 * math.pi / per)
     terms = fill_terms(model, [*fixed_effects(case), *zip(effects, thetas, strict=True)], cond)
     if sim_config is not None:

@@ -154,6 +154,15 @@ def read_rao_table(path: str | Path, case: CaseConfig) -> Observations:
     return Observations(omega, height, dof, value, has_phase, sigma, units)
 
 
+HARMONICS = 3
+"""Harmonics of the wave's frequency fitted together in the time-series analysis (the first is the one kept)."""
+
+
+def _waves(t: np.ndarray, omega: float, n: int = HARMONICS) -> list[np.ndarray]:
+    """Columns cos kωt, sin kωt for k = 1 … n (least-squares design)."""
+    return [f(k * omega * t) for k in range(1, n + 1) for f in (np.cos, np.sin)]
+
+
 def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> complex:
     """Complex amplitude X of x ≈ c + Re(X e^{iωt} + X₂ e^{2iωt} + X₃ e^{3iωt}) by least squares over a cycle.
 
@@ -162,10 +171,8 @@ def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> complex:
     cycle a drift column is not orthogonal to sin ωt and lets the higher harmonics in (0.78 of a second
     harmonic's amplitude, 0.52 of a third's); :func:`detrend` takes a run's drift out first.
     """
-    cols = [np.ones_like(t)]
-    for k in range(1, max(1, min(3, (len(t) - 1) // 2 - 1)) + 1):
-        cols += [np.cos(k * omega * t), np.sin(k * omega * t)]
-    c = np.linalg.lstsq(np.stack(cols, axis=1), x, rcond=None)[0]
+    n = max(1, min(HARMONICS, (len(t) - 1) // 2 - 1))  # a cycle of few samples fits fewer
+    c = np.linalg.lstsq(np.stack([np.ones_like(t), *_waves(t, omega, n)], axis=1), x, rcond=None)[0]
     return complex(c[1] - 1j * c[2])
 
 
@@ -184,8 +191,7 @@ def _fit_drift(t: np.ndarray, x: np.ndarray, omega: float) -> tuple[np.ndarray, 
     Fitted together with the second and third harmonics.
     """
     tc = (t - t.mean()) / max(float(np.ptp(t)), 1e-300)
-    waves = [f(k * omega * t) for k in (1, 2, 3) for f in (np.cos, np.sin)]  # t sin 2ωt is not orthogonal to t
-    a = np.stack([np.ones_like(t), tc, tc**2, *waves], axis=1)
+    a = np.stack([np.ones_like(t), tc, tc**2, *_waves(t, omega)], axis=1)  # t sin 2ωt is not orthogonal to t
     c = np.linalg.lstsq(a, x, rcond=None)[0]
     return c[0] + np.multiply.outer(tc, c[1]) + np.multiply.outer(tc**2, c[2]), c[3] - 1j * c[4]
 
@@ -197,12 +203,12 @@ def detrend(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
 
 def _misfit(t: np.ndarray, x: np.ndarray, omega: float) -> float:
     """Residual of a mean and three harmonics of ω fitted to x (the higher ones would pull the estimate of ω)."""
-    a = np.stack([np.ones_like(t)] + [f(k * omega * t) for k in (1, 2, 3) for f in (np.cos, np.sin)], axis=1)
+    a = np.stack([np.ones_like(t), *_waves(t, omega)], axis=1)
     return float(np.linalg.lstsq(a, x, rcond=None)[1].sum())
 
 
 def _wave_omega(t: np.ndarray, eta: np.ndarray) -> float:
-    """The regular wave's frequency: the FFT peak, refined by least squares of one harmonic (+ mean) to η."""
+    """The regular wave's frequency: the FFT peak, refined by least squares of its harmonics (+ mean) to η."""
     from scipy.optimize import minimize_scalar
 
     dt = float(np.median(np.diff(t)))

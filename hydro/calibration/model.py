@@ -209,11 +209,7 @@ class CaseModel:
         if terms.cg_dz:
             cond = self.moved_cg(cond, terms.cg_dz)
         w = cond.omega
-        force = cond.excitation if terms.force_gain is None else cond.excitation * terms.force_gain[:, None]
-        force = force + terms.b_linear * cond.velocity  # viscous damping acts on the velocity relative to the water
-        xi = solve_motion_batch(w, self.mass + np.diag(terms.d_mass), self.stiffness + np.diag(terms.d_stiffness),
-                                cond.added_mass, cond.damping + np.diag(terms.b_linear), force,
-                                terms.b_quadratic, np.asarray(amplitude_m) * terms.amplitude_factor, cond.velocity)
+        xi = self.motion(cond, amplitude_m, terms)
         if terms.accel_gain:  # an accelerometer-aided tilt reads a/g: roll + a_y/g, pitch − a_x/g (z up)
             h = terms.sensor_height  # at height h the sensor moves by (ξx + hθ, ξy − hφ)
             ax = -(w**2) * (xi[:, 0] + h * xi[:, 4]) / self.case.water.g_m_s2
@@ -223,6 +219,19 @@ class CaseModel:
             xi[:, 4] -= terms.accel_gain * ax
         xi = xi * terms.amplitude_factor
         return xi if terms.out_gain is None else xi * terms.out_gain
+
+
+    def motion(self, cond: Conditions, amplitude_m: np.ndarray, terms: Terms) -> np.ndarray:
+        """The motion ξ (n, 6) per m of *true* wave amplitude, SI, ``cond`` already about the terms' CG.
+
+        The drag is linearised at the true amplitude; the instruments are :meth:`respond`'s.
+        """
+        force = cond.excitation if terms.force_gain is None else cond.excitation * terms.force_gain[:, None]
+        force = force + terms.b_linear * cond.velocity  # viscous damping acts on the velocity relative to the water
+        return solve_motion_batch(cond.omega, self.mass + np.diag(terms.d_mass),
+                                  self.stiffness + np.diag(terms.d_stiffness), cond.added_mass,
+                                  cond.damping + np.diag(terms.b_linear), force, terms.b_quadratic,
+                                  np.asarray(amplitude_m) * terms.amplitude_factor, cond.velocity)
 
 
 def transfer_z(dz: float) -> np.ndarray:

@@ -174,6 +174,8 @@ def markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+SAME_ERROR = 1e-3
+"""Two mean relative errors closer than this (0.1 point) are the same prediction, for the report's words."""
 TD_COLUMNS = ("case", "sim_default", "sim_calibrated", "sim_calibrated_experiment", "named")
 TD_HEADS = ("case as it stood", "simulator as shipped", "simulator after (sim_config.yaml)",
             "simulator after + experiment", "named effects")
@@ -192,7 +194,7 @@ def time_domain_markdown(td: dict[str, Any]) -> list[str]:
               + " |",
               "| largest time/frequency-domain difference | "
               + " | ".join(f"{100 * td[f'max_td_fd_difference_{k}']:.2g} %" for k in TD_COLUMNS) + " |", ""]
-    if abs(err["td_sim_default"] - err["td_sim_calibrated"]) < 1e-3:
+    if abs(err["td_sim_default"] - err["td_sim_calibrated"]) < SAME_ERROR:
         lines += ["- The simulator as shipped already carries this calibration's damping (or one that predicts the "
                   "same): its columns agree.", ""]
     bad = {k: v for k, v in td["unsettled"].items() if v}

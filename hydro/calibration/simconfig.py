@@ -25,12 +25,13 @@ CARRIED = {"roll_linear_damping", "pitch_linear_damping", "roll_quadratic_dampin
 """Effects the simulator takes."""
 _MASS = "a mass property of the vehicle: its hydrodynamic database's (auh: in configs/hydro/)"
 _MEASURE = "the measurement's, not the vehicle's"
+_FLUME = "the flume's, not the sea's"
 NOT_CARRIED = {"roll_inertia": _MASS, "pitch_inertia": _MASS, "heave_inertia": _MASS, "restoring_bg": _MASS,
                "mass_buoyancy": _MASS, "free_flooding_volume": _MASS, "wave_height_error": _MEASURE,
                "attitude_sensor_lag": _MEASURE, "attitude_sensor_bias": _MEASURE,
-               "attitude_accel_contamination": _MEASURE, "flume_side_wall": "the flume's, not the sea's"}
+               "attitude_accel_contamination": _MEASURE, "flume_side_wall": _FLUME}
 """Why an effect is not carried, by id."""
-EXPERIMENT = {k for k, why in NOT_CARRIED.items() if why == _MEASURE or k == "flume_side_wall"}
+EXPERIMENT = {k for k, why in NOT_CARRIED.items() if why in (_MEASURE, _FLUME)}
 """Effects of the experiment (its instruments, its flume), not of the vehicle: they belong with the measured data."""
 
 
@@ -65,21 +66,20 @@ def calibrated_sim_config(result: dict[str, Any], base: Path = DEFAULT_SIM_CONFI
         damping["roll_pitch_damping_ratio"] = 0.0
         damping.pop("roll_pitch_damping_ratio_interval", None)
         lines.append("damping.roll_pitch_damping_ratio: 0 (the data were explained by quadratic damping alone)")
-    if ratios and not quad:
-        q = list(damping.get("quadratic", [0.0] * 6))
+    q = list(damping.get("quadratic", [0.0] * 6))
+    if quad:
+        roll = float(quad.get("roll_quadratic_damping", quad.get("pitch_quadratic_damping", 0.0)))
+        pitch = float(quad.get("pitch_quadratic_damping", roll))
+        lines.append(f"damping.quadratic[3:5]: {roll:.4g}, {pitch:.4g} N m s^2/rad^2 from "
+                     + ", ".join(sorted(quad)))
+    elif ratios:
+        roll = pitch = 0.0
         if q[3] or q[4]:
             lines.append(f"damping.quadratic[3:5]: 0, 0 (was {q[3]:g}, {q[4]:g}: the data were explained by linear "
                          "damping alone)")
-        q[3] = q[4] = 0.0
-        damping["quadratic"] = q
-    if quad:
-        q = list(damping.get("quadratic", [0.0] * 6))
-        roll = float(quad.get("roll_quadratic_damping", quad.get("pitch_quadratic_damping", 0.0)))
-        pitch = float(quad.get("pitch_quadratic_damping", roll))
+    if quad or ratios:
         q[3], q[4] = roll, pitch
         damping["quadratic"] = q
-        lines.append(f"damping.quadratic[3:5]: {roll:.4g}, {pitch:.4g} N m s^2/rad^2 from "
-                     + ", ".join(sorted(quad)))
     for e in result.get("effects", []):
         if e["id"] not in CARRIED:
             why = NOT_CARRIED.get(e["id"], "not a simulation parameter")

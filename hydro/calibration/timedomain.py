@@ -56,6 +56,13 @@ the linear system with the drag equivalently linearised: windows alone can be fo
 period fits a whole number of times into one."""
 MAX_SETTLE_S = 1500.0
 """Longest a run is left to settle, in s; one that has not by then is reported as not settled."""
+SETTLE_FLOOR = 1e-9
+"""...and DOFs whose first harmonic is below this fraction of the largest are held to it absolutely (a DOF the wave
+leaves at rest has only round-off to settle)."""
+ACTIVE_DOF = 1e-6
+"""A DOF moves with the wave when its motion exceeds this fraction of the largest (the decay times' modes)."""
+MODE_SHARE = 1e-3
+"""A free mode counts when this fraction of its displacement lies in DOFs that move with the wave."""
 
 
 class FlumeRun(NamedTuple):
@@ -70,7 +77,8 @@ class FlumeRun(NamedTuple):
     omega: float
     """The wave's frequency, rad/s."""
     settled: bool
-    """Whether two successive windows agreed to :data:`SETTLE_TOL` within :data:`MAX_SETTLE_S`."""
+    """Whether the run ran its decay times and two successive windows agreed to :data:`SETTLE_TOL`, both within
+    :data:`MAX_SETTLE_S`."""
     settle_s: float
     """When the recorded part begins, s."""
 
@@ -78,10 +86,10 @@ class FlumeRun(NamedTuple):
 @njit(cache=True)
 def _rhs(x: np.ndarray, v: np.ndarray, t: float, m_inv: np.ndarray, b: np.ndarray, b_lin: np.ndarray,
          b_q: np.ndarray, k: np.ndarray, f_re: np.ndarray, f_im: np.ndarray, u_re: np.ndarray, u_im: np.ndarray,
-         omega: float, ramp_s: float, acc: np.ndarray) -> None:
+         omega: float, ramp_s: float, acc: np.ndarray, f: np.ndarray) -> None:
+    """The accelerations ``acc`` (6,) at (x, v, t); ``f`` (6,) is work space (the loads)."""
     r = 0.5 * (1.0 - math.cos(math.pi * t / ramp_s)) if t < ramp_s else 1.0
     c, s = math.cos(omega * t), math.sin(omega * t)
-    f = np.empty(6)
     for i in range(6):
         rel = v[i] - r * (u_re[i] * c - u_im[i] * s)
         f[i] = r * (f_re[i] * c - f_im[i] * s) - b_lin[i] * rel - b_q[i] * abs(rel) * rel
@@ -101,30 +109,30 @@ def _advance(x: np.ndarray, v: np.ndarray, t0: float, dt: float, n_samples: int,
              out_a: np.ndarray) -> None:
     """RK4 from (x, v) at t0 over n_samples × every steps (x, v updated in place), the state after each sample."""
     k1, k2, k3, k4 = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
-    xa, va, v2, v3 = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+    xa, va, v2, v3, f = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     t = t0
     for n in range(n_samples):
         for _ in range(every):
-            _rhs(x, v, t, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k1)
+            _rhs(x, v, t, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k1, f)
             for i in range(6):
                 xa[i] = x[i] + 0.5 * dt * v[i]
                 va[i] = v[i] + 0.5 * dt * k1[i]
-            _rhs(xa, va, t + 0.5 * dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k2)
+            _rhs(xa, va, t + 0.5 * dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k2, f)
             v2[:] = va
             for i in range(6):
                 xa[i] = x[i] + 0.5 * dt * v2[i]
                 va[i] = v[i] + 0.5 * dt * k2[i]
-            _rhs(xa, va, t + 0.5 * dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k3)
+            _rhs(xa, va, t + 0.5 * dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k3, f)
             v3[:] = va
             for i in range(6):
                 xa[i] = x[i] + dt * v3[i]
                 va[i] = v[i] + dt * k3[i]
-            _rhs(xa, va, t + dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k4)
+            _rhs(xa, va, t + dt, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k4, f)
             for i in range(6):
                 x[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + va[i])
                 v[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             t += dt
-        _rhs(x, v, t, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k1)
+        _rhs(x, v, t, m_inv, b, b_lin, b_q, k, f_re, f_im, u_re, u_im, omega, ramp_s, k1, f)
         for i in range(6):
             out_x[n, i] = x[i]
             out_v[n, i] = v[i]
@@ -146,7 +154,7 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
     g = model.case.water.g_m_s2
     mass = model.mass + np.diag(terms.d_mass)
     k = model.stiffness + np.diag(terms.d_stiffness)
-    tau = _decay_times(cond, amplitude_m, terms, mass, k)
+    tau = _decay_times(model, cond, amplitude_m, terms, mass, k)
     runs = []
     for i, w in enumerate(np.asarray(cond.omega, dtype=float)):
         a_t = float(amplitude_m[i]) * terms.amplitude_factor
@@ -172,7 +180,7 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
             now = harmonics(times, bufs[0], w)
             if prev is not None and t >= t_min:
                 size = np.abs(now)
-                if np.all(np.abs(now - prev) <= SETTLE_TOL * size + 1e-9 * size.max()):
+                if np.all(np.abs(now - prev) <= SETTLE_TOL * size + SETTLE_FLOOR * size.max()):
                     settled = True
                     break
             prev = now
@@ -186,21 +194,16 @@ def simulate_runs(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, t
     return runs
 
 
-def _decay_times(cond: Conditions, amplitude_m: np.ndarray, terms: Terms, mass: np.ndarray, k: np.ndarray
-                 ) -> np.ndarray:
+def _decay_times(model: CaseModel, cond: Conditions, amplitude_m: np.ndarray, terms: Terms, mass: np.ndarray,
+                 k: np.ndarray) -> np.ndarray:
     """Decay time 1/σ (s, (n,)) of the slowest free oscillation at each condition (inf: one that does not decay).
 
     From the eigenvalues of the linear system at the wave's frequency, the drag taken at its equivalent
     linearisation on the frequency domain's motion; non-oscillatory modes (a free DOF's drift) are left out, since
     the harmonic analysis fits a drift, and so are modes of DOFs the wave leaves at rest (pitch in beam waves).
     """
-    from hydro.motion import solve_motion_batch
-
-    force = cond.excitation if terms.force_gain is None else cond.excitation * terms.force_gain[:, None]
-    force = force + terms.b_linear * cond.velocity
+    xi = model.motion(cond, amplitude_m, terms)
     amp = np.asarray(amplitude_m, dtype=float) * terms.amplitude_factor
-    xi = solve_motion_batch(cond.omega, mass, k, cond.added_mass, cond.damping + np.diag(terms.b_linear), force,
-                            terms.b_quadratic, amp, cond.velocity)
     rel = np.abs(cond.velocity - 1j * cond.omega[:, None] * xi) * amp[:, None]
     out = np.empty(len(cond.omega))
     for i in range(len(cond.omega)):
@@ -208,9 +211,9 @@ def _decay_times(cond: Conditions, amplitude_m: np.ndarray, terms: Terms, mass: 
         m_inv = np.linalg.inv(mass + cond.added_mass[i])
         a = np.block([[np.zeros((6, 6)), np.eye(6)], [-m_inv @ k, -m_inv @ b]])
         lam, vec = np.linalg.eig(a)
-        active = np.abs(xi[i]) > 1e-6 * np.abs(xi[i]).max()  # a mode in DOFs the wave does not move stays at rest
+        active = np.abs(xi[i]) > ACTIVE_DOF * np.abs(xi[i]).max()  # a mode the wave does not move stays at rest
         share = np.linalg.norm(vec[:6][active], axis=0) / np.maximum(np.linalg.norm(vec[:6], axis=0), 1e-300)
-        osc = lam[(np.abs(lam.imag) > 1e-6) & (share > 1e-3)]
+        osc = lam[(np.abs(lam.imag) > 1e-6) & (share > MODE_SHARE)]  # oscillatory: Im λ above round-off, 1/s
         sigma = float(np.min(-osc.real)) if osc.size else math.inf
         out[i] = 1.0 / sigma if sigma > 0.0 else math.inf
     return out
