@@ -29,7 +29,7 @@ database: setup
 	$(VENV)/bin/auh hydro build --config configs/hydro/default.yaml --out data/hydro/default.nc
 
 lint: setup
-	$(VENV)/bin/ruff check hydro auh_gym agents tests bench
+	$(VENV)/bin/ruff check auh_runner hydro auh_gym agents tests bench
 	$(VENV)/bin/mypy
 
 test: setup lint

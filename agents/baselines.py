@@ -17,7 +17,10 @@ from typing import Any
 import numpy as np
 
 from agents.navigation import O_RATES, NavConfig, NavigationFilter
+from auh_gym.config import resolve
+from hydro.bem.database import HydroDatabase
 from hydro.constants import LLOYD_EQUIVALENT
+from hydro.sim.config import load_sim_config
 
 N_WRENCH = 5
 
@@ -205,10 +208,6 @@ def station_axes(db_path: str | None = None, station_m: tuple[float, float, floa
     damping: the config's linear damping plus its quadratic drag linearised at ``drag_speed_m_s``; lag:
     the thrusters' time constant.
     """
-    from auh_gym.config import resolve
-    from hydro.database import HydroDatabase
-    from hydro.sim.config import load_sim_config
-
     sim = load_sim_config(resolve(sim_config))
     db = HydroDatabase(resolve(db_path or sim.database))
     co = db.coefficients(np.asarray(station_m, dtype=float), float(db.omegas[0]), 0.0)

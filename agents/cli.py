@@ -11,7 +11,7 @@ from hydro.atomic import atomic_text
 
 def build_parser() -> argparse.ArgumentParser:
     """The root parser with all subcommands."""
-    from hydro import cli as hydro_cli
+    from hydro.apps import cli as hydro_cli
 
     root = argparse.ArgumentParser(prog="auh", description="AUH recovery toolkit")
     sub = root.add_subparsers(dest="cmd", required=True)
@@ -108,7 +108,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     from agents.evaluate import load_scenarios
     from agents.sweep import parse_grid, plan_trials, sweep
-    from hydro.distributed import check_backend
+    from auh_runner.distributed import check_backend
 
     check_backend(args.backend)
     trials = plan_trials(args.algo, args.seeds, parse_grid(args.grid), env_id=args.env_id, config=args.config,
@@ -142,7 +142,7 @@ def _leaderboard(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from hydro.report import write_report
+    from hydro.apps.report import write_report
 
     path = write_report(args.db, args.out)
     print(f"wrote {path}")
@@ -151,7 +151,7 @@ def _report(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``auh``; user errors (bad values, missing files) print one line and exit with status 2."""
-    from hydro.distributed import BackendUnavailableError, TaskFailedError
+    from auh_runner.distributed import BackendUnavailableError, TaskFailedError
 
     args = build_parser().parse_args(argv)
     try:

@@ -39,8 +39,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+import auh_gym  # noqa: F401
 from auh_gym.config import resolve
 from auh_gym.core import N_BASE_OBS
+from auh_runner.distributed import check_backend, map_unordered
 from hydro.atomic import atomic_write
 
 METRICS = ("success_rate", "time_to_station_s", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg",
@@ -121,8 +123,6 @@ def run_episodes(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
         ``per_episode`` (list of records) and ``track`` (the first episode's trajectory points).
     """
     import gymnasium as gym
-
-    import auh_gym  # noqa: F401
 
     over = {**scenario.overrides, "privileged": True}
     vec = gym.make_vec(env_id, num_envs=episodes, overrides=over)
@@ -268,15 +268,13 @@ def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: Sce
         ``local``: here, one unit after another (each vector env uses both cores); ``ray``: one Ray task per
         unit. The document is the same (but for ``wall_time_s``) for the same seeds.
     address : str, optional
-        The Ray cluster (see :func:`hydro.distributed.ray_session`).
+        The Ray cluster (see :func:`auh_runner.distributed.ray_session`).
     chunk_episodes : int, optional
         Split each scenario's episodes into units of this many (default: one unit per scenario).
     max_retries : int
         Retries of a failed unit.
     """
     import functools
-
-    from hydro.distributed import check_backend, map_unordered
 
     check_backend(backend)
     n = episodes if episodes is not None else scenarios.episodes

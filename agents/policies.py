@@ -6,6 +6,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
+from agents.train import ALGOS, algo_class
+
 BASELINES = ("pid", "lqr", "random")
 
 
@@ -47,8 +50,6 @@ class PolicyMaker:
 
     def __call__(self, env: Any) -> Any:
         """The policy for ``env``."""
-        from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
-
         if self.spec == "pid":
             return PIDPolicy(EnvFacts.of(env))
         if self.spec == "random":
@@ -105,8 +106,6 @@ class TrainedPolicy:
 
     def __init__(self, path: str | Path, algo: str | None = None) -> None:
         import pickle
-
-        from agents.train import ALGOS, algo_class
 
         p = Path(path)
         if p.is_dir():

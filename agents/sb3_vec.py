@@ -18,6 +18,10 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
+import auh_gym  # noqa: F401
+from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy
+from auh_gym.core import N_BASE_OBS
+
 
 class AUHSB3VecEnv(VecEnv):
     """``n_envs`` AUH envs (``gymnasium.make_vec(env_id, ...)``) as one SB3 VecEnv."""
@@ -25,8 +29,6 @@ class AUHSB3VecEnv(VecEnv):
     def __init__(self, env_id: str, n_envs: int, env_kwargs: dict[str, Any] | None = None,
                  residual: dict[str, Any] | None = None) -> None:
         import gymnasium as gym
-
-        import auh_gym  # noqa: F401
 
         self.env_id = env_id
         self.vec = gym.make_vec(env_id, num_envs=n_envs, **(env_kwargs or {}))
@@ -122,8 +124,6 @@ class Residual:
 
     def combine(self, obs: np.ndarray, correction: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
         """clip(base(obs) + scale · correction, −1, 1), batched."""
-        from auh_gym.core import N_BASE_OBS
-
         n_pol = N_BASE_OBS + correction.shape[1]
         base, _ = self.base.predict(np.asarray(obs)[:, :n_pol], episode_start=episode_start)
         return np.clip(np.asarray(base, dtype=np.float64) + self.scale * correction, -1.0, 1.0)
@@ -131,8 +131,6 @@ class Residual:
 
 def make_residual(spec: dict[str, Any], env: Any) -> Residual:
     """A :class:`Residual` from ``{"base": "lqr" | "pid", "scale": s}`` for the (vector) env ``env``."""
-    from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy
-
     if not isinstance(spec, dict) or set(spec) - {"base", "scale"}:
         raise ValueError(f"residual = {spec!r}; allowed: a mapping with 'base' (lqr, pid) and 'scale'")
     bases = {"lqr": LQRPolicy, "pid": PIDPolicy}

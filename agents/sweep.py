@@ -2,7 +2,7 @@
 
 A trial is one ``auh train`` run with the grid point's hyperparameters applied over the config's, followed by
 one ``auh evaluate`` of its policy on the sweep's scenario set (the same scenarios and seeds for every trial).
-Trials run on the local machine or as Ray tasks (:mod:`hydro.distributed`); each trains in a temporary folder
+Trials run on the local machine or as Ray tasks (:mod:`auh_runner.distributed`); each trains in a temporary folder
 on its worker and sends its run folder back (model, statistics, curves, evaluation; not the TensorBoard logs
 or checkpoints), which this process writes into the sweep folder — so a cluster needs no shared disk.
 
@@ -36,7 +36,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from agents.evaluate import METRICS, ScenarioSet, write_json
+from agents.evaluate import METRICS, ScenarioSet, evaluate, write_json
+from agents.leaderboard import markdown, plots
+from agents.policies import policy_factory
+from agents.train import TrainArgs, apply_overrides, load_hyperparams, train
+from auh_runner.distributed import check_backend, map_unordered
+from hydro.atomic import atomic_text
 
 SKIP_DIRS = ("tb", "checkpoints")
 """Run-folder parts a trial does not send back (large, and not needed to compare or use the policy)."""
@@ -118,8 +123,6 @@ def plan_trials(algo: str, seeds: Sequence[int], grid: dict[str, list[Any]], env
                 config: str | None = None, timesteps: int | None = None, n_envs: int | None = None,
                 eval_every: int = 50_000, eval_episodes: int = 16, torch_threads: int = 1) -> list[Trial]:
     """Every grid point × seed; the hyperparameters of each are checked here, before anything runs."""
-    from agents.train import apply_overrides, load_hyperparams
-
     if not seeds:
         raise ValueError("seeds = []; allowed: one or more integers")
     if len(set(seeds)) != len(seeds):
@@ -146,10 +149,6 @@ def _pack(folder: Path) -> dict[str, bytes]:
 
 def run_trial(item: tuple[Trial, ScenarioSet, int | None]) -> dict[str, Any]:
     """Train and evaluate one trial in a temporary folder (a worker's job); return its files and results."""
-    from agents.evaluate import evaluate
-    from agents.policies import policy_factory
-    from agents.train import TrainArgs, train
-
     trial, scenarios, episodes = item
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="auh-trial-") as tmp:
@@ -208,14 +207,12 @@ def sweep(trials: Sequence[Trial], scenarios: ScenarioSet, out: str | Path, epis
     jobs : int
         Local processes.
     address : str, optional
-        The Ray cluster (see :func:`hydro.distributed.ray_session`).
+        The Ray cluster (see :func:`auh_runner.distributed.ray_session`).
     max_retries : int
         Retries of a failed trial.
     progress : bool
         Show a progress bar.
     """
-    from hydro.distributed import check_backend, map_unordered
-
     check_backend(backend)
     other = sorted({t.env_id for t in trials} - {scenarios.env_id})
     if other:
@@ -246,9 +243,6 @@ def sweep(trials: Sequence[Trial], scenarios: ScenarioSet, out: str | Path, epis
 def write_sweep(trials: Sequence[Trial], out: Path, backend: str = "local", wall_time_s: float = 0.0
                 ) -> dict[str, Any]:
     """``sweep.json``, ``sweep.csv``, ``sweep.md`` and the plots, from the finished trials in ``out``."""
-    from agents.leaderboard import markdown, plots
-    from hydro.atomic import atomic_text
-
     docs, rows = [], []
     keys = list(dict(trials[0].params)) if trials else []
     for t in trials:

@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.evaluate import git_revision
+from auh_gym.config import resolve
 from hydro.atomic import atomic_path, atomic_text
 
 ALGOS = ("ppo", "sac", "td3")
@@ -82,8 +84,6 @@ def apply_overrides(algo: str, hp: dict[str, Any], overrides: dict[str, Any]) ->
 
 def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
     """The hyperparameters of ``env_id`` in ``path`` (default ``configs/agents/<algo>.yml``), checked."""
-    from auh_gym.config import resolve
-
     p = resolve(path or f"configs/agents/{algo}.yml")
     if not p.is_file():
         raise FileNotFoundError(f"hyperparameter file {p} not found")
@@ -128,8 +128,6 @@ def _versions() -> dict[str, Any]:
     import numba
     import stable_baselines3
     import torch
-
-    from agents.evaluate import git_revision
 
     return {"python": platform.python_version(), "numpy": np.__version__, "torch": torch.__version__,
             "stable_baselines3": stable_baselines3.__version__, "gymnasium": gymnasium.__version__,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from auh_gym.config import AreaConfig
-from hydro.database import HydroDatabase
+from hydro.bem.database import HydroDatabase
 
 FAR_STRIDE = 2
 """Every FAR_STRIDE-th far-grid node is a table node: the far field's envelopes (their outgoing phase divided out)

@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from hydro.config import check_range
+from hydro.validation import check_range
 
 ROOT = Path(__file__).resolve().parents[1]
 """The project root (configs and the shipped database are found relative to it)."""

@@ -50,20 +50,20 @@ from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exporte
     step_parallel,
     step_serial,
 )
+from hydro.bem.database import HydroDatabase
 from hydro.constants import wavenumber
-from hydro.database import HydroDatabase
-from hydro.rao import ship_rao
-from hydro.seastate import SeaState
+from hydro.freq.rao import ship_rao
+from hydro.sea.spectra import spectrum
+from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as SK
 from hydro.sim import model as SM
 from hydro.sim.config import load_sim_config
 from hydro.sim.table import default_cache_dir
-from hydro.waves import spectrum
+from hydro.validation import check_range
 
 OPTION_KEYS = ("hs_m", "tp_s", "heading_deg", "current_speed_m_s", "current_direction_deg", "start_m", "yaw_deg",
                "sensor_quality", "mass_scale", "inertia_scale", "damping_scale", "roll_pitch_damping_ratio")
 """Keys ``reset(options=...)`` accepts: each fixes that part of the scenario for the episode."""
-
 
 
 class Scenario(NamedTuple):
@@ -270,7 +270,6 @@ class Engine:
         return a + math.sqrt(q * (b - a) * (m - a)) if q < cut else b - math.sqrt((1.0 - q) * (b - a) * (b - m))
 
     def _check(self, sc: Scenario) -> None:
-        from hydro.config import check_range
 
         c = self.cfg
         check_range("hs_m", sc.hs_m, 0.0, 5.0)

@@ -122,8 +122,6 @@ def _commands(e, b, a, cmd):
     cmd[9] = rate * p[P_RATE]
 
 
-
-
 POST_WORK = 51
 """Length of :func:`_post`'s work array."""
 

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from auh_gym.core import OUTCOMES
 from hydro.sim.kinematics import euler_angles
 
 if TYPE_CHECKING:
@@ -78,7 +79,6 @@ class Renderer:
         top.set_ylabel("y (m)")
         top.legend(loc="lower right", fontsize=7)
         code = int(eng.codes[b])
-        from auh_gym.core import OUTCOMES
 
         top.set_title(f"t = {t:5.1f} s   distance {e.track[b, 0]:5.2f} m   hold {e.track[b, 1]:4.1f} s   "
                       f"{OUTCOMES[code]}", fontsize=9)

@@ -90,7 +90,7 @@ DISC_CASE = ROOT / "configs" / "calibration" / "flume_synthetic_disc.yaml"
 
 def _disc_models(dv: float) -> tuple[object, object]:
     """The disc model, and the truth: a BEM solve of the disc with ``dv`` m³ more water inside, the hull in place."""
-    from hydro.bodies import AUH
+    from hydro.bem.bodies import AUH
     from hydro.calibration.case import load_case
     from hydro.calibration.model import CaseModel
 

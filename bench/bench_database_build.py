@@ -29,7 +29,7 @@ def yardstick(cfg) -> float:  # type: ignore[no-untyped-def]
     (between machines, and on one machine over an hour); the build's wall time over this figure is comparable
     across them.
     """
-    from hydro import bem
+    from hydro.bem import solve as bem
 
     ng = cfg.near_grid
     task = bem.Task("near", (len(ng.x_m) // 2, len(ng.y_m) // 2, 0))
@@ -57,15 +57,15 @@ def main() -> None:
     if args.cache is not None and args.cache.exists() and any(args.cache.iterdir()):
         raise ValueError(f"--cache {args.cache} is not empty; a full build needs an empty cache")
 
-    from hydro.config import load_hydro_config
-    from hydro.database import HydroDatabase
-    from hydro.rao import auh_rao, ship_rao
+    from hydro.bem.config import load_hydro_config
+    from hydro.bem.database import HydroDatabase
+    from hydro.freq.rao import auh_rao, ship_rao
 
     cfg = load_hydro_config(args.config)
     with tempfile.TemporaryDirectory() as tmp:
         if args.db is None:
-            from hydro import bem
-            from hydro.build import build_database
+            from hydro.bem import solve as bem
+            from hydro.bem.build import build_database
 
             yard = yardstick(cfg)
             print(f"yardstick (this machine, now): one multibody piece solves in {yard:.3f} s"

@@ -48,13 +48,13 @@ def main() -> None:
     args = ap.parse_args()
 
     import ray
+    from tests.hydro.test_build_distributed import micro_config
 
     from agents.evaluate import evaluate, load_scenarios
     from agents.policies import policy_factory
     from agents.sweep import plan_trials, sweep
-    from hydro.build import build_database
-    from hydro.distributed import map_unordered
-    from tests.hydro.test_build_distributed import micro_config
+    from auh_runner.distributed import map_unordered
+    from hydro.bem.build import build_database
 
     rows: list[tuple[str, float, float, float, str]] = []
     with tempfile.TemporaryDirectory() as tmp_s:

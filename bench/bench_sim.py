@@ -42,8 +42,8 @@ def main() -> None:
     if args.components < 1:
         raise SystemExit(f"--components = {args.components}; allowed: a positive integer")
 
-    from hydro.database import HydroDatabase
-    from hydro.seastate import synthesise
+    from hydro.bem.database import HydroDatabase
+    from hydro.sea.synthesis import synthesise
     from hydro.sim import kernel as K
     from hydro.sim import model as SM
     from hydro.sim.config import SimConfig, TableConfig
@@ -111,7 +111,7 @@ def pendulum(steps: int = 5000) -> float:
 
 def profile(db, cfg, cores: int) -> None:  # type: ignore[no-untyped-def]
     """Per simulation-step and core: 24 and 200 components, refreshed every 1 cm and every step."""
-    from hydro.seastate import synthesise
+    from hydro.sea.synthesis import synthesise
     from hydro.sim import kernel as K
     from hydro.sim import model as SM
 

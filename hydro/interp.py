@@ -76,7 +76,6 @@ def hermite_weights(axis: np.ndarray, value: float) -> tuple[np.ndarray, np.ndar
     return idx, weights
 
 
-
 def bicubic(values: np.ndarray, cx: tuple[np.ndarray, np.ndarray], cy: tuple[np.ndarray, np.ndarray]
              ) -> np.ndarray:
     """Cubic interpolation of the two leading axes of ``values`` (separable Catmull–Rom)."""

@@ -11,7 +11,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("CAPYTAINE_CACHE_DIR", str(ROOT / ".cache" / "capytaine"))
 
-from hydro.config import (  # noqa: E402
+from hydro.bem.config import (  # noqa: E402
     AUHConfig,
     BlendConfig,
     FarGridConfig,
@@ -46,7 +46,7 @@ def tiny_cfg() -> HydroConfig:
 
 @pytest.fixture(scope="session")
 def tiny_db_path(tmp_path_factory: pytest.TempPathFactory, tiny_cfg: HydroConfig) -> Path:
-    from hydro.build import build_database
+    from hydro.bem.build import build_database
 
     out = tmp_path_factory.mktemp("db") / "tiny.nc"
     cache = ROOT / ".cache" / "hydro-tests"
@@ -56,14 +56,14 @@ def tiny_db_path(tmp_path_factory: pytest.TempPathFactory, tiny_cfg: HydroConfig
 
 @pytest.fixture(scope="session")
 def tiny_db(tiny_db_path: Path):  # type: ignore[no-untyped-def]
-    from hydro.database import HydroDatabase
+    from hydro.bem.database import HydroDatabase
 
     return HydroDatabase(tiny_db_path)
 
 
 @pytest.fixture(scope="session")
 def default_db():  # type: ignore[no-untyped-def]
-    from hydro.database import HydroDatabase
+    from hydro.bem.database import HydroDatabase
 
     path = ROOT / "data" / "hydro" / "default.nc"
     if not path.exists():

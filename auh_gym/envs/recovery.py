@@ -118,6 +118,7 @@ from gymnasium.vector.utils import batch_space
 
 from auh_gym import core, rewards
 from auh_gym.config import EnvConfig, load_env_config
+from auh_gym.render import Renderer
 
 DEFAULT_CONFIG = "configs/env/recovery.yaml"
 
@@ -214,7 +215,6 @@ class AUHRecoveryEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        from auh_gym.render import Renderer
 
         if self._renderer is None:
             self._renderer = Renderer(self.engine, human=self.render_mode == "human")
@@ -308,7 +308,6 @@ class AUHRecoveryVectorEnv(VectorEnv):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
-        from auh_gym.render import Renderer
 
         if self._renderer is None:
             self._renderer = Renderer(self.engine, human=False)

@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig, check_range, from_mapping
+from hydro.bem.channel import check_off_mode, cross_mode
+from hydro.bem.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig
 from hydro.constants import DOF_NAMES, wavenumber
+from hydro.validation import check_range, from_mapping
 
 ROOT = Path(__file__).resolve().parents[2]
 """The project root (shipped data paths in cases are relative to it or to the working directory)."""
@@ -35,10 +37,10 @@ class FlumeConfig:
     wall_mode: int = 1
     """Cross-flume mode n (k = nπ/width) that the side-wall effect couples to (1: first, antisymmetric)."""
     walls_in_bem: bool = False
-    """Whether the case's BEM has the side walls x = ±width/2 in it (by images, :mod:`hydro.channel`): their
+    """Whether the case's BEM has the side walls x = ±width/2 in it (by images, :mod:`hydro.bem.channel`): their
     increment, solved in the source formulation, is added to the open-water coefficients."""
     images_exact: int = 2
-    """Images per side solved with Capytaine's full Green function (:func:`hydro.channel.image_tiers`)."""
+    """Images per side solved with Capytaine's full Green function (:func:`hydro.bem.channel.image_tiers`)."""
     images_point: int = 8
     """Last image per side taken as point sources of the propagating mode; the rest in its far form."""
 
@@ -237,13 +239,12 @@ class CaseConfig:
         """Frequencies the BEM solves (rad/s): the configured grid and the case's periods, sorted.
 
         With the walls in the BEM, grid frequencies at a cross-flume mode (k W within
-        :data:`hydro.channel.MODE_GUARD` of a multiple of π, where potential flow in a channel has no finite
+        :data:`hydro.bem.channel.MODE_GUARD` of a multiple of π, where potential flow in a channel has no finite
         answer) are left out; a period of the case there is refused.
         """
         own = 2.0 * math.pi / np.asarray(self.periods_s)
         grid = np.asarray(self.bem.frequencies.omegas, dtype=float)
         if self.flume is not None and self.flume.walls_in_bem:
-            from hydro.channel import check_off_mode, cross_mode
 
             width = self.flume.width_m
             grid = grid[[not cross_mode(wave_number(self, float(w)), width) for w in grid]]

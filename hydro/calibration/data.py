@@ -322,6 +322,7 @@ def write_rao_table(obs: Observations, path: str | Path, header: str = "") -> Pa
                        "dof": [DOF_NAMES[i] for i in obs.dof], "rao": obs.amplitude / f, "unit": list(obs.unit),
                        "phase_deg": np.where(obs.has_phase, np.degrees(np.angle(obs.value)), np.nan),
                        "sigma": obs.sigma / f})
+
     def write(fh: IO[Any]) -> None:
         if header:
             fh.write("".join(f"# {line}\n" for line in header.splitlines()))

@@ -4,7 +4,7 @@ At each tested (ω, wave height), in our e^{+iωt} convention and SI units, abou
 
     [−ω²(M + A(ω) + ΔM) + iω(B(ω) + B_lin + B_eq) + K + ΔK] ξ = g_F(ω) X(ω),
 
-B_eq the equivalent linearisation of quadratic damping at the true wave amplitude (:func:`hydro.motion.
+B_eq the equivalent linearisation of quadratic damping at the true wave amplitude (:func:`hydro.bem.motion.
 solve_motion_batch`), A, B, X the case's own BEM solve (the AUH alone in the case's water). What the
 instruments report is then ξ_meas = g_out(ω) (ξ + contamination) per m of *stated* wave amplitude. The
 effects (:mod:`hydro.calibration.effects`) only fill in the :class:`Terms`; this module owns the equations.
@@ -23,10 +23,11 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from hydro.bodies import AUH
+from hydro.bem.bodies import AUH
+from hydro.bem.dbfile import write_database
+from hydro.bem.farfield import plane_wave_kinematics
+from hydro.bem.motion import solve_motion_batch, viscous_damping
 from hydro.calibration.case import CaseConfig, resolve_path, wave_number
-from hydro.farfield import plane_wave_kinematics
-from hydro.motion import solve_motion_batch, viscous_damping
 from hydro.sim.table import default_cache_dir
 
 LOG = logging.getLogger(__name__)
@@ -86,8 +87,7 @@ def load_coefficients(case: CaseConfig, progress: bool = True, rebuild: bool = F
         if ds.attrs.get("bem_sha256") == case.bem_sha256() and int(ds.attrs.get("schema", -1)) == COEFFICIENT_SCHEMA:
             return ds
         LOG.warning("%s was solved for another case set-up; solving again", path)
-    from hydro import bem_flume  # Capytaine lives under hydro.bem only
-    from hydro.dbfile import write_database
+    from hydro.bem import flume as bem_flume  # Capytaine lives under hydro.bem.solve only
 
     omegas = case.bem_omegas()
     heading = np.array([case.heading])
@@ -105,8 +105,8 @@ def load_coefficients(case: CaseConfig, progress: bool = True, rebuild: bool = F
 
 
 def coefficient_dataset(case: CaseConfig, omegas: np.ndarray, d: dict[str, np.ndarray]) -> xr.Dataset:
-    """The case's coefficient file's contents from a solve's arrays (:func:`hydro.bem_flume.solve_auh_alone`'s)."""
-    from hydro import bem  # Capytaine lives there only
+    """The case's coefficient file's contents from a solve's arrays (:func:`hydro.bem.flume.solve_auh_alone`'s)."""
+    from hydro.bem import solve as bem  # Capytaine lives there only
 
     fl = case.flume
     exc = d["froude_krylov"][:, 0] + d["diffraction"][:, 0]
@@ -219,7 +219,6 @@ class CaseModel:
             xi[:, 4] -= terms.accel_gain * ax
         xi = xi * terms.amplitude_factor
         return xi if terms.out_gain is None else xi * terms.out_gain
-
 
     def motion(self, cond: Conditions, amplitude_m: np.ndarray, terms: Terms) -> np.ndarray:
         """The motion ξ (n, 6) per m of *true* wave amplitude, SI, ``cond`` already about the terms' CG.

@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+from hydro import __version__
 from hydro.atomic import atomic_write
 from hydro.calibration.fit import Fit, Problem
+from hydro.calibration.simconfig import sim_config_text
 from hydro.constants import DOF_NAMES
 
 VERDICT_TEXT = {
@@ -253,8 +255,6 @@ def write_report(result: dict[str, Any], out: str | Path, data_files: list[str],
     before_after.png, and time_domain.png when the result holds a ``time_domain`` comparison
     (:func:`hydro.calibration.timedomain.comparison`).
     """
-    from hydro import __version__
-
     out = Path(out)
     fit, prob = result.pop("_fit"), result.pop("_prob")
     result["case"] = {"name": prob.case.name, "source": prob.case.source}
@@ -273,7 +273,6 @@ def write_report(result: dict[str, Any], out: str | Path, data_files: list[str],
               f"{result['created'][:10]}\n# from {', '.join(data_files)}; verdict {result['verdict']}.\n")
     atomic_write(out / "corrected_case.yaml", lambda fh: (fh.write(header), yaml.safe_dump(
         _clean(corrected_case(prob, fit)), fh, sort_keys=False, allow_unicode=True)))
-    from hydro.calibration.simconfig import sim_config_text
 
     text = sim_config_text(clean, prob.case.name, list(data_files), result["created"])
     atomic_write(out / "sim_config.yaml", lambda fh: fh.write(text))

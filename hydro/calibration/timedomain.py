@@ -37,6 +37,7 @@ from numba import njit
 from hydro.calibration.data import MIN_CYCLES, ROTATION_DOFS, harmonics, run_raos
 from hydro.calibration.fit import Fit, Problem
 from hydro.calibration.model import CaseModel, Conditions, Terms
+from hydro.calibration.simconfig import DEFAULT_SIM_CONFIG, EXPERIMENT, calibrated_sim_config
 from hydro.constants import DOF_NAMES, LLOYD_EQUIVALENT
 from hydro.sim.config import DampingConfig, SimConfig, load_sim_config
 
@@ -300,8 +301,6 @@ def comparison(prob: Problem, fit: Fit, result: dict[str, Any], *, cycles: int =
 
     Each of :data:`VARIANTS`, against the data and against the frequency domain with the same terms.
     """
-    from hydro.calibration.simconfig import DEFAULT_SIM_CONFIG, EXPERIMENT, calibrated_sim_config
-
     model, o = prob.model, prob.obs
     sims = {"sim_default": load_sim_config(DEFAULT_SIM_CONFIG),
             "sim_calibrated": SimConfig.from_dict(calibrated_sim_config(result)[0])}

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hydro.config import check_range, from_mapping
+from hydro.validation import check_range, from_mapping
 
 
 def _six(name: str, values: Any) -> tuple[float, ...]:

@@ -2,7 +2,7 @@
 
 What the slow layer needs from the database's second-order data is what the ship adds: the mean load on the free
 AUH beside the hull (its near model, the AUH moving on its own RAO there) minus the mean load on the free AUH alone
-at the same depth, frequency and heading (:func:`hydro.drift_model.auh_drift`). The AUH alone's own mean transport
+at the same depth, frequency and heading (:func:`hydro.freq.drift.auh_drift`). The AUH alone's own mean transport
 is the Stokes drift, which the slow layer already gets kinematically (its drag acts on the velocity relative to the
 water's slowly varying drift); its free-body mean load is a small residue of large cancelling terms (a few per cent
 of the held body's), the size of the mesh's error, and is left out rather than counted twice.
@@ -21,11 +21,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydro.bem.database import HydroDatabase
+from hydro.bem.farfield import depth_factor
 from hydro.constants import wavenumber
-from hydro.database import HydroDatabase
-from hydro.drift_model import DriftModel, auh_drift
-from hydro.farfield import depth_factor
-from hydro.rao import ExtraDamping
+from hydro.freq.drift import DriftModel, auh_drift
+from hydro.freq.rao import ExtraDamping
 
 
 class DriftTable(NamedTuple):

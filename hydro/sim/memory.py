@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from hydro.config import check_range
+from hydro.validation import check_range
 
 N_POLES = 20
 """Poles of the default fit, log-spaced over [ω_min, ω_max]."""

@@ -16,16 +16,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydro.config import check_range
-from hydro.database import HydroDatabase
+from hydro.bem.database import HydroDatabase
+from hydro.freq.rao import auh_roll_pitch_damping, ship_rao
 from hydro.interp import hermite_axis, interp_axis
-from hydro.rao import auh_roll_pitch_damping, ship_rao
-from hydro.seastate import SeaState
+from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as K
 from hydro.sim.config import SimConfig
 from hydro.sim.kinematics import body_velocity, euler_to_quaternion, quaternion_to_euler, rotation_matrix
 from hydro.sim.lookup import refresh
 from hydro.sim.table import node_table
+from hydro.validation import check_range
 
 MAX_PHASE_STEP = 0.5
 """Largest ω·sim_dt (rad) accepted: the phasor recurrences and RK4 lose accuracy beyond it."""

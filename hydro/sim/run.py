@@ -20,16 +20,16 @@ from typing import NamedTuple
 import numpy as np
 
 from hydro.atomic import atomic_path
-from hydro.config import check_range
+from hydro.bem.database import HydroDatabase
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
-from hydro.database import HydroDatabase
-from hydro.rao import ExtraDamping
-from hydro.response import ship_motion_record
-from hydro.seastate import SeaState, synthesise
+from hydro.freq.rao import ExtraDamping
+from hydro.freq.response import ship_motion_record
+from hydro.sea.synthesis import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
 from hydro.sim.config import SimConfig
+from hydro.validation import check_range
 
 CSV_COLUMNS = ("t_s", "eta_m", "surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg",
                "ship_surge_m", "ship_sway_m", "ship_heave_m", "ship_roll_deg", "ship_pitch_deg", "ship_yaw_deg")
@@ -129,7 +129,7 @@ STATUS_TEXT = {**K.STATUS_TEXT, STATUS_HULL: "touched the ship's hull", STATUS_S
 def _first_contact(db: HydroDatabase, pos_s: np.ndarray) -> tuple[int, int] | None:
     """First record (index, status) at which the AUH breaks the surface or overlaps the ship's hull.
 
-    The test is :meth:`hydro.bodies.AUH.contact`, the one behind the database's position check.
+    The test is :meth:`hydro.bem.bodies.AUH.contact`, the one behind the database's position check.
     """
     surface, hull = db.auh.contact(pos_s, db.ship)
     bad = np.nonzero(surface | hull)[0]
@@ -201,6 +201,6 @@ def steady_amplitude(t: np.ndarray, x: np.ndarray, omega: float, t_from: float) 
 
 def origin_phase_rao(db: HydroDatabase, rao: np.ndarray, pos_s: Sequence[float], omega: float, heading: float
                      ) -> np.ndarray:
-    """An :func:`hydro.rao.auh_rao` result (phase at the AUH) with its phase referred to the ship frame's origin."""
+    """An :func:`~hydro.freq.rao.auh_rao` result (phase at the AUH) with its phase referred to the ship origin."""
     k = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
     return rao * complex(incident_phase(k, heading, pos_s[0], pos_s[1]))

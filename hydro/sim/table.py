@@ -24,11 +24,11 @@ from typing import NamedTuple
 import numpy as np
 
 from hydro.atomic import atomic_write
-from hydro.coefficients import nearest_passive
-from hydro.database import HydroDatabase
-from hydro.drift_model import DriftModel
-from hydro.farfield import depth_factor, rotate_axisymmetric
-from hydro.rao import ExtraDamping
+from hydro.bem.coefficients import nearest_passive
+from hydro.bem.database import HydroDatabase
+from hydro.bem.farfield import depth_factor, rotate_axisymmetric
+from hydro.freq.drift import DriftModel
+from hydro.freq.rao import ExtraDamping
 from hydro.sim.config import SimConfig
 from hydro.sim.meandrift import DriftTable, decay_squared, drift_omegas, node_drift
 from hydro.sim.memory import OMEGA_MAX, MemoryFit, extend_band, fit_memory
@@ -399,7 +399,6 @@ def _fill_invalid(valid: np.ndarray, arrays: tuple[np.ndarray, ...]) -> None:
             arr[tuple(bad)] = arr[tuple(src)]
 
 
-
 def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
     """The wave's depth decay f(z) for wavenumbers ``k`` (the numpy form of the kernel's)."""
     return np.array([float(depth_factor(float(kk), z, depth)) for kk in k])
@@ -407,8 +406,9 @@ def depth_factor_vec(k: np.ndarray, z: float, depth: float) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------ disk cache
 LOG = logging.getLogger(__name__)
-SOURCES = ("sim/table.py", "sim/memory.py", "sim/meandrift.py", "database.py", "farfield.py", "conventions.py",
-           "rao.py", "dbfile.py", "config.py", "interp.py", "motion.py", "drift_model.py", "drift.py")
+SOURCES = ("sim/table.py", "sim/memory.py", "sim/meandrift.py", "bem/database.py", "bem/farfield.py", "conventions.py",
+           "freq/rao.py", "bem/dbfile.py", "bem/config.py", "validation.py", "interp.py", "bem/motion.py",
+           "freq/drift.py", "bem/drift.py")
 """Modules whose code determines a table's values."""
 
 
@@ -470,6 +470,7 @@ def save(cache_dir: str | Path, db: HydroDatabase, axes: tuple[np.ndarray, ...],
     d = Path(cache_dir)
     d.mkdir(parents=True, exist_ok=True)
     path = d / entry_name(db, axes, heads, alone, damping)
+
     def narrow(a: np.ndarray) -> np.ndarray:  # the table holds single precision (single): stored as such
         return np.asarray(a, dtype=np.complex64 if np.iscomplexobj(a) else np.float32)
 

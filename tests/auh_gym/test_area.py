@@ -7,8 +7,8 @@ import numpy as np
 from auh_gym.area import FAR_STRIDE, table_axes
 from auh_gym.config import load_env_config
 from hydro.constants import wavenumber
-from hydro.rao import ship_rao
-from hydro.seastate import SeaState
+from hydro.freq.rao import ship_rao
+from hydro.sea.synthesis import SeaState
 from hydro.sim import lookup
 from hydro.sim import model as SM
 from hydro.sim.config import SimConfig

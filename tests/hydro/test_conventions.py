@@ -49,8 +49,8 @@ def test_capytaine_froude_krylov_phase_converted():
     """
     import math
 
-    from hydro import bem
-    from hydro.config import AUHConfig, FrequencyConfig, HydroConfig
+    from hydro.bem import solve as bem
+    from hydro.bem.config import AUHConfig, FrequencyConfig, HydroConfig
 
     cfg = HydroConfig(auh=AUHConfig(profile="ellipsoid", diameter_m=0.5, height_m=0.5, bg_m=0.0,
                                     mass_kg=1025 * math.pi * 0.5**3 / 6, n_profile=8, n_theta=16),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hydro.frames import compass_to_wave_heading, earth_to_ship, ship_to_earth, wave_heading_to_compass
-from hydro.seastate import synthesise
+from hydro.sea.synthesis import synthesise
 
 
 def test_ship_heading_north_and_east():

@@ -138,7 +138,7 @@ def test_free_flooding_hidden_in_a_solve_of_the_changed_body_is_named(tmp_path):
     inertia, CG and coefficients), not from the effect; the disc model without it names the effect and its size."""
     import dataclasses
 
-    from hydro.bodies import AUH
+    from hydro.bem.bodies import AUH
     from hydro.calibration.case import load_case
     from hydro.calibration.model import CaseModel
     from tests.conftest import ROOT

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from hydro.bem.motion import solve_motion_batch
 from hydro.calibration.effects import LIBRARY, get_effect, library_json
 from hydro.calibration.model import Terms
-from hydro.motion import solve_motion_batch
 
 
 def _direct(model, cond, amp, terms):
@@ -147,7 +147,7 @@ def test_effect_parameter_checks():
 
 def _solved(case, omegas):
     """The case's model on its own BEM solve (the AUH's mesh as the case has it) at ``omegas``, and its conditions."""
-    from hydro import bem_flume
+    from hydro.bem import flume as bem_flume
     from hydro.calibration.model import CaseModel, coefficient_dataset
 
     d = bem_flume.solve_auh_alone(case.auh, case.water, case.z_cg, omegas, np.array([case.heading]))
@@ -189,7 +189,7 @@ def test_free_flooding_volume_equals_a_direct_solve_of_the_changed_body():
     in its AUH (mass, inertia, CG, restoring and the BEM coefficients about the new CG)."""
     import dataclasses
 
-    from hydro.bodies import AUH
+    from hydro.bem.bodies import AUH
     from hydro.calibration.case import load_case
     from tests.conftest import ROOT
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hydro.constants import wavenumber
-from hydro.seastate import SeaState, synthesise
+from hydro.sea.synthesis import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import kinematics as kin
 from hydro.sim import lookup, table
@@ -193,7 +193,7 @@ def test_tabulated_load_equals_the_database_at_the_nodes(default_db, pos):
     """Near, blend and far zones: the table's wave load per component (incident-relative) equals
     HydroDatabase.coefficients' excitation + coupling · ship RAO at a node."""
     from hydro.conventions import incident_phase
-    from hydro.rao import ship_rao
+    from hydro.freq.rao import ship_rao
 
     sea = synthesise("pm", 1.0, 6.0, seed=3, n_components=6, omega_min_rad_s=0.5, omega_max_rad_s=3.0,
                      heading=math.radians(45.0))
@@ -226,7 +226,7 @@ def test_a_depth_layer_inside_the_hull_still_carries_the_incident_load(default_d
     """Just under the keel the box's upper layer lies in the hull: the AUH-alone load must still be there,
     and between layers the table follows the database (the depth decay is divided out, then put back)."""
     from hydro.conventions import incident_phase
-    from hydro.rao import ship_rao
+    from hydro.freq.rao import ship_rao
 
     pos = (0.0, 0.0, -1.5)
     sea = synthesise("pm", 1.0, 6.0, seed=5, n_components=4, omega_min_rad_s=0.8, omega_max_rad_s=3.0)

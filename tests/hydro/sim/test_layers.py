@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from hydro.constants import wavenumber
-from hydro.seastate import SeaState
+from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
 from hydro.sim.config import DampingConfig, SimConfig, TableConfig

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from hydro.seastate import synthesise
+from hydro.sea.synthesis import synthesise
 from hydro.sim import kernel as K
 from hydro.sim import lookup
 from hydro.sim import model as SM

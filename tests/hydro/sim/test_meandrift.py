@@ -1,7 +1,7 @@
 """The slow layer's mean drift load: the ship's share of the database's mean second-order loads (hydro.sim.meandrift).
 
 Checked by routes that do not go through the kernel: the database's own drift forms with the AUH on its RAO
-(:func:`hydro.drift_model.auh_drift`), and Newton's second law on the slow layer.
+(:func:`hydro.freq.drift.auh_drift`), and Newton's second law on the slow layer.
 """
 
 import math
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from hydro.constants import wavenumber
-from hydro.drift_model import auh_drift
-from hydro.seastate import SeaState
+from hydro.freq.drift import auh_drift
+from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
 from hydro.sim.config import DampingConfig, SimConfig, TableConfig

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from hydro.constants import wavenumber
-from hydro.rao import ExtraDamping, auh_rao
-from hydro.seastate import SeaState, synthesise
+from hydro.freq.rao import ExtraDamping, auh_rao
+from hydro.sea.synthesis import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
 from hydro.sim import run as td

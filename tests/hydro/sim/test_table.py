@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
+from hydro.bem.farfield import outgoing_phase
 from hydro.conventions import incident_phase
-from hydro.farfield import outgoing_phase
 from hydro.sim import table as vt
 
 HEADS = (0.0, math.pi / 2, 0.3, 3.5)  # stored ones and two between them

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from hydro.constants import wavenumber
-from hydro.rao import ship_rao
-from hydro.seastate import SeaState
+from hydro.freq.rao import ship_rao
+from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
 from hydro.sim.config import DampingConfig, SimConfig, TableConfig

@@ -1,0 +1,1 @@
+"""Where work runs: one machine or a Ray cluster, with retries (a dependency of hydro and agents, of nothing)."""

@@ -1,0 +1,1 @@
+"""The applications above the physics: the ``auh hydro`` CLI, the report, the plots, the convergence study."""

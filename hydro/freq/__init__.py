@@ -1,0 +1,1 @@
+"""The frequency domain: motion RAOs, spectral responses, mean drift, station maps."""

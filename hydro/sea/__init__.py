@@ -1,0 +1,1 @@
+"""The sea: wave spectra and their synthesis into sea states."""
