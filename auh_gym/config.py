@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from hydro.sim.config import Timing
 from hydro.validation import check_range
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,6 +86,12 @@ class StartConfig:
         object.__setattr__(self, "speed_m_s", _pair("start.speed_m_s", self.speed_m_s, 0.0, 3.0))
 
 
+HS_ENVELOPE_M = (0.0, 5.0)
+"""Significant wave heights an environment takes (its configured range and any scenario's), m."""
+TP_ENVELOPE_S = (1.0, 25.0)
+"""Peak periods an environment takes, s."""
+
+
 @dataclass(frozen=True)
 class SeaConfig:
     """The seeded sea of each episode: one long-crested P–M or JONSWAP sea from a list of headings."""
@@ -105,8 +112,8 @@ class SeaConfig:
     def __post_init__(self) -> None:
         if self.spectrum not in ("pm", "jonswap"):
             raise ValueError(f"sea.spectrum = {self.spectrum!r}; allowed: 'pm', 'jonswap'")
-        object.__setattr__(self, "hs_m", _pair("sea.hs_m", self.hs_m, 0.0, 5.0))
-        object.__setattr__(self, "tp_s", _pair("sea.tp_s", self.tp_s, 1.0, 25.0))
+        object.__setattr__(self, "hs_m", _pair("sea.hs_m", self.hs_m, *HS_ENVELOPE_M))
+        object.__setattr__(self, "tp_s", _pair("sea.tp_s", self.tp_s, *TP_ENVELOPE_S))
         heads = tuple(float(h) for h in self.headings_deg)
         if not heads:
             raise ValueError("sea.headings_deg must name at least one heading")
@@ -285,18 +292,15 @@ class SuccessConfig:
 
 
 @dataclass(frozen=True)
-class EnvConfig:
-    """Everything an environment is made of."""
+class EnvConfig(Timing):
+    """Everything an environment is made of.
+
+    Its time steps, ``sim_dt_s``, ``ctrl_dt_s`` (one env step) and ``wave_ramp_s``, are
+    :class:`hydro.sim.config.Timing`'s, and override the simulation config's.
+    """
 
     sim_config: str = "configs/sim/default.yaml"
-    """The vehicle's simulation config (database, damping, actuators); ``sim_dt_s`` and ``wave_ramp_s``
-    below override its values."""
-    sim_dt_s: float = 0.05
-    wave_ramp_s: float = 0.0
-    """Must be 0 (since -v3): every episode starts on the steady-state wave response of its start, vehicle and
-    ship alike. Kept so that older files load, with a clear error if they ask for a ramp."""
-    ctrl_dt_s: float = 0.1
-    """Control step: one env step."""
+    """The vehicle's simulation config (database, damping, actuators); this config's time steps override its."""
     time_limit_s: float = 300.0
     station_m: tuple[float, float, float] = (3.0, -2.4, -2.0)
     """The recovery station, ship frame (it moves with the ship's motion)."""
@@ -315,14 +319,7 @@ class EnvConfig:
     success: SuccessConfig = field(default_factory=SuccessConfig)
 
     def __post_init__(self) -> None:
-        check_range("sim_dt_s", self.sim_dt_s, 1e-4, 1.0, lo_open=True)
-        check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 10.0)
-        n = self.ctrl_dt_s / self.sim_dt_s
-        if abs(n - round(n)) > 1e-9 * n:
-            raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")
-        if self.wave_ramp_s != 0.0:
-            raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: episodes start on the steady-state wave response, so "
-                             "the waves are not ramped; allowed: 0")
+        super().__post_init__()
         check_range("time_limit_s", self.time_limit_s, self.ctrl_dt_s, 1e6)
         if self.action_mode not in ("wrench", "thrusters"):
             raise ValueError(f"action_mode = {self.action_mode!r}; allowed: 'wrench', 'thrusters'")
@@ -346,11 +343,6 @@ class EnvConfig:
                                      f"({x:.1f}, {y:.1f}) m, outside the area x {list(a.x_m)}, y {list(a.y_m)}")
         if not (a.z_m[0] < s.z_m[0] and s.z_m[1] < a.z_m[1]):
             raise ValueError(f"start.z_m {list(s.z_m)} must lie inside area.z_m {list(a.z_m)}")
-
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control step."""
-        return int(round(self.ctrl_dt_s / self.sim_dt_s))
 
     @property
     def max_steps(self) -> int:

@@ -10,7 +10,6 @@ timer. One control step: actions → thruster commands → ``substeps`` physics 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
@@ -19,7 +18,7 @@ import numpy as np
 
 from auh_gym import rewards, sensors
 from auh_gym.area import table_axes
-from auh_gym.config import EnvConfig, resolve
+from auh_gym.config import HS_ENVELOPE_M, TP_ENVELOPE_S, EnvConfig, resolve
 from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exported for the envs)
     CHUNK,
     HULL,
@@ -133,7 +132,7 @@ class Engine:
         self.cfg = cfg
         self.n = int(n_envs)
         sim = load_sim_config(resolve(cfg.sim_config))
-        self.sim = dataclasses.replace(sim, sim_dt_s=cfg.sim_dt_s, ctrl_dt_s=cfg.ctrl_dt_s, wave_ramp_s=cfg.wave_ramp_s)
+        self.sim = sim.with_timing(cfg.timing)
         self.db = HydroDatabase(resolve(self.sim.database))
         water = self.db.cfg.water
         heads = np.radians(np.asarray(cfg.sea.headings_deg))
@@ -272,8 +271,8 @@ class Engine:
     def _check(self, sc: Scenario) -> None:
 
         c = self.cfg
-        check_range("hs_m", sc.hs_m, 0.0, 5.0)
-        check_range("tp_s", sc.tp_s, 1.0, 25.0)
+        check_range("hs_m", sc.hs_m, *HS_ENVELOPE_M)
+        check_range("tp_s", sc.tp_s, *TP_ENVELOPE_S)
         if not c.sea.calm and not any(abs(sc.heading_deg - h) < 1e-9 for h in c.sea.headings_deg):
             raise ValueError(f"heading_deg = {sc.heading_deg}; allowed: one of {list(c.sea.headings_deg)}")
         if c.sea.calm and sc.hs_m > 0.0:

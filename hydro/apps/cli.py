@@ -278,7 +278,7 @@ def _extra_damping(args: argparse.Namespace) -> ExtraDamping:
     return ExtraDamping(linear=tuple(args.linear_damping or (0.0,) * 6),
                         quadratic=tuple(args.quadratic_damping or (0.0,) * 6),
                         wave_amplitude_m=1.0 if args.wave_amplitude_m is None else args.wave_amplitude_m,
-                        roll_pitch_ratio=args.roll_pitch_damping_ratio or 0.0)
+                        roll_pitch_damping_ratio=args.roll_pitch_damping_ratio or 0.0)
 
 
 def _database_path(args: argparse.Namespace) -> Path:
@@ -393,7 +393,7 @@ def cmd_station_map(args: argparse.Namespace) -> int:
     from hydro.freq.rao import ExtraDamping
 
     res = station_map(db, xs, ys, args.z_m, h, args.hs_m, args.tp_s, args.spectrum,
-                      damping=ExtraDamping(roll_pitch_ratio=args.roll_pitch_damping_ratio))
+                      damping=ExtraDamping(roll_pitch_damping_ratio=args.roll_pitch_damping_ratio))
     write_station_csv(args.out, res)
     png = plot_station_map(res, db, f"Hs {args.hs_m:g} m, Tp {args.tp_s:g} s ({args.spectrum}), heading "
                            f"{args.heading_deg:g}°, z {args.z_m:g} m, roll/pitch ζ {args.roll_pitch_damping_ratio:g}",

@@ -24,7 +24,7 @@ from hydro.bem.farfield import rotate_axisymmetric
 from hydro.bem.motion import solve_motion, viscous_damping
 from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
-from hydro.freq.defaults import STATION_MAP_DAMPING_RATIO as zeta
+from hydro.freq.defaults import STATION_MAP_DAMPING_RATIO as ZETA  # ζ, as the study prints it
 
 LEVELS: tuple[tuple[str, int, int, float], ...] = (
     ("coarse", 6, 12, 1.0),
@@ -56,11 +56,11 @@ def _high_band(w_max: float) -> FrequencyConfig:
     return FrequencyConfig(w_max + 0.25, w_max + 0.5, 2)
 
 
-def level_raos(cfg: HydroConfig, zeta: float = 0.0) -> dict[str, np.ndarray]:
+def level_raos(cfg: HydroConfig, roll_pitch_damping_ratio: float = 0.0) -> dict[str, np.ndarray]:
     """RAOs (n_omega, 6) of the AUH alone and beside the ship at :data:`POSITION` for one mesh level.
 
-    ``zeta`` adds roll/pitch damping as a fraction of critical; the key ``roll_natural_frequency`` holds
-    ω_n = √(K44 / (I44 + A44(ω_n))) of the AUH alone (rad/s).
+    ``roll_pitch_damping_ratio`` adds roll/pitch damping as a fraction of critical; the key
+    ``roll_natural_frequency`` holds ω_n = √(K44 / (I44 + A44(ω_n))) of the AUH alone (rad/s).
     """
     from hydro.bem import solve as bem
 
@@ -80,7 +80,7 @@ def level_raos(cfg: HydroConfig, zeta: float = 0.0) -> dict[str, np.ndarray]:
     out: dict[str, list[np.ndarray]] = {"alone": [], "ship": []}
 
     b_auh = viscous_damping(auh.mass_matrix, auh.hydrostatic_stiffness, omegas, alone["added_mass"],
-                            {3: zeta, 4: zeta})
+                            {3: roll_pitch_damping_ratio, 4: roll_pitch_damping_ratio})
     wn = math.sqrt(auh.hydrostatic_stiffness[3, 3] / auh.mass_matrix[3, 3])
     for _ in range(30):
         wn = math.sqrt(auh.hydrostatic_stiffness[3, 3]
@@ -143,7 +143,7 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
     for name, npf, nth, ps in tqdm(LEVELS, desc="mesh levels"):
         cfg = _level_config(base, npf, nth, ps)
         t0 = time.perf_counter()
-        results[name] = level_raos(cfg, zeta)
+        results[name] = level_raos(cfg, ZETA)
         secs[name] = time.perf_counter() - t0
         from hydro.bem import solve as bem
 
@@ -173,7 +173,7 @@ def run_convergence(config: str | Path, out: str | Path) -> Path:
         wr.writerows(rows)
     md = ["# Mesh convergence of the AUH's RAOs", "",
           f"Position {POSITION} m, heading {HEADING_DEG:g}°, ω = {', '.join(f'{w:g}' for w in omegas)} rad/s.",
-          f"Roll and pitch damped at ζ = {zeta:g} of critical: undamped, the submerged AUH's roll resonance has almost",
+          f"Roll and pitch damped at ζ = {ZETA:g} of critical: undamped, the submerged AUH's roll resonance has almost",
           "no radiation damping and its peak height is set by how close a frequency falls to ω_n, not by the mesh.",
           "Largest change of any DOF's RAO against the finest level, relative to that DOF's peak.", "",
           "| level | AUH panels | ship + lid panels | solve time (s) | max relative change | roll ω_n (rad/s) |",

@@ -20,7 +20,7 @@ from hydro.atomic import atomic_text
 from hydro.bem.database import HydroDatabase
 from hydro.bem.drift import spectral_mean
 from hydro.constants import DOF_NAMES, KNOT
-from hydro.freq.defaults import STATION_MAP_DAMPING_RATIO as ZETA
+from hydro.freq.defaults import STATION_MAP_DAMPING_RATIO as ZETA  # ζ, as the report prints it
 from hydro.freq.drift import DriftModel, auh_drift
 from hydro.freq.rao import ExtraDamping, auh_rao, auh_roll_pitch_damping, inflow_raos, ship_rao
 from hydro.freq.response import auh_motion_record, ship_motion_record
@@ -47,10 +47,10 @@ SEA_HS_M = 1.0
 """The study's irregular sea: P–M, Hs = 1 m; its peak ω0 = 0.4√(g/Hs) ≈ 1.25 rad/s gives Tp ≈ 5.0 s."""
 
 
-def _raos(db: HydroDatabase, pos: Sequence[float], heading: float, alone: bool = False, zeta: float = 0.0
-          ) -> np.ndarray:
+def _raos(db: HydroDatabase, pos: Sequence[float], heading: float, alone: bool = False,
+          roll_pitch_damping_ratio: float = 0.0) -> np.ndarray:
     ship = [ship_rao(db, w, heading) for w in db.omegas]
-    damping = ExtraDamping(roll_pitch_ratio=zeta)
+    damping = ExtraDamping(roll_pitch_damping_ratio=roll_pitch_damping_ratio)
     return np.array([auh_rao(db, pos, w, heading, alone=alone, ship_xi=s, damping=damping)
                      for w, s in zip(db.omegas, ship, strict=True)])
 
@@ -77,7 +77,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
                               ("fig5_table3_following", TABLE3, ("surge", "heave", "pitch", "yaw"))):
         curves = {}
         for pos in table:
-            r = _raos(db, pos, 0.0, zeta=ZETA)
+            r = _raos(db, pos, 0.0, roll_pitch_damping_ratio=ZETA)
             write_rao_csv(out / f"rao_{name}_{'_'.join(f'{v:g}' for v in pos)}.csv", db.omegas, r)
             curves[_fmt(pos)] = r
         plot_raos(db.omegas, curves, f"{name.split('_')[0].upper()}: AUH beside the ship, heading 0°, roll/pitch "
@@ -98,7 +98,8 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     for hd in (0.0, 90.0):
         h = math.radians(hd)
         r_ship, r_alone = _raos(db, RECOMMENDED, h), _raos(db, RECOMMENDED, h, alone=True)
-        r_ship_d, r_alone_d = _raos(db, RECOMMENDED, h, zeta=ZETA), _raos(db, RECOMMENDED, h, alone=True, zeta=ZETA)
+        r_ship_d = _raos(db, RECOMMENDED, h, roll_pitch_damping_ratio=ZETA)
+        r_alone_d = _raos(db, RECOMMENDED, h, alone=True, roll_pitch_damping_ratio=ZETA)
         tag = f"fig6_alone_vs_ship_heading{hd:g}"
         write_rao_csv(out / f"rao_{tag}_ship.csv", db.omegas, r_ship)
         write_rao_csv(out / f"rao_{tag}_alone.csv", db.omegas, r_alone)
@@ -123,7 +124,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     if "inflow_added_mass" in db.ds:
 
         io = db.ds["inflow_omega"].values
-        curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db, roll_pitch_ratio=ZETA).items()}
+        curves = {f"{u / KNOT:.1f} kn": r for u, r in inflow_raos(db, roll_pitch_damping_ratio=ZETA).items()}
         pos7 = tuple(float(db.ds[f"inflow_{c}"].values[0]) for c in "xyz")
         h7 = float(db.ds["inflow_heading"].values[0])
         tag = "fig7_inflow_speeds"
@@ -278,7 +279,7 @@ def write_report(db_path: str | Path, out: str | Path) -> Path:
     for hd in (0.0, 90.0):
         xs, ys2 = np.arange(-20.0, 20.1, 2.0), np.arange(-12.0, 12.1, 2.0)
         res = station_map(db, xs, ys2, -2.0, math.radians(hd), SEA_HS_M, tp, "pm", progress=False,
-                          damping=ExtraDamping(roll_pitch_ratio=ZETA))
+                          damping=ExtraDamping(roll_pitch_damping_ratio=ZETA))
         tag = f"station_map_heading{hd:g}"
         write_station_csv(out / f"{tag}.csv", res)
         plot_station_map(res, db, f"P–M Hs {SEA_HS_M:g} m, Tp {tp:.2f} s, heading {hd:g}°, z −2 m, roll/pitch "
@@ -304,7 +305,7 @@ DRIFT_Y = np.concatenate([np.linspace(-40.0, -2.6, 40), np.linspace(2.6, 20.0, 1
 def drift_section(db: HydroDatabase, out: Path, tp_s: float) -> list[str]:
     """Mean drift loads: coefficients at the recommended station, and their mean across the beam in the study's sea."""
     dm = DriftModel(db)
-    damping = ExtraDamping(roll_pitch_ratio=ZETA)
+    damping = ExtraDamping(roll_pitch_damping_ratio=ZETA)
     s = spectrum("pm", db.omegas, SEA_HS_M, tp_s)
     lines = ["## Mean drift loads", "",
              "Second-order mean loads from the database's drift forms (`auh hydro drift`), per m² of wave amplitude, "

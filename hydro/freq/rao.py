@@ -41,12 +41,12 @@ class ExtraDamping:
     """Quadratic damping per DOF, N·s²/m² or N·m·s²/rad²."""
     wave_amplitude_m: float = 1.0
     """Wave amplitude in m at which quadratic damping is linearised."""
-    roll_pitch_ratio: float = 0.0
+    roll_pitch_damping_ratio: float = 0.0
     """Linear roll and pitch damping as a fraction of critical, D = 2ζ√((I + ΔI) K) (the reference study's
     eq. 16 correction), ΔI the AUH-alone added inertia at the natural frequency."""
 
     def __post_init__(self) -> None:
-        check_range("roll_pitch_ratio", self.roll_pitch_ratio, 0.0, 2.0)
+        check_range("roll_pitch_damping_ratio", self.roll_pitch_damping_ratio, 0.0, 2.0)
         for name in ("linear", "quadratic"):
             v = tuple(float(x) for x in getattr(self, name))
             if len(v) != 6 or any(x < 0 for x in v):
@@ -140,7 +140,7 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
         rhs = rhs + c.coupling @ (ship_rao(db, omega, heading) if ship_xi is None else ship_xi)
     kk = wavenumber(omega, db.cfg.water.depth_m, db.cfg.water.g_m_s2)
     phase = complex(incident_phase(kk, float(np.mod(heading, 2 * np.pi)), pos_s[0], pos_s[1]))
-    b_extra = np.diag(damping.linear) + auh_roll_pitch_damping(db, float(pos_s[2]), damping.roll_pitch_ratio)
+    b_extra = np.diag(damping.linear) + auh_roll_pitch_damping(db, float(pos_s[2]), damping.roll_pitch_damping_ratio)
     u = np.zeros(6, dtype=complex)
     if any(damping.quadratic):  # drag on the velocity relative to the incident wave's orbital flow
         u[:3] = plane_wave_kinematics(omega, kk, float(pos_s[2]), db.cfg.water.g_m_s2, heading,
@@ -151,7 +151,7 @@ def auh_rao(db: HydroDatabase, pos_s: Sequence[float], omega: float, heading: fl
     return xi / phase
 
 
-def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0, roll_pitch_ratio: float = 0.0
+def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0, roll_pitch_damping_ratio: float = 0.0
                 ) -> dict[float, np.ndarray]:
     """AUH RAOs (n_omega, 6) in a current, per inflow speed (m/s), from the coupled 12-DOF AUH + ship solve.
 
@@ -167,7 +167,7 @@ def inflow_raos(db: HydroDatabase, point: int = 0, heading_index: int = 0, roll_
     k[:6, :6], k[6:, 6:] = ds["auh_hydrostatic_stiffness"].values, ds["ship_hydrostatic_stiffness"].values
     bv = np.zeros((12, 12))
     bv[6:, 6:] = ship_viscous_damping(db)
-    bv[:6, :6] = auh_roll_pitch_damping(db, float(ds["inflow_z"].values[point]), roll_pitch_ratio)
+    bv[:6, :6] = auh_roll_pitch_damping(db, float(ds["inflow_z"].values[point]), roll_pitch_damping_ratio)
     out = {}
     for i, u in enumerate(ds["inflow_speed"].values):
         sel = ds.isel(inflow_speed=i, inflow_point=point, inflow_heading=heading_index)

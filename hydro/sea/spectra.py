@@ -19,6 +19,17 @@ JONSWAP_SIGMA_LOW = 0.07
 """JONSWAP peak width below the peak (Hasselmann et al. 1973)."""
 JONSWAP_SIGMA_HIGH = 0.09
 """JONSWAP peak width above the peak."""
+HS_MAX_M = 30.0
+"""Largest significant wave height the sea functions accept, m (twice the highest measured: a guard on typos)."""
+TP_RANGE_S = (0.5, 40.0)
+"""Peak periods the sea functions accept, s."""
+
+
+def check_sea(hs_m: float, tp_s: float | None = None, *, wave: bool = False) -> None:
+    """Hs (and Tp) within the sea functions' bounds (``wave``: Hs > 0), else a ``ValueError`` naming them."""
+    check_range("hs_m", hs_m, 0.0, HS_MAX_M, lo_open=wave)
+    if tp_s is not None:
+        check_range("tp_s", tp_s, *TP_RANGE_S)
 
 
 def pierson_moskowitz(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray:
@@ -26,8 +37,7 @@ def pierson_moskowitz(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray
 
     S(ω) = (5/16) Hs² ωp⁴ ω⁻⁵ exp(−(5/4)(ωp/ω)⁴), ωp = 2π/Tp.
     """
-    check_range("hs_m", hs_m, 0.0, 30.0)
-    check_range("tp_s", tp_s, 0.5, 40.0)
+    check_sea(hs_m, tp_s)
     w = np.asarray(omega, dtype=float)
     wp = 2.0 * math.pi / tp_s
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
@@ -55,7 +65,7 @@ def pierson_moskowitz_wind(omega: np.ndarray, wind_speed_m_s: float, g: float = 
 
 def dnv_gamma(hs_m: float, tp_s: float) -> float:
     """JONSWAP peak enhancement by the DNV rule (DNV-RP-C205 §3.5.5.5) from Tp/√Hs."""
-    check_range("hs_m", hs_m, 0.0, 30.0, lo_open=True)
+    check_sea(hs_m, wave=True)
     r = tp_s / math.sqrt(hs_m)
     if r <= 3.6:
         return 5.0

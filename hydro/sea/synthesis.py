@@ -18,7 +18,7 @@ import numpy as np
 
 from hydro.constants import G, wavenumber
 from hydro.frames import earth_to_ship
-from hydro.sea.spectra import spectrum, spreading
+from hydro.sea.spectra import check_sea, spectrum, spreading
 from hydro.validation import check_range
 
 
@@ -95,8 +95,7 @@ def synthesise(spectrum_name: str, hs_m: float, tp_s: float, *, seed: int, n_com
     g : float
         Gravity, m/s².
     """
-    check_range("hs_m", hs_m, 0.0, 30.0)
-    check_range("tp_s", tp_s, 0.5, 40.0)
+    check_sea(hs_m, tp_s)
     check_range("n_components", n_components, 1, 100_000)
     rng = np.random.default_rng(seed)
     wp = 2.0 * math.pi / tp_s

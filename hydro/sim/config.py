@@ -7,6 +7,7 @@ the time-domain model use the same damping and mass properties. Units are in the
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -188,19 +189,50 @@ class TableConfig:
 
 
 @dataclass(frozen=True)
-class SimConfig:
-    """Everything ``auh simulate`` needs besides the sea and the start."""
+class Timing:
+    """The time steps of a run: the one home of ``sim_dt_s``, ``ctrl_dt_s`` and ``wave_ramp_s``.
 
-    database: str = "data/hydro/default.nc"
-    """Hydrodynamic database (netCDF)."""
+    :class:`SimConfig` and the environments' ``EnvConfig`` both take these keys from their YAML (the env's values
+    override the simulation config's, explicitly: :meth:`SimConfig.with_timing`); both validate them here.
+    """
+
     sim_dt_s: float = 0.05
     """Physics time step, s (0.05 s: the regular-wave RAO is within 0.15 % of the 0.02 s one at every checked
     point; the memory fit, not the step, sets the model's accuracy, docs/results.md)."""
     ctrl_dt_s: float = 0.1
-    """Control (and output) time step, s; a whole multiple of ``sim_dt_s``."""
+    """Control (and output) time step, s (an env's step); a whole multiple of ``sim_dt_s``."""
     wave_ramp_s: float = 0.0
-    """Must be 0: runs start on the steady-state wave response of their start (:func:`hydro.sim.model.settle`), which
-    a ramp would spoil. Kept so that older files load, with a clear error if they ask for a ramp."""
+    """Must be 0: runs and episodes start on the steady-state wave response of their start
+    (:func:`hydro.sim.model.settle`), which a ramp would spoil. Kept so that older files load, with a clear error
+    if they ask for a ramp."""
+
+    def __post_init__(self) -> None:
+        check_range("sim_dt_s", self.sim_dt_s, 0.0, 1.0, lo_open=True)
+        check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
+        if self.wave_ramp_s != 0.0:
+            raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
+                             "waves are not ramped; allowed: 0")
+        ratio = self.ctrl_dt_s / self.sim_dt_s
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return int(round(self.ctrl_dt_s / self.sim_dt_s))
+
+    @property
+    def timing(self) -> Timing:
+        """These time steps on their own."""
+        return Timing(self.sim_dt_s, self.ctrl_dt_s, self.wave_ramp_s)
+
+
+@dataclass(frozen=True)
+class SimConfig(Timing):
+    """Everything ``auh simulate`` needs besides the sea and the start (its time steps: :class:`Timing`)."""
+
+    database: str = "data/hydro/default.nc"
+    """Hydrodynamic database (netCDF)."""
     wave_frame_filter_s: float = 30.0
     """Not used since the two-layer model (env ids -v3): the slow position is a state, not a low-passed copy of the
     CG. Accepted so that older files load."""
@@ -234,8 +266,7 @@ class SimConfig:
     table: TableConfig = field(default_factory=TableConfig)
 
     def __post_init__(self) -> None:
-        check_range("sim_dt_s", self.sim_dt_s, 0.0, 1.0, lo_open=True)
-        check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
+        super().__post_init__()
         check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
         check_range("munk_filter_s", self.munk_filter_s, 0.01, 3600.0)
         check_range("handover_rad_s", self.handover_rad_s, 0.0, 0.5)
@@ -243,21 +274,15 @@ class SimConfig:
         check_range("reference_rad_s", self.reference_rad_s, 0.001, 2.0)
         check_range("handover_filter_rad_s", self.handover_filter_rad_s, 0.001, 2.0)
         check_range("reference_max_offset_m", self.reference_max_offset_m, 0.01, 10.0)
-        if self.wave_ramp_s != 0.0:
-            raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
-                             "waves are not ramped; allowed: 0")
-        ratio = self.ctrl_dt_s / self.sim_dt_s
-        if abs(ratio - round(ratio)) > 1e-9:
-            raise ValueError(f"ctrl_dt_s = {self.ctrl_dt_s} must be a whole multiple of sim_dt_s = {self.sim_dt_s}")
         if len(self.thrusters) != 4:
             raise ValueError(f"thrusters: the AUH has four vectoring thrusters, got {len(self.thrusters)}")
         if len(self.buoyancy_engines) != 2:
             raise ValueError(f"buoyancy_engines: the AUH has two, got {len(self.buoyancy_engines)}")
 
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control step."""
-        return int(round(self.ctrl_dt_s / self.sim_dt_s))
+    def with_timing(self, timing: Timing) -> SimConfig:
+        """The same config with another run's time steps (an environment's override these)."""
+        return dataclasses.replace(self, sim_dt_s=timing.sim_dt_s, ctrl_dt_s=timing.ctrl_dt_s,
+                                   wave_ramp_s=timing.wave_ramp_s)
 
     @staticmethod
     def from_dict(data: dict[str, Any]) -> SimConfig:

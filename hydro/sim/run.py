@@ -25,6 +25,7 @@ from hydro.constants import DOF_NAMES, wavenumber
 from hydro.conventions import incident_phase
 from hydro.freq.rao import ExtraDamping
 from hydro.freq.response import ship_motion_record
+from hydro.sea.spectra import check_sea
 from hydro.sea.synthesis import SeaState, synthesise
 from hydro.sim import kernel as K
 from hydro.sim import model as SM
@@ -61,8 +62,7 @@ def irregular_sea(db: HydroDatabase, spectrum: str, hs_m: float, tp_s: float, he
                   n_components: int = 200, gamma: float | None = None, random_amplitudes: bool = False
                   ) -> SeaState:
     """A seeded sea whose components lie within the database (0.5 ωp … 4 ωp, clipped to the stored band)."""
-    check_range("hs_m", hs_m, 0.0, 30.0)
-    check_range("tp_s", tp_s, 0.0, 40.0, lo_open=True)
+    check_sea(hs_m, tp_s)
     wp = 2.0 * math.pi / tp_s
     lo, hi = max(0.5 * wp, float(db.omegas[0])), min(4.0 * wp, float(db.omegas[-1]))
     if lo >= hi:
@@ -156,7 +156,7 @@ def rao_damping(cfg: SimConfig) -> ExtraDamping:
     """The frequency-domain equivalent of the time-domain damping of ``cfg`` (quadratic drag linearised)."""
     d = cfg.damping
     return ExtraDamping(linear=d.linear, quadratic=d.quadratic, wave_amplitude_m=d.wave_amplitude_m,
-                        roll_pitch_ratio=d.roll_pitch_damping_ratio)
+                        roll_pitch_damping_ratio=d.roll_pitch_damping_ratio)
 
 
 def significant(rec: np.ndarray) -> np.ndarray:

@@ -182,7 +182,7 @@ def drift_damping(cfg: SimConfig) -> ExtraDamping:
     The seakeeping layer's own: linear terms and roll and pitch as a fraction of critical (the quadratic drag is
     the slow layer's).
     """
-    return ExtraDamping(linear=cfg.damping.linear, roll_pitch_ratio=cfg.damping.roll_pitch_damping_ratio)
+    return ExtraDamping(linear=cfg.damping.linear, roll_pitch_damping_ratio=cfg.damping.roll_pitch_damping_ratio)
 
 
 def _remember(key: tuple, table: NodeTable) -> None:

@@ -49,7 +49,7 @@ def test_drift_csv_contract_and_the_library(tmp_path, tiny_db_path, tiny_db, cap
     assert len(rows) == 6 * len(tiny_db.omegas) and [r["dof"] for r in rows[:6]] == list(DOF_NAMES)
     assert {r["dof"]: r["unit"] for r in rows}["roll"] == "N m/m2" and rows[2]["unit"] == "N/m2"
     lib = auh_drift(tiny_db, (0.0, -3.0, -1.5), tiny_db.omegas, math.radians(90), damping=ExtraDamping(
-        roll_pitch_ratio=0.1))
+        roll_pitch_damping_ratio=0.1))
     assert float(rows[6 + 2]["drift_earth"]) == pytest.approx(lib.earth[1, 2], rel=1e-5)
     assert float(rows[6 + 1]["drift_body"]) == pytest.approx(lib.body[1, 1], rel=1e-5, abs=1e-9)
     assert "mean load in pm Hs 1 m, Tp 5 s (earth axes)" in capsys.readouterr().out

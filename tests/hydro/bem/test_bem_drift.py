@@ -45,7 +45,7 @@ def lens_cfg(mesh: tuple[int, int] = (32, 32)) -> HydroConfig:
     return HydroConfig(water=WATER, auh=AUHConfig(n_profile=mesh[0], n_theta=mesh[1]))
 
 
-def free_rao(sol, cfg: HydroConfig, omega: float, roll_pitch_ratio: float = 0.1,  # type: ignore[no-untyped-def]
+def free_rao(sol, cfg: HydroConfig, omega: float, roll_pitch_damping_ratio: float = 0.1,  # type: ignore[no-untyped-def]
              amplitudes: np.ndarray | None = None) -> np.ndarray:
     """The alone AUH's motion (ours, phase at the CG) on its own coefficients, roll/pitch damped as asked.
 
@@ -57,7 +57,7 @@ def free_rao(sol, cfg: HydroConfig, omega: float, roll_pitch_ratio: float = 0.1,
     auh = AUH(cfg.auh, cfg.water)
     m, k = auh.mass_matrix, auh.hydrostatic_stiffness
     bv = viscous_damping(m, k, np.array([omega, omega + 1e-3]), np.stack([sol.added_mass] * 2),
-                         {3: roll_pitch_ratio, 4: roll_pitch_ratio})
+                         {3: roll_pitch_damping_ratio, 4: roll_pitch_damping_ratio})
     c = np.ones(len(sol.excitation)) if amplitudes is None else np.asarray(amplitudes)
     return solve_motion(omega, m, k, sol.added_mass, sol.damping + bv, c @ sol.excitation)
 
@@ -121,7 +121,7 @@ def test_the_drift_moment_about_a_body_of_revolutions_axis_is_zero() -> None:
     omega = 2.6
     sol = alone_drift(cfg, -1.0, omega, (math.radians(20.0), math.radians(90.0)))
     amps = np.array([1.0, 0.7 * np.exp(0.9j)])
-    xi = free_rao(sol, cfg, omega, roll_pitch_ratio=0.02, amplitudes=amps)
+    xi = free_rao(sol, cfg, omega, roll_pitch_damping_ratio=0.02, amplitudes=amps)
     z = np.concatenate([amps, xi[:5]])
     earth = mean_load(sol.surface, z)
     body = body_axes(earth, xi, first_order_load(sol, omega, xi, amps))

@@ -93,7 +93,7 @@ def truth_rao(db, d: dict[str, np.ndarray], pos: tuple[float, float, float], ome
 def rao_errors(db, direct, omegas=OMEGAS) -> list[tuple[str, float, float, str, float, float]]:  # type: ignore[no-untyped-def]
     """(point, ω, heading_deg, DOF, |truth|, relative error) for every significant DOF."""
     rows = []
-    damping = ExtraDamping(roll_pitch_ratio=ZETA)
+    damping = ExtraDamping(roll_pitch_damping_ratio=ZETA)
     for name, pos in POINTS.items():
         for w in omegas:
             for ih, h in enumerate(db.headings):

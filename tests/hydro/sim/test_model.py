@@ -46,7 +46,7 @@ def test_regular_wave_runs_on_the_frequency_domain_rao_from_the_start(default_db
     assert res.status == K.STATUS_OK
     x = res.pose - np.concatenate([pos, [0.0, 0.0, 0.0]])
     got = td.steady_amplitude(res.t_s, x, omega, 0.0)
-    rao = auh_rao(default_db, pos, omega, h, damping=ExtraDamping(roll_pitch_ratio=0.1))
+    rao = auh_rao(default_db, pos, omega, h, damping=ExtraDamping(roll_pitch_damping_ratio=0.1))
     want = td.origin_phase_rao(default_db, rao, pos, omega, h) * a * np.exp(0.3j)
     for group in (slice(0, 3), slice(3, 6)):
         ref = np.abs(want[group]).max()
