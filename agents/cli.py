@@ -72,7 +72,22 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("results", type=Path, nargs="+")
     lb.add_argument("--out", type=Path, default=Path("results/leaderboard"))
     lb.set_defaults(func=_leaderboard)
+    sc = sub.add_parser("schema", help="write the YAML configs' JSON Schemas (editors check files against them)")
+    sc.add_argument("--out", type=Path, default=Path("configs/schema"))
+    sc.add_argument("--check", action="store_true", help="only report stale schemas (exit 1 if any)")
+    sc.set_defaults(func=_schema)
     return root
+
+
+def _schema(args: argparse.Namespace) -> int:
+    from agents.schemas import stale_schemas, write_schemas
+
+    if args.check:
+        stale = stale_schemas(args.out)
+        print(f"stale schemas in {args.out}: {stale} (run `auh schema`)" if stale else f"{args.out}: up to date")
+        return 1 if stale else 0
+    print("wrote " + ", ".join(str(p) for p in write_schemas(args.out)))
+    return 0
 
 
 def _evaluate(args: argparse.Namespace) -> int:

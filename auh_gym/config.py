@@ -7,17 +7,17 @@ uniformly at every reset (equal ends fix the value). Sensor noise comes from nam
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
+from pydantic import StrictBool
 
 from hydro.sim.config import Timing
-from hydro.validation import check_range
+from hydro.validation import Ends, Range, Span, build, check_range, config
 
 ROOT = Path(__file__).resolve().parents[1]
 """The project root (configs and the shipped database are found relative to it)."""
@@ -30,34 +30,19 @@ def resolve(path: str | Path) -> Path:
     return p if p.is_absolute() or p.exists() else ROOT / p
 
 
-def _pair(name: str, v: Any, lo: float, hi: float) -> tuple[float, float]:
-    if isinstance(v, (int, float)):
-        v = (v, v)
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"{name} must be a [low, high] pair or a number, got {v!r}")
-    a, b = (float(x) for x in v)
-    check_range(f"{name}[0]", a, lo, hi)
-    check_range(f"{name}[1]", b, lo, hi)
-    if a > b:
-        raise ValueError(f"{name} = [{a}, {b}]: the low end must not exceed the high end")
-    return a, b
-
-
-@dataclass(frozen=True)
+@config
 class AreaConfig:
     """The operating area (ship frame, m): leaving it ends the episode; the coefficient table spans it."""
 
-    x_m: tuple[float, float] = (-22.5, 27.5)
-    y_m: tuple[float, float] = (-30.0, 0.0)
-    z_m: tuple[float, float] = (-6.0, 0.0)
+    x_m: Annotated[Span, Ends(-1e3, 1e3)] = (-22.5, 27.5)
+    y_m: Annotated[Span, Ends(-1e3, 1e3)] = (-30.0, 0.0)
+    z_m: Annotated[Span, Ends(-1e3, 1e3)] = (-6.0, 0.0)
     """Bounds of the CG, m (z up; 0: up to the surface, where breaching ends the episode first)."""
     z_nodes_m: tuple[float, ...] = (-6.0, -4.0, -3.0, -2.5, -2.0, -1.5, -1.0, -0.6)
     """Depth layers of the coefficient table, m (horizontally the database's own grid is used); above the top
     layer its coefficients are held (the wave's depth decay still follows the depth)."""
 
     def __post_init__(self) -> None:
-        for name in ("x_m", "y_m", "z_m"):
-            object.__setattr__(self, name, _pair(f"area.{name}", getattr(self, name), -1e3, 1e3))
         z = tuple(float(v) for v in self.z_nodes_m)
         if any(b <= a for a, b in zip(z, z[1:], strict=False)) or z[0] > self.z_m[0] or z[-1] > self.z_m[1]:
             raise ValueError(f"area.z_nodes_m = {list(z)} must ascend, start at or below area.z_m[0] and stay "
@@ -65,25 +50,18 @@ class AreaConfig:
         object.__setattr__(self, "z_nodes_m", z)
 
 
-@dataclass(frozen=True)
+@config
 class StartConfig:
     """Where an episode starts: a horizontal range and bearing from the station, a depth and a yaw."""
 
-    range_m: tuple[float, float] = (12.0, 22.0)
+    range_m: Annotated[Span, Ends(0.0, 500.0)] = (12.0, 22.0)
     """Horizontal distance from the station, m."""
-    bearing_deg: tuple[float, float] = (210.0, 330.0)
+    bearing_deg: Annotated[Span, Ends(-360.0, 720.0)] = (210.0, 330.0)
     """Direction from the station, deg, from the ship's x axis toward y (270: straight out to port, −y)."""
-    z_m: tuple[float, float] = (-4.0, -1.5)
-    yaw_deg: tuple[float, float] = (-180.0, 180.0)
-    speed_m_s: tuple[float, float] = (0.0, 0.0)
+    z_m: Annotated[Span, Ends(-100.0, 0.0)] = (-4.0, -1.5)
+    yaw_deg: Annotated[Span, Ends(-360.0, 360.0)] = (-180.0, 180.0)
+    speed_m_s: Annotated[Span, Ends(0.0, 3.0)] = (0.0, 0.0)
     """Initial speed through the water in a random horizontal direction, m/s."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "range_m", _pair("start.range_m", self.range_m, 0.0, 500.0))
-        object.__setattr__(self, "bearing_deg", _pair("start.bearing_deg", self.bearing_deg, -360.0, 720.0))
-        object.__setattr__(self, "z_m", _pair("start.z_m", self.z_m, -100.0, 0.0))
-        object.__setattr__(self, "yaw_deg", _pair("start.yaw_deg", self.yaw_deg, -360.0, 360.0))
-        object.__setattr__(self, "speed_m_s", _pair("start.speed_m_s", self.speed_m_s, 0.0, 3.0))
 
 
 HS_ENVELOPE_M = (0.0, 5.0)
@@ -92,19 +70,19 @@ TP_ENVELOPE_S = (1.0, 25.0)
 """Peak periods an environment takes, s."""
 
 
-@dataclass(frozen=True)
+@config
 class SeaConfig:
     """The seeded sea of each episode: one long-crested P–M or JONSWAP sea from a list of headings."""
 
     spectrum: str = "pm"
     """``pm`` (Pierson–Moskowitz) or ``jonswap`` (γ = 3.3)."""
-    hs_m: tuple[float, float] = (0.25, 1.0)
-    tp_s: tuple[float, float] = (4.0, 8.0)
+    hs_m: Annotated[Span, Ends(*HS_ENVELOPE_M)] = (0.25, 1.0)
+    tp_s: Annotated[Span, Ends(*TP_ENVELOPE_S)] = (4.0, 8.0)
     headings_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0)
     """Directions the waves travel toward, deg, ship frame (database headings); one is drawn per episode."""
-    n_components: int = 24
+    n_components: Annotated[int, Range(1, 400)] = 24
     """Wave components per heading (fixed jittered frequencies; each episode draws amplitudes and phases)."""
-    omega_min_rad_s: float = 0.4
+    omega_min_rad_s: Annotated[float, Range(0.01, 10.0)] = 0.4
     omega_max_rad_s: float = 3.4
     component_seed: int = 0
     """Seed of the fixed frequency jitter (part of the environment's definition, not of an episode)."""
@@ -112,14 +90,10 @@ class SeaConfig:
     def __post_init__(self) -> None:
         if self.spectrum not in ("pm", "jonswap"):
             raise ValueError(f"sea.spectrum = {self.spectrum!r}; allowed: 'pm', 'jonswap'")
-        object.__setattr__(self, "hs_m", _pair("sea.hs_m", self.hs_m, *HS_ENVELOPE_M))
-        object.__setattr__(self, "tp_s", _pair("sea.tp_s", self.tp_s, *TP_ENVELOPE_S))
         heads = tuple(float(h) for h in self.headings_deg)
         if not heads:
             raise ValueError("sea.headings_deg must name at least one heading")
         object.__setattr__(self, "headings_deg", heads)
-        check_range("sea.n_components", self.n_components, 1, 400)
-        check_range("sea.omega_min_rad_s", self.omega_min_rad_s, 0.01, 10.0)
         check_range("sea.omega_max_rad_s", self.omega_max_rad_s, self.omega_min_rad_s, 10.0, lo_open=True)
 
     @property
@@ -128,100 +102,89 @@ class SeaConfig:
         return self.hs_m[1] == 0.0
 
 
-@dataclass(frozen=True)
+@config
 class CurrentRange:
     """The current of each episode (uniform, horizontal)."""
 
-    speed_m_s: tuple[float, float] = (0.0, 0.1)
-    direction_deg: tuple[float, float] = (0.0, 360.0)
+    speed_m_s: Annotated[Span, Ends(0.0, 3.0)] = (0.0, 0.1)
+    direction_deg: Annotated[Span, Ends(-360.0, 720.0)] = (0.0, 360.0)
     """Direction the current flows toward, deg, from the ship's x axis toward y."""
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "speed_m_s", _pair("current.speed_m_s", self.speed_m_s, 0.0, 3.0))
-        object.__setattr__(self, "direction_deg", _pair("current.direction_deg", self.direction_deg, -360.0, 720.0))
 
-
-@dataclass(frozen=True)
+@config
 class ModelRandomisation:
     """Relative spread (± fraction, uniform) of the vehicle's parameters per episode."""
 
-    mass_rel: float = 0.002
+    mass_rel: Annotated[float, Range(0.0, 0.05)] = 0.002
     """Mass (weight and translational inertia; the displaced volume stays): ±0.2 % = ±2.4 N, which the
     buoyancy engines (±10 N) can trim."""
-    inertia_rel: float = 0.1
+    inertia_rel: Annotated[float, Range(0.0, 0.5)] = 0.1
     """Roll, pitch and yaw moments of inertia."""
-    damping_rel: float = 0.2
+    damping_rel: Annotated[float, Range(0.0, 0.9)] = 0.2
     """Quadratic drag and linear damping (roll and pitch's ratio of critical too, unless ``calibrated_damping``)."""
-    calibrated_damping: bool = True
+    calibrated_damping: StrictBool = True
     """Draw the roll and pitch damping ratio within the simulation config's calibrated 95 % interval
     (``damping.roll_pitch_damping_ratio_interval``, which ``auh calibrate`` writes): triangular, from the interval's
     low end through the config's ratio to its high end. Without an interval in the config, or false: the ratio is
     scaled by ``damping_rel`` with the rest."""
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.calibrated_damping, bool):
-            raise ValueError(f"model.calibrated_damping must be true or false, got {self.calibrated_damping!r}")
-        check_range("model.mass_rel", self.mass_rel, 0.0, 0.05)
-        check_range("model.inertia_rel", self.inertia_rel, 0.0, 0.5)
-        check_range("model.damping_rel", self.damping_rel, 0.0, 0.9)
 
-
-@dataclass(frozen=True)
+@config
 class UsblConfig:
     """Ship-mounted USBL transceiver: fixes of the AUH's position in the ship frame."""
 
-    period_s: float = 1.0
+    period_s: Annotated[float, Range(0.1, 60.0)] = 1.0
     """Interval between interrogations."""
-    sound_speed_m_s: float = 1500.0
-    processing_latency_s: float = 0.1
+    sound_speed_m_s: Annotated[float, Range(1000.0, 2000.0)] = 1500.0
+    processing_latency_s: Annotated[float, Range(0.0, 10.0)] = 0.1
     """Added to the acoustic travel time range / sound speed: the fix arrives this much later."""
-    range_sigma_m: float = 0.02
-    range_sigma_rel: float = 0.003
+    range_sigma_m: Annotated[float, Range(0.0, 100.0)] = 0.02
+    range_sigma_rel: Annotated[float, Range(0.0, 100.0)] = 0.003
     """Slant-range noise: σ = range_sigma_m + range_sigma_rel · range."""
-    bearing_sigma_deg: float = 0.3
+    bearing_sigma_deg: Annotated[float, Range(0.0, 100.0)] = 0.3
     """Noise of each of the two direction angles (azimuth, elevation)."""
-    dropout_prob: float = 0.05
-    dropout_prob_per_m: float = 0.002
+    dropout_prob: Annotated[float, Range(0.0, 1.0)] = 0.05
+    dropout_prob_per_m: Annotated[float, Range(0.0, 1.0)] = 0.002
     """A ping is lost with probability dropout_prob + dropout_prob_per_m · range (capped at 1)."""
-    attitude_sigma_deg: float = 0.1
+    attitude_sigma_deg: Annotated[float, Range(0.0, 100.0)] = 0.1
     """Error of the ship's attitude sensor, per axis, turning the fix about the transceiver."""
-    motion_compensation: float = 0.9
+    motion_compensation: Annotated[float, Range(0.0, 1.0)] = 0.9
     """Fraction of the ship's own roll, pitch and yaw motion the fix is corrected for (1: perfect)."""
     transceiver_m: tuple[float, float, float] = (3.0, -2.0, -0.85)
     """Transceiver position, ship frame (default: on the keel line below the station)."""
 
 
-@dataclass(frozen=True)
+@config
 class ScalarSensor:
     """A sampled, noisy sensor (depth, compass)."""
 
-    period_s: float = 0.1
-    sigma: float = 0.01
+    period_s: Annotated[float, Range(0.01, 60.0)] = 0.1
+    sigma: Annotated[float, Range(0.0, 100.0)] = 0.01
     """Noise standard deviation in the sensor's unit (depth: m; compass: deg)."""
 
 
-@dataclass(frozen=True)
+@config
 class DvlConfig:
     """Doppler velocity log: body-frame velocity over ground."""
 
-    period_s: float = 0.2
+    period_s: Annotated[float, Range(0.01, 60.0)] = 0.2
     sigma_m_s: float = 0.005
     sigma_rel: float = 0.01
     """Noise: σ = sigma_m_s + sigma_rel · speed."""
-    dropout_prob: float = 0.01
+    dropout_prob: Annotated[float, Range(0.0, 1.0)] = 0.01
     """A lost sample keeps the last one."""
 
 
-@dataclass(frozen=True)
+@config
 class ImuConfig:
     """Attitude and rate sensor (the flume's WT901BLE: 0.05° stability at 10 Hz)."""
 
-    period_s: float = 0.1
+    period_s: Annotated[float, Range(0.01, 60.0)] = 0.1
     attitude_sigma_deg: float = 0.05
     rate_sigma_deg_s: float = 0.1
 
 
-@dataclass(frozen=True)
+@config
 class SensorConfig:
     """All the vehicle's sensors; ``quality`` scales every noise per episode (uniform in the range)."""
 
@@ -230,30 +193,11 @@ class SensorConfig:
     compass: ScalarSensor = field(default_factory=lambda: ScalarSensor(0.1, 0.5))
     dvl: DvlConfig = field(default_factory=DvlConfig)
     imu: ImuConfig = field(default_factory=ImuConfig)
-    quality: tuple[float, float] = (1.0, 1.0)
+    quality: Annotated[Span, Ends(0.0, 10.0)] = (1.0, 1.0)
     """Noise multiplier drawn per episode (0: noise-free; dropouts and latency stay)."""
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "quality", _pair("sensors.quality", self.quality, 0.0, 10.0))
-        u = self.usbl
-        check_range("sensors.usbl.period_s", u.period_s, 0.1, 60.0)
-        check_range("sensors.usbl.sound_speed_m_s", u.sound_speed_m_s, 1000.0, 2000.0)
-        check_range("sensors.usbl.processing_latency_s", u.processing_latency_s, 0.0, 10.0)
-        for name in ("range_sigma_m", "range_sigma_rel", "bearing_sigma_deg", "attitude_sigma_deg"):
-            check_range(f"sensors.usbl.{name}", getattr(u, name), 0.0, 100.0)
-        check_range("sensors.usbl.dropout_prob", u.dropout_prob, 0.0, 1.0)
-        check_range("sensors.usbl.dropout_prob_per_m", u.dropout_prob_per_m, 0.0, 1.0)
-        check_range("sensors.usbl.motion_compensation", u.motion_compensation, 0.0, 1.0)
-        for name in ("depth", "compass"):
-            s = getattr(self, name)
-            check_range(f"sensors.{name}.period_s", s.period_s, 0.01, 60.0)
-            check_range(f"sensors.{name}.sigma", s.sigma, 0.0, 100.0)
-        check_range("sensors.dvl.period_s", self.dvl.period_s, 0.01, 60.0)
-        check_range("sensors.dvl.dropout_prob", self.dvl.dropout_prob, 0.0, 1.0)
-        check_range("sensors.imu.period_s", self.imu.period_s, 0.01, 60.0)
 
-
-@dataclass(frozen=True)
+@config
 class RewardConfig:
     """Weights of the named reward terms (the one place they are set) and their shaping constants."""
 
@@ -278,7 +222,7 @@ class RewardConfig:
     """Angular rate (rad/s) to velocity (m/s) exchange in the motion term, m."""
 
 
-@dataclass(frozen=True)
+@config
 class SuccessConfig:
     """Holding the station: within the tolerances for ``hold_s`` without a break."""
 
@@ -291,7 +235,7 @@ class SuccessConfig:
     """End the episode at success (``False``: keep holding until the time limit)."""
 
 
-@dataclass(frozen=True)
+@config
 class EnvConfig(Timing):
     """Everything an environment is made of.
 
@@ -350,28 +294,6 @@ class EnvConfig(Timing):
         return int(round(self.time_limit_s / self.ctrl_dt_s))
 
 
-_NESTED = {"area": AreaConfig, "start": StartConfig, "sea": SeaConfig, "current": CurrentRange,
-           "model": ModelRandomisation, "reward": RewardConfig, "success": SuccessConfig}
-_SENSOR_PARTS = {"usbl": UsblConfig, "depth": ScalarSensor, "compass": ScalarSensor, "dvl": DvlConfig,
-                 "imu": ImuConfig}
-
-
-def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
-    if not isinstance(data, Mapping):
-        raise ValueError(f"{where} must be a mapping, got {data!r}")
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise ValueError(f"unknown key(s) {unknown} in {where}; allowed: {sorted(names)}")
-    kw = {}
-    for k, v in data.items():
-        kw[k] = tuple(v) if isinstance(v, list) else v
-    try:
-        return cls(**kw)
-    except TypeError as exc:
-        raise ValueError(f"{where}: {exc}") from exc
-
-
 def sensor_presets() -> dict[str, dict[str, Any]]:
     """The named sensor presets of ``configs/env/sensors.yaml``."""
     data = yaml.safe_load((CONFIG_DIR / "sensors.yaml").read_text())
@@ -385,8 +307,8 @@ def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _sensors(data: Any) -> SensorConfig:
-    """``sensors: <preset>`` or ``{preset: <name>, <overrides>...}``."""
+def _sensor_data(data: Any) -> dict[str, Any]:
+    """``sensors: <preset>`` or ``{preset: <name>, <overrides>...}``, as the preset's data with the overrides."""
     if isinstance(data, str):
         data = {"preset": data}
     if not isinstance(data, Mapping):
@@ -396,41 +318,20 @@ def _sensors(data: Any) -> SensorConfig:
     name = data.pop("preset", "typical")
     if name not in presets:
         raise ValueError(f"sensors.preset = {name!r}; allowed: {sorted(presets)}")
-    merged = _merge(presets[name], data)
-    kw: dict[str, Any] = {}
-    for k, v in merged.items():
-        if k in _SENSOR_PARTS:
-            kw[k] = _build(_SENSOR_PARTS[k], v, f"sensors.{k}")
-        elif k == "quality":
-            kw[k] = tuple(v) if isinstance(v, list) else v
-        else:
-            raise ValueError(f"unknown key {k!r} in sensors; allowed: {sorted([*_SENSOR_PARTS, 'quality', 'preset'])}")
-    return SensorConfig(**kw)
+    return _merge(presets[name], data)
 
 
 def env_config_from_dict(data: Mapping[str, Any], where: str = "env config") -> EnvConfig:
     """An :class:`EnvConfig` from a (YAML-shaped) mapping; unknown keys raise ``ValueError``."""
     if not isinstance(data, Mapping):
         raise ValueError(f"{where} must be a mapping, got {data!r}")
-    names = {f.name for f in dataclasses.fields(EnvConfig)} | {"base"}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise ValueError(f"unknown key(s) {unknown} in {where}; allowed: {sorted(names)}")
     data = dict(data)
     base = data.pop("base", None)
     if base is not None:
         data = _merge(_read(resolve(base)), data)
         data.pop("base", None)
-    kw: dict[str, Any] = {}
-    for k, v in data.items():
-        if k in _NESTED:
-            kw[k] = _build(_NESTED[k], v, f"{where}: {k}")
-        elif k == "sensors":
-            kw[k] = _sensors(v)
-        else:
-            kw[k] = tuple(v) if isinstance(v, list) else v
-    kw.setdefault("sensors", _sensors("typical"))
-    return EnvConfig(**kw)
+    data["sensors"] = _sensor_data(data.get("sensors", "typical"))
+    return build(EnvConfig, data, where)
 
 
 def _read(path: Path) -> dict[str, Any]:

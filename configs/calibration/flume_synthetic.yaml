@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/calibration.schema.json
 # The flume of flume_table4.yaml with the AUH turned 45 deg to the waves and five motions measured at both
 # wave heights, with phases: the design the synthetic study (bench/bench_calibration.py, the tests) uses to
 # check that every effect in the library is named from data in which it is hidden.

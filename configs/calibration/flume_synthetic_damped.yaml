@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/calibration.schema.json
 # The synthetic design with the simulator's default roll and pitch damping (zeta = 0.1) switched into the case's
 # model: the design of the time-domain trials (bench/bench_calibration.py, `auh calibrate simulate`), whose runs
 # must settle, and which hide one effect in a vehicle that is already damped.

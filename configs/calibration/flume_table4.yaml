@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/calibration.schema.json
 # The reference study's wave-flume roll test (its section 4, Table 4); see data/measured/README.md.
 # Units are in the key names. Run: auh calibrate --case configs/calibration/flume_table4.yaml \
 #   --data data/measured/table4_roll.csv --out results/calibration/table4

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/calibration.schema.json
 # The reference study's flume roll test (flume_table4.yaml) with the flume's side walls in the BEM: the AUH between
 # the walls x = ±0.9 m by images (hydro/bem/channel.py; docs/calibration.md). Run:
 #   auh calibrate --case configs/calibration/flume_table4_walls.yaml --data data/measured/table4_roll.csv \

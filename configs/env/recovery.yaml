@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/env.schema.json
 # auh_gym/AUHRecovery-v5: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/env.schema.json
 # auh_gym/AUHRecoveryCalm-v5: the recovery task in calm water, no current (a curriculum's first stage).
 base: configs/env/recovery.yaml
 sea:

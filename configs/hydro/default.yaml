@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/hydro.schema.json
 # Default hydrodynamic database: AUH (reference study, Table 1) beside the 20 m host ship.
 # Units are in the key names. Build with: auh hydro build --config configs/hydro/default.yaml
 name: default

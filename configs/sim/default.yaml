@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/sim.schema.json
 # Default time-domain simulation (auh simulate, and auh hydro rao --config for the same damping).
 # Units are in the key names. Body frame: x forward, y to port, z up, origin at the AUH's CG.
 database: data/hydro/default.nc

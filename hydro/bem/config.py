@@ -10,47 +10,44 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 import yaml
 
 from hydro import constants as C
-from hydro.validation import check_range, from_mapping
+from hydro.validation import Range, build, check_range, config
+
+Inertia = Annotated[float, Range(0.0, 1e6, lo_open=True)]
+"""A principal moment of inertia, kg·m²."""
 
 
-@dataclass(frozen=True)
+@config
 class WaterConfig:
     """Water properties."""
 
-    rho_kg_m3: float = C.RHO_SEAWATER
+    rho_kg_m3: Annotated[float, Range(900.0, 1100.0)] = C.RHO_SEAWATER
     """Density of the water in kg/m³."""
-    g_m_s2: float = C.G
+    g_m_s2: Annotated[float, Range(9.7, 9.9)] = C.G
     """Gravitational acceleration in m/s²."""
-    depth_m: float = math.inf
+    depth_m: Annotated[float, Range(0.0, math.inf, lo_open=True)] = math.inf
     """Water depth in m; ``.inf`` for deep water (default)."""
-
-    def __post_init__(self) -> None:
-        check_range("water.rho_kg_m3", self.rho_kg_m3, 900.0, 1100.0)
-        check_range("water.g_m_s2", self.g_m_s2, 9.7, 9.9)
-        check_range("water.depth_m", self.depth_m, 0.0, math.inf, lo_open=True)
-
 
 AUH_KEYS_ADDED_LATER = ("rim_radius_m", "free_flooding_volume_m3")
 """AUH keys that hashes leave out while they are unset (files made before them keep their hashes)."""
 
 
-@dataclass(frozen=True)
+@config
 class AUHConfig:
     """The dish-shaped AUH (reference study, Table 1)."""
 
-    diameter_m: float = 1.0
+    diameter_m: Annotated[float, Range(0.0, 20.0, lo_open=True)] = 1.0
     """Hull diameter in m."""
-    height_m: float = 0.44
+    height_m: Annotated[float, Range(0.0, 20.0, lo_open=True)] = 0.44
     """Hull height (top to bottom) in m."""
-    mass_kg: float = 122.6
+    mass_kg: Annotated[float, Range(0.0, 1000000.0, lo_open=True)] = 122.6
     """Mass in kg."""
     bg_m: float = 0.037
     """Distance from the centre of buoyancy down to the vehicle's centre of gravity in m (the vehicle as weighed:
@@ -63,23 +60,20 @@ class AUHConfig:
     ``free_flooding_volume_m3``)."""
     rim_radius_m: float | None = None
     """Radius of the ``disc`` profile's rounded rim in m (default: half the height, a fully rounded rim)."""
-    free_flooding_volume_m3: float | None = None
+    free_flooding_volume_m3: Annotated[float, Range(0.0, 1e3)] | None = None
     """Water inside the hull's outer shape that moves with it, m³: it adds ρV_f to the mass and inertia, while the
     wave loads act on the outer shape. Default: none for ``lens`` and ``ellipsoid``; for ``disc`` what makes the
     vehicle neutrally buoyant, V_outer − mass_kg/ρ."""
     allow_net_buoyancy: bool = False
     """Accept a hull whose displaced mass ρV differs from ``mass_kg`` by more than 1 %."""
-    inertia_kg_m2: tuple[float, float, float] | None = None
+    inertia_kg_m2: tuple[Inertia, Inertia, Inertia] | None = None
     """Principal moments (Ixx, Iyy, Izz) about the CG in kg·m²; default: homogeneous solid of the hull shape."""
-    n_profile: int = 10
+    n_profile: Annotated[int, Range(4, 200)] = 10
     """Panels along the meridian (top to bottom) of the axisymmetric mesh."""
-    n_theta: int = 20
+    n_theta: Annotated[int, Range(8, 400)] = 20
     """Panels around the axis of the axisymmetric mesh."""
 
     def __post_init__(self) -> None:
-        check_range("auh.diameter_m", self.diameter_m, 0.0, 20.0, lo_open=True)
-        check_range("auh.height_m", self.height_m, 0.0, 20.0, lo_open=True)
-        check_range("auh.mass_kg", self.mass_kg, 0.0, 1e6, lo_open=True)
         check_range("auh.bg_m", self.bg_m, 0.0, 0.5 * self.height_m)
         if self.profile not in ("lens", "ellipsoid", "disc"):
             raise ValueError(f"auh.profile = {self.profile!r}; allowed values are 'lens', 'ellipsoid', 'disc'")
@@ -89,73 +83,51 @@ class AUHConfig:
             object.__setattr__(self, "rim_radius_m", float(check_range(
                 "auh.rim_radius_m", self.rim_radius_m, 0.0, min(0.5 * self.height_m, 0.5 * self.diameter_m),
                 lo_open=True)))
-        if self.free_flooding_volume_m3 is not None:
-            object.__setattr__(self, "free_flooding_volume_m3", float(check_range(
-                "auh.free_flooding_volume_m3", self.free_flooding_volume_m3, 0.0, 1e3)))
-        if self.inertia_kg_m2 is not None:
-            if len(self.inertia_kg_m2) != 3:
-                raise ValueError(f"auh.inertia_kg_m2 must be [Ixx, Iyy, Izz], got {self.inertia_kg_m2!r}")
-            object.__setattr__(self, "inertia_kg_m2", tuple(float(v) for v in self.inertia_kg_m2))
-            for i, v in zip("xyz", self.inertia_kg_m2, strict=True):
-                check_range(f"auh.inertia_kg_m2[I{i}{i}]", v, 0.0, 1e6, lo_open=True)
-        object.__setattr__(self, "n_profile", int(check_range("auh.n_profile", self.n_profile, 4, 200)))
-        object.__setattr__(self, "n_theta", int(check_range("auh.n_theta", self.n_theta, 8, 400)))
 
 
-@dataclass(frozen=True)
+@config
 class ShipConfig:
     """The host ship: a box barge (reference study: L = 20 m, B = 4 m, T = 0.85 m), CG on the waterline."""
 
-    length_m: float = 20.0
+    length_m: Annotated[float, Range(1.0, 400.0)] = 20.0
     """Waterline length in m."""
-    beam_m: float = 4.0
+    beam_m: Annotated[float, Range(0.5, 80.0)] = 4.0
     """Beam in m."""
-    draft_m: float = 0.85
+    draft_m: Annotated[float, Range(0.05, 30.0)] = 0.85
     """Draft in m."""
     kg_m: float | None = None
     """Height of the CG above the keel in m; default: on the waterline (= draft), the study's frame origin."""
-    panel_size_m: float = 0.5
+    panel_size_m: Annotated[float, Range(0.05, 10.0)] = 0.5
     """Target hull panel size in m."""
-    lid_panel_size_m: float = 1.0
+    lid_panel_size_m: Annotated[float, Range(0.05, 20.0)] = 1.0
     """Target panel size of the interior lid (removes irregular frequencies) in m."""
-    roll_gyradius_over_beam: float = 0.35
+    roll_gyradius_over_beam: Annotated[float, Range(0.05, 1.0)] = 0.35
     """Roll radius of gyration as a fraction of the beam (a common value for barges)."""
-    pitch_gyradius_over_length: float = 0.25
+    pitch_gyradius_over_length: Annotated[float, Range(0.05, 1.0)] = 0.25
     """Pitch and yaw radius of gyration as a fraction of the length."""
-    roll_damping_ratio: float = 0.05
+    roll_damping_ratio: Annotated[float, Range(0.0, 1.0)] = 0.05
     """Viscous roll damping of the ship as a fraction of critical (bilge keels, eddies)."""
-    pitch_damping_ratio: float = 0.05
+    pitch_damping_ratio: Annotated[float, Range(0.0, 1.0)] = 0.05
     """Viscous pitch damping of the ship as a fraction of critical."""
 
     def __post_init__(self) -> None:
-        check_range("ship.length_m", self.length_m, 1.0, 400.0)
-        check_range("ship.beam_m", self.beam_m, 0.5, 80.0)
-        check_range("ship.draft_m", self.draft_m, 0.05, 30.0)
         if self.kg_m is not None:
             check_range("ship.kg_m", self.kg_m, 0.0, 4.0 * self.draft_m)
-        check_range("ship.panel_size_m", self.panel_size_m, 0.05, 10.0)
-        check_range("ship.lid_panel_size_m", self.lid_panel_size_m, 0.05, 20.0)
-        check_range("ship.roll_gyradius_over_beam", self.roll_gyradius_over_beam, 0.05, 1.0)
-        check_range("ship.pitch_gyradius_over_length", self.pitch_gyradius_over_length, 0.05, 1.0)
-        check_range("ship.roll_damping_ratio", self.roll_damping_ratio, 0.0, 1.0)
-        check_range("ship.pitch_damping_ratio", self.pitch_damping_ratio, 0.0, 1.0)
 
 
-@dataclass(frozen=True)
+@config
 class FrequencyConfig:
     """Wave frequencies, evenly spaced."""
 
-    min_rad_s: float = 0.2
+    min_rad_s: Annotated[float, Range(0.0, 20.0, lo_open=True)] = 0.2
     """Lowest angular frequency in rad/s."""
     max_rad_s: float = 3.5
     """Highest angular frequency in rad/s."""
-    count: int = 34
+    count: Annotated[int, Range(2, 1000)] = 34
     """Number of frequencies."""
 
     def __post_init__(self) -> None:
-        check_range("frequencies.min_rad_s", self.min_rad_s, 0.0, 20.0, lo_open=True)
         check_range("frequencies.max_rad_s", self.max_rad_s, self.min_rad_s, 20.0, lo_open=True)
-        object.__setattr__(self, "count", int(check_range("frequencies.count", self.count, 2, 1000)))
 
     @property
     def omegas(self) -> np.ndarray:
@@ -163,7 +135,7 @@ class FrequencyConfig:
         return np.linspace(self.min_rad_s, self.max_rad_s, int(self.count))
 
 
-@dataclass(frozen=True)
+@config
 class NearGridConfig:
     """Multibody (AUH + ship) positions in the ship frame; y ≤ 0 side, mirrored to y > 0 by symmetry."""
 
@@ -174,22 +146,18 @@ class NearGridConfig:
     """Transverse positions in m (ascending, all ≤ 0; the side y > 0 follows by mirror symmetry)."""
     z_m: tuple[float, ...] = (-2.0,)
     """Depths of the AUH's CG in m (z up, so negative; ascending)."""
-    frequency_stride: int = 2
+    frequency_stride: Annotated[int, Range(1, 20)] = 2
     """The multibody is solved at every ``frequency_stride``-th frequency of the database (and its last): what it
     adds to the small-body model on the fine flow grid is smooth in ω (its ω-interpolation errs by 0.7 % of the
     ship's part of the load at the 95th percentile, against 22 % for the ship's part itself), and the multibody
     pieces are nine in ten of a build's time."""
-    low_stride: int = 4
+    low_stride: Annotated[int, Range(0, 20)] = 4
     """Stride below ``low_below_rad_s`` (0: ``frequency_stride`` throughout). In long waves the ship's part of the
     AUH's load is small and changes slowly with ω, so the multibody can be solved more sparsely there."""
-    low_below_rad_s: float = 1.6
+    low_below_rad_s: Annotated[float, Range(0.0, 20.0)] = 1.6
     """Frequency (rad/s) below which ``low_stride`` applies."""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "frequency_stride",
-                           int(check_range("near_grid.frequency_stride", self.frequency_stride, 1, 20)))
-        object.__setattr__(self, "low_stride", int(check_range("near_grid.low_stride", self.low_stride, 0, 20)))
-        check_range("near_grid.low_below_rad_s", self.low_below_rad_s, 0.0, 20.0)
         for name in ("x_m", "y_m", "z_m"):
             vals = tuple(float(v) for v in getattr(self, name))
             object.__setattr__(self, name, vals)
@@ -201,22 +169,20 @@ class NearGridConfig:
             raise ValueError(f"near_grid.z_m must be < 0 (below the free surface), got max {max(self.z_m)}")
 
 
-@dataclass(frozen=True)
+@config
 class FarGridConfig:
     """Field points where the ship's scattered and radiated waves are evaluated (ship alone)."""
 
-    half_width_m: float = 50.0
+    half_width_m: Annotated[float, Range(5.0, 500.0)] = 50.0
     """The grid covers x, y in [-half_width_m, half_width_m] m around the ship's CG."""
     spacing_m: float = 1.25
     """Grid spacing in m (a quarter wave at 3.5 rad/s: at 2.5 m the bicubic erred by up to 20 % of the excitation
     where the ship's waves cancel the incident one, at 1.25 m by 0.5 %)."""
-    z_m: float = -2.0
+    z_m: Annotated[float, Range(-1000.0, 0.0, hi_open=True)] = -2.0
     """Depth of the field points in m (the propagating field is carried to other depths by e^{kz})."""
 
     def __post_init__(self) -> None:
-        check_range("far_grid.half_width_m", self.half_width_m, 5.0, 500.0)
         check_range("far_grid.spacing_m", self.spacing_m, 0.1, self.half_width_m)
-        check_range("far_grid.z_m", self.z_m, -1000.0, 0.0, hi_open=True)
 
     @property
     def axis_m(self) -> np.ndarray:
@@ -225,21 +191,20 @@ class FarGridConfig:
         return np.arange(-n, n + 1) * self.spacing_m
 
 
-@dataclass(frozen=True)
+@config
 class BlendConfig:
     """Hand-over from the multibody (near) model to the far-field model, by horizontal distance to the hull."""
 
-    inner_m: float = 3.0
+    inner_m: Annotated[float, Range(0.0, 100.0)] = 3.0
     """Up to this distance from the hull only the multibody model is used (m)."""
     outer_m: float = 6.0
     """From this distance on only the far-field model is used (m)."""
 
     def __post_init__(self) -> None:
-        check_range("blend.inner_m", self.inner_m, 0.0, 100.0)
         check_range("blend.outer_m", self.outer_m, self.inner_m, 200.0, lo_open=True)
 
 
-@dataclass(frozen=True)
+@config
 class AloneMeshConfig:
     """Mesh of the AUH-alone solves (axisymmetric, so a fine one is cheap).
 
@@ -247,17 +212,13 @@ class AloneMeshConfig:
     only the ship's increment to them (multibody minus AUH alone on the same mesh).
     """
 
-    n_profile: int = 32
+    n_profile: Annotated[int, Range(4, 400)] = 32
     """Panels along the meridian."""
-    n_theta: int = 32
+    n_theta: Annotated[int, Range(8, 800)] = 32
     """Panels around the axis."""
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "n_profile", int(check_range("alone_mesh.n_profile", self.n_profile, 4, 400)))
-        object.__setattr__(self, "n_theta", int(check_range("alone_mesh.n_theta", self.n_theta, 8, 800)))
 
-
-@dataclass(frozen=True)
+@config
 class DriftConfig:
     """Control surface on which the mean (drift) loads are integrated (:mod:`hydro.bem.drift`).
 
@@ -266,26 +227,19 @@ class DriftConfig:
     velocity is singular. Near the surface its half-height shrinks to keep ``clearance_m`` below z = 0.
     """
 
-    radius_m: float = 0.75
+    radius_m: Annotated[float, Range(0.0, 20.0, lo_open=True)] = 0.75
     """Horizontal semi-axis in m (the AUH's radius is 0.5 m)."""
-    half_height_m: float = 0.5
+    half_height_m: Annotated[float, Range(0.0, 20.0, lo_open=True)] = 0.5
     """Vertical semi-axis in m (largest; see above)."""
-    n_polar: int = 12
+    n_polar: Annotated[int, Range(4, 200)] = 12
     """Gauss–Legendre points from pole to pole (12 × 24 agree with 24 × 48 within 0.1 % of the largest load)."""
-    n_azimuth: int = 24
+    n_azimuth: Annotated[int, Range(8, 400)] = 24
     """Equally spaced azimuths (the AUH-alone form for two wave directions is tabulated every 2π/n_azimuth)."""
-    clearance_m: float = 0.05
+    clearance_m: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.05
     """Least distance in m between the surface and the AUH, the free surface, the hull or the sea floor."""
 
-    def __post_init__(self) -> None:
-        check_range("drift.radius_m", self.radius_m, 0.0, 20.0, lo_open=True)
-        check_range("drift.half_height_m", self.half_height_m, 0.0, 20.0, lo_open=True)
-        object.__setattr__(self, "n_polar", int(check_range("drift.n_polar", self.n_polar, 4, 200)))
-        object.__setattr__(self, "n_azimuth", int(check_range("drift.n_azimuth", self.n_azimuth, 8, 400)))
-        check_range("drift.clearance_m", self.clearance_m, 0.0, 1.0, lo_open=True)
 
-
-@dataclass(frozen=True)
+@config
 class HydroConfig:
     """Everything that determines the hydrodynamic database."""
 
@@ -294,11 +248,11 @@ class HydroConfig:
     auh: AUHConfig = field(default_factory=AUHConfig)
     ship: ShipConfig = field(default_factory=ShipConfig)
     frequencies: FrequencyConfig = field(default_factory=FrequencyConfig)
-    headings_deg: tuple[float, ...] = (0.0, 45.0, 90.0, 135.0, 180.0)
+    headings_deg: tuple[Annotated[float, Range(0.0, 180.0)], ...] = (0.0, 45.0, 90.0, 135.0, 180.0)
     """Wave headings in degrees (direction the waves travel toward, from the ship's x axis toward y);
     their mirror images (−β) are solved too, so the database holds both."""
     near_grid: NearGridConfig = field(default_factory=NearGridConfig)
-    near_flow_spacing_m: float = 0.5
+    near_flow_spacing_m: Annotated[float, Range(0.05, 5.0)] = 0.5
     """Spacing in m of the fine grid of field points over the multibody grid's area (y ≤ 0, its depths) where the
     ship's scattered and radiated flow is tabulated: near the hull the flow (the bilge's above all) changes faster
     than the multibody grid samples it, so the ship's part of the AUH's load is carried by the small-body model on
@@ -312,13 +266,13 @@ class HydroConfig:
     """Frequencies above ``frequencies`` at which the AUH alone is solved too (its radiation to beyond the damping
     peak, for the radiation-memory fit); its infinite-frequency added mass A∞ is solved besides."""
     drift: DriftConfig = field(default_factory=DriftConfig)
-    inflow_speeds_kn: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+    inflow_speeds_kn: tuple[Annotated[float, Range(0.0, 10.0)], ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
     """Inflow (current) speeds in kn of extra multibody solves (the study's Fig. 7): both bodies advance at
     this speed along +x through the water, i.e. a current toward −x (Capytaine's forward-speed,
     encounter-frequency approximation, which holds for every body of the multibody alike)."""
     inflow_positions_m: tuple[tuple[float, float, float], ...] = ((3.0, -2.4, -2.0),)
     """AUH CG positions (ship frame, m) of the inflow solves."""
-    inflow_headings_deg: tuple[float, ...] = (0.0,)
+    inflow_headings_deg: tuple[Annotated[float, Range(-360.0, 360.0)], ...] = (0.0,)
     """Wave headings (deg) of the inflow solves."""
     inflow_frequencies: FrequencyConfig = field(default_factory=lambda: FrequencyConfig(0.3, 3.3, 11))
     """Wave frequencies of the inflow solves (forward-speed solves cost ≈ 30× a zero-speed one)."""
@@ -326,8 +280,6 @@ class HydroConfig:
     def __post_init__(self) -> None:
         hd = tuple(float(h) for h in self.headings_deg)
         object.__setattr__(self, "headings_deg", hd)
-        for h in hd:
-            check_range("headings_deg", h, 0.0, 180.0)
         if len(hd) < 1:
             raise ValueError("headings_deg must list at least one heading")
         az = tuple(float(z) for z in self.alone_z_m)
@@ -338,7 +290,6 @@ class HydroConfig:
         if max(az) >= z_top:
             raise ValueError(f"alone_z_m: max {max(az)} m leaves the AUH above the free surface; "
                              f"allowed < {z_top:.3f} m")
-        check_range("near_flow_spacing_m", self.near_flow_spacing_m, 0.05, 5.0)
         if max(self.near_grid.z_m) >= -self.ship.draft_m:
             raise ValueError(f"near_grid.z_m: max {max(self.near_grid.z_m)} m; the ship's flow tabulated at these "
                              f"depths would cross the hull: allowed < {-self.ship.draft_m} m (below the keel)")
@@ -347,23 +298,19 @@ class HydroConfig:
                              f"allowed < {-self.ship.draft_m} m (below the keel)")
         ratio = self.far_grid.half_width_m / self.far_grid.spacing_m
         if abs(ratio - round(ratio)) > 1e-9:
-            raise ValueError(f"far_grid.half_width_m = {self.far_grid.half_width_m} must be a multiple of "
-                             f"far_grid.spacing_m = {self.far_grid.spacing_m}")
+            raise ValueError(f"far_grid.half_width_m = {self.far_grid.half_width_m:g} must be a multiple of "
+                             f"far_grid.spacing_m = {self.far_grid.spacing_m:g}")
         if self.alone_high_frequencies.min_rad_s <= self.frequencies.max_rad_s:
             raise ValueError(f"alone_high_frequencies.min_rad_s = {self.alone_high_frequencies.min_rad_s:g} rad/s "
                              f"must lie above frequencies.max_rad_s = {self.frequencies.max_rad_s:g} rad/s")
         sp = tuple(float(s) for s in self.inflow_speeds_kn)
         object.__setattr__(self, "inflow_speeds_kn", sp)
-        for s in sp:
-            check_range("inflow_speeds_kn", s, 0.0, 10.0)
         pos = tuple(tuple(float(v) for v in p) for p in self.inflow_positions_m)
         if any(len(p) != 3 for p in pos) or (sp and not pos):
             raise ValueError(f"inflow_positions_m must be a non-empty list of [x, y, z] in m, got {pos}")
         object.__setattr__(self, "inflow_positions_m", pos)
         ih = tuple(float(h) for h in self.inflow_headings_deg)
         object.__setattr__(self, "inflow_headings_deg", ih)
-        for h in ih:
-            check_range("inflow_headings_deg", h, -360.0, 360.0)
 
     @property
     def all_headings_rad(self) -> np.ndarray:
@@ -420,36 +367,27 @@ class HydroConfig:
 
     def sha256(self) -> str:
         """Hash of the canonical JSON form of the configuration (after defaults are filled in)."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()
+        return config_sha256(self.to_dict())
 
     @staticmethod
     def from_dict(data: dict[str, Any]) -> HydroConfig:
-        """Build and validate a configuration from plain data (as read from YAML)."""
-        data = dict(data or {})
-        known = {f.name for f in fields(HydroConfig)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"hydro config: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
-        sub = {"water": WaterConfig, "auh": AUHConfig, "ship": ShipConfig, "frequencies": FrequencyConfig,
-               "inflow_frequencies": FrequencyConfig, "alone_high_frequencies": FrequencyConfig,
-               "drift": DriftConfig, "alone_mesh": AloneMeshConfig,
-               "near_grid": NearGridConfig, "far_grid": FarGridConfig, "blend": BlendConfig}
-        kwargs: dict[str, Any] = {}
-        for k, v in data.items():
-            if k in sub:
-                v = dict(v or {})
-                for kk, vv in list(v.items()):
-                    if vv in ("inf", ".inf"):
-                        v[kk] = math.inf
-                kwargs[k] = from_mapping(sub[k], v, k)
-            elif k in ("headings_deg", "alone_z_m", "inflow_speeds_kn", "inflow_headings_deg"):
-                kwargs[k] = tuple(v)
-            elif k == "inflow_positions_m":
-                kwargs[k] = tuple(tuple(p) for p in v)
-            else:
-                kwargs[k] = v
-        return HydroConfig(**kwargs)
+        """Build and validate a configuration from plain data (as read from YAML, or its provenance's "inf")."""
+        def inf(v: Any) -> Any:
+            if isinstance(v, dict):
+                return {k: inf(x) for k, x in v.items()}
+            return math.inf if v in ("inf", ".inf") else v
+
+        return build(HydroConfig, inf(dict(data or {})), "hydro config")
+
+
+def config_sha256(data: dict[str, Any]) -> str:
+    """Hash of a configuration's plain-data form (:meth:`HydroConfig.to_dict`) as its canonical JSON.
+
+    A database stores this form and its hash; its reader hashes the stored form itself, so that a database built
+    by an earlier version, which kept a YAML integer such as ``depth_m: 30`` as an integer where the configuration
+    now holds 30.0, still reads (and is compared with an expected configuration by value).
+    """
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def load_hydro_config(path: str | Path) -> HydroConfig:

@@ -30,7 +30,7 @@ import xarray as xr
 from hydro import __version__
 from hydro.atomic import atomic_path
 from hydro.bem.bodies import AUH, Ship
-from hydro.bem.config import HydroConfig
+from hydro.bem.config import HydroConfig, config_sha256
 from hydro.bem.drift import MOTIONS, with_ship_motion
 from hydro.bem.motion import solve_motion, viscous_damping
 from hydro.constants import DOF_NAMES, Y_MIRROR_SIGNS, kn2ms, wavenumber
@@ -429,13 +429,14 @@ def read_database(path: str | Path, expect_config: HydroConfig | None = None) ->
         if not np.all(np.isfinite(ds[v].values)):
             raise ValueError(f"{path}: variable {v} holds non-finite values (NaN or inf)")
     try:
-        cfg = HydroConfig.from_dict(json.loads(ds.attrs["config_json"]))
+        stored = json.loads(ds.attrs["config_json"])
     except (KeyError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: provenance attribute config_json is missing or unreadable") from exc
-    if cfg.sha256() != ds.attrs.get("config_sha256"):
+    if config_sha256(stored) != ds.attrs.get("config_sha256"):
         raise ValueError(f"{path}: config_sha256 {ds.attrs.get('config_sha256')!r} does not match its own "
-                         f"config_json ({cfg.sha256()}); the file was altered")
-    if expect_config is not None and expect_config.sha256() != cfg.sha256():
+                         f"config_json ({config_sha256(stored)}); the file was altered")
+    cfg = HydroConfig.from_dict(stored)
+    if expect_config is not None and expect_config != cfg:
         raise ValueError(f"{path} was built from config {cfg.sha256()[:12]} but config "
                          f"{expect_config.sha256()[:12]} was expected; rebuild with `auh hydro build`")
     return ds, cfg

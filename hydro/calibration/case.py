@@ -10,49 +10,43 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 import yaml
+from pydantic import StrictBool
 
 from hydro.bem.channel import check_off_mode, cross_mode
 from hydro.bem.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig
 from hydro.constants import DOF_NAMES, wavenumber
-from hydro.validation import check_range, from_mapping
+from hydro.validation import Range, build, check_range, config
 
 ROOT = Path(__file__).resolve().parents[2]
 """The project root (shipped data paths in cases are relative to it or to the working directory)."""
 
 
-@dataclass(frozen=True)
+@config
 class FlumeConfig:
     """A wave flume's cross-section (its side walls give cross-flume standing-wave modes)."""
 
-    width_m: float = 1.8
+    width_m: Annotated[float, Range(0.0, 1000.0, lo_open=True)] = 1.8
     """Width between the side walls in m."""
-    length_m: float = 75.0
+    length_m: Annotated[float, Range(0.0, 100000.0, lo_open=True)] = 75.0
     """Length in m (documentation; long flumes have no longitudinal resonance in the band)."""
-    wall_mode: int = 1
+    wall_mode: Annotated[int, Range(1, 10)] = 1
     """Cross-flume mode n (k = nπ/width) that the side-wall effect couples to (1: first, antisymmetric)."""
-    walls_in_bem: bool = False
+    walls_in_bem: StrictBool = False
     """Whether the case's BEM has the side walls x = ±width/2 in it (by images, :mod:`hydro.bem.channel`): their
     increment, solved in the source formulation, is added to the open-water coefficients."""
-    images_exact: int = 2
+    images_exact: Annotated[int, Range(1, 20)] = 2
     """Images per side solved with Capytaine's full Green function (:func:`hydro.bem.channel.image_tiers`)."""
     images_point: int = 8
     """Last image per side taken as point sources of the propagating mode; the rest in its far form."""
 
     def __post_init__(self) -> None:
-        check_range("flume.width_m", self.width_m, 0.0, 1000.0, lo_open=True)
-        check_range("flume.length_m", self.length_m, 0.0, 1e5, lo_open=True)
-        object.__setattr__(self, "wall_mode", int(check_range("flume.wall_mode", self.wall_mode, 1, 10)))
-        if not isinstance(self.walls_in_bem, bool):
-            raise ValueError(f"flume.walls_in_bem = {self.walls_in_bem!r}; allowed: true or false")
-        object.__setattr__(self, "images_exact", int(check_range("flume.images_exact", self.images_exact, 1, 20)))
-        object.__setattr__(self, "images_point", int(check_range("flume.images_point", self.images_point,
-                                                                 self.images_exact, 200)))
+        check_range("flume.images_point", self.images_point, self.images_exact, 200)
 
     def mode_omega(self, depth_m: float, g: float) -> float:
         """Angular frequency (rad/s) of cross mode ``wall_mode``: ω² = g k tanh(k h), k = nπ/width."""
@@ -60,28 +54,22 @@ class FlumeConfig:
         return math.sqrt(g * k * (math.tanh(k * depth_m) if math.isfinite(depth_m) else 1.0))
 
 
-@dataclass(frozen=True)
+@config
 class MeasurementConfig:
     """What the measurements carry and how uncertain they are when the data do not say (no ``sigma``)."""
 
-    sigma_deg_m: float = 1.0
+    sigma_deg_m: Annotated[float, Range(0.0, 1000.0, lo_open=True)] = 1.0
     """Absolute standard deviation of a rotation RAO in deg/m (default: the attitude sensor's 0.05° over a
     0.05 m wave amplitude)."""
-    sigma_m_m: float = 0.01
+    sigma_m_m: Annotated[float, Range(0.0, 10.0, lo_open=True)] = 0.01
     """Absolute standard deviation of a translation RAO in m/m."""
-    sigma_rel: float = 0.05
+    sigma_rel: Annotated[float, Range(0.0, 1.0)] = 0.05
     """Relative standard deviation (wave-height repeatability), added in quadrature."""
-    transient_s: float = 0.0
+    transient_s: Annotated[float, Range(0.0, 100000.0)] = 0.0
     """Time at the start of a measured time series left out of the harmonic analysis, in s."""
 
-    def __post_init__(self) -> None:
-        check_range("measurement.sigma_deg_m", self.sigma_deg_m, 0.0, 1e3, lo_open=True)
-        check_range("measurement.sigma_m_m", self.sigma_m_m, 0.0, 10.0, lo_open=True)
-        check_range("measurement.sigma_rel", self.sigma_rel, 0.0, 1.0)
-        check_range("measurement.transient_s", self.transient_s, 0.0, 1e5)
 
-
-@dataclass(frozen=True)
+@config
 class BemConfig:
     """The case's own BEM solve (the AUH alone in the case's water) and where its coefficients are kept."""
 
@@ -89,48 +77,35 @@ class BemConfig:
     """netCDF file of the coefficients (built on first use if missing or stale); default: the user cache."""
     frequencies: FrequencyConfig = field(default_factory=lambda: FrequencyConfig(0.8, 7.2, 65))
     """Frequencies solved (the case's own periods are added)."""
-    n_profile: int = 32
+    n_profile: Annotated[int, Range(4, 200)] = 32
     """Panels along the hull's meridian."""
-    n_theta: int = 32
+    n_theta: Annotated[int, Range(8, 400)] = 32
     """Panels around its axis."""
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "n_profile", int(check_range("bem.n_profile", self.n_profile, 4, 200)))
-        object.__setattr__(self, "n_theta", int(check_range("bem.n_theta", self.n_theta, 8, 400)))
 
-
-@dataclass(frozen=True)
+@config
 class CalibrationSettings:
     """Tuning of detect → rank → fit → select (defaults are what the synthetic study was run with)."""
 
-    alpha: float = 0.01
+    alpha: Annotated[float, Range(0.0, 0.5, lo_open=True)] = 0.01
     """Significance level of the misfit test (χ² against the noise) and of adding an effect."""
-    max_effects: int = 3
+    max_effects: Annotated[int, Range(1, 6)] = 3
     """Most effects named together."""
-    candidates: int = 8
+    candidates: Annotated[int, Range(1, 100)] = 8
     """Ranked candidates fitted at each step."""
-    starts: int = 3
+    starts: Annotated[int, Range(1, 20)] = 3
     """Starts of each bounded least-squares fit."""
-    bootstrap: int = 40
+    bootstrap: Annotated[int, Range(0, 10000)] = 40
     """Bootstrap resamples (of conditions) for stability and confidence intervals."""
-    ambiguity_delta_bic: float = 2.0
+    ambiguity_delta_bic: Annotated[float, Range(0.0, 100.0)] = 2.0
     """A rival whose BIC is within this of the best is a look-alike."""
-    min_stability: float = 0.7
+    min_stability: Annotated[float, Range(0.0, 1.0)] = 0.7
     """Fraction of bootstrap resamples in which the best must still win against its look-alikes."""
     seed: int = 0
     """Seed of the bootstrap."""
 
-    def __post_init__(self) -> None:
-        check_range("calibration.alpha", self.alpha, 0.0, 0.5, lo_open=True)
-        object.__setattr__(self, "max_effects", int(check_range("calibration.max_effects", self.max_effects, 1, 6)))
-        object.__setattr__(self, "candidates", int(check_range("calibration.candidates", self.candidates, 1, 100)))
-        object.__setattr__(self, "starts", int(check_range("calibration.starts", self.starts, 1, 20)))
-        object.__setattr__(self, "bootstrap", int(check_range("calibration.bootstrap", self.bootstrap, 0, 10000)))
-        check_range("calibration.ambiguity_delta_bic", self.ambiguity_delta_bic, 0.0, 100.0)
-        check_range("calibration.min_stability", self.min_stability, 0.0, 1.0)
 
-
-@dataclass(frozen=True)
+@config
 class EffectSetting:
     """An effect switched on in the case's model (a corrected model lists the effects it was given)."""
 
@@ -138,7 +113,7 @@ class EffectSetting:
     parameters: dict[str, float]
 
 
-@dataclass(frozen=True)
+@config
 class CaseConfig:
     """One experiment, its model and the calibration settings."""
 
@@ -156,13 +131,14 @@ class CaseConfig:
     """Depth of the AUH's CG below the still surface in m."""
     flume: FlumeConfig | None = None
     """The flume's cross-section; ``null`` for open water (no side-wall effect)."""
-    wave_heading_deg: float = 90.0
+    wave_heading_deg: Annotated[float, Range(-360.0, 360.0)] = 90.0
     """Direction the waves travel toward, from the AUH's x axis toward y (90: along y, roll excited)."""
-    periods_s: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
+    periods_s: tuple[Annotated[float, Range(0.0, 100.0, lo_open=True)], ...] = (
+        1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
     """Wave periods of the test in s."""
-    wave_heights_m: tuple[float, ...] = (0.1, 0.2)
+    wave_heights_m: tuple[Annotated[float, Range(0.0, 20.0, lo_open=True)], ...] = (0.1, 0.2)
     """Wave heights (crest to trough) of the test in m."""
-    nominal_wave_height_m: float | None = None
+    nominal_wave_height_m: Annotated[float, Range(0.0, 20.0, lo_open=True)] | None = None
     """Wave height assumed for rows without one (default: the mean of ``wave_heights_m``)."""
     dofs: tuple[str, ...] = ("roll",)
     """Motions measured."""
@@ -189,19 +165,12 @@ class CaseConfig:
         if not (bottom + half < z < -half):
             raise ValueError(f"AUH CG at z = {z:g} m: the hull (half height {half:g} m) must lie between the bottom "
                              f"({bottom:g} m) and the surface; allowed z in ({bottom + half:g}, {-half:g}) m")
-        check_range("wave_heading_deg", self.wave_heading_deg, -360.0, 360.0)
         for name in ("periods_s", "wave_heights_m", "dofs"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
         if not self.periods_s:
             raise ValueError("periods_s must list at least one period")
-        for t in self.periods_s:
-            check_range("periods_s", t, 0.0, 100.0, lo_open=True)
         if not self.wave_heights_m:
             raise ValueError("wave_heights_m must list at least one wave height")
-        for h in self.wave_heights_m:
-            check_range("wave_heights_m", h, 0.0, 20.0, lo_open=True)
-        if self.nominal_wave_height_m is not None:
-            check_range("nominal_wave_height_m", self.nominal_wave_height_m, 0.0, 20.0, lo_open=True)
         if self.flume is not None and self.flume.walls_in_bem and abs(math.sin(self.heading)) < 1.0 - 1e-9:
             raise ValueError(f"wave_heading_deg = {self.wave_heading_deg}: with flume.walls_in_bem the waves must run "
                              "along the flume, between its walls x = ±width/2; allowed: 90 or -90")
@@ -291,41 +260,21 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 def case_from_dict(data: dict[str, Any], source: str = "") -> CaseConfig:
     """Build and validate a case from plain data (unknown keys are named)."""
     data = dict(data)
-    known = {f.name for f in fields(CaseConfig)} - {"source"}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise ValueError(f"calibration case: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
-    kw: dict[str, Any] = {}
-    for k, v in data.items():
-        if k == "water":
-            v = dict(v or {})
-            if v.get("depth_m") in ("inf", ".inf"):
-                v["depth_m"] = math.inf
-            kw[k] = from_mapping(WaterConfig, v, k)
-        elif k == "auh":
-            kw[k] = from_mapping(AUHConfig, v, k)
-        elif k == "flume":
-            kw[k] = None if v is None else from_mapping(FlumeConfig, v, k)
-        elif k == "measurement":
-            kw[k] = from_mapping(MeasurementConfig, v, k)
-        elif k == "calibration":
-            kw[k] = from_mapping(CalibrationSettings, v, k)
-        elif k == "bem":
-            v = dict(v or {})
-            if "frequencies" in v:
-                v["frequencies"] = from_mapping(FrequencyConfig, v["frequencies"], "bem.frequencies")
-            kw[k] = from_mapping(BemConfig, v, k)
-        elif k == "effects":
-            items = []
-            for i, e in enumerate(v or []):
-                if not isinstance(e, dict) or set(e) - {"id", "parameters"} or "id" not in e:
-                    raise ValueError(f"effects[{i}] must be {{id, parameters}}, got {e!r}")
-                items.append(EffectSetting(str(e["id"]), {str(n): float(x) for n, x in
-                                                          (e.get("parameters") or {}).items()}))
-            kw[k] = tuple(items)
-        else:
-            kw[k] = v
-    return CaseConfig(**kw, source=source)
+    if "source" in data:  # set from the file read, never written
+        known = sorted({f.name for f in fields(CaseConfig)} - {"source"})
+        raise ValueError(f"calibration case: unknown key(s) ['source']; allowed keys are {known}")
+    water = dict(data.get("water") or {})
+    if water.get("depth_m") in ("inf", ".inf"):
+        data["water"] = {**water, "depth_m": math.inf}
+    if "effects" in data:  # {id, parameters} each; no parameters: none
+        items = []
+        for i, e in enumerate(data["effects"] or []):
+            if not isinstance(e, dict) or set(e) - {"id", "parameters"} or "id" not in e:
+                raise ValueError(f"effects[{i}] must be {{id, parameters}}, got {e!r}")
+            params = {str(n): x for n, x in (e.get("parameters") or {}).items()}
+            items.append({"id": str(e["id"]), "parameters": params})
+        data["effects"] = items
+    return build(CaseConfig, {**data, "source": source}, "calibration case")
 
 
 def load_case(path: str | Path) -> CaseConfig:

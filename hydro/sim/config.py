@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 import yaml
 
-from hydro.validation import check_range, from_mapping
+from hydro.validation import Range, build, check_range, config
 
 
 def _six(name: str, values: Any) -> tuple[float, ...]:
@@ -27,7 +27,7 @@ def _six(name: str, values: Any) -> tuple[float, ...]:
     return v
 
 
-@dataclass(frozen=True)
+@config
 class DampingConfig:
     """Viscous damping the potential-flow database cannot give, per DOF of the AUH (body frame)."""
 
@@ -38,12 +38,12 @@ class DampingConfig:
     calibrated as the linear ratio below (env v4 assumed the disc's ½ρC_d∫|x|³dA = 10.3 there)."""
     linear: tuple[float, ...] = (0.0,) * 6
     """Linear damping per DOF, N·s/m or N·m·s/rad."""
-    roll_pitch_damping_ratio: float = 0.1023
+    roll_pitch_damping_ratio: Annotated[float, Range(0.0, 2.0)] = 0.1023
     """Linear roll and pitch damping as a fraction of critical, 2ζ√((I + ΔI)K) (the study's eq. 16); default: the
     reference study's flume roll data calibrated (``auh calibrate``, docs/calibration.md; v4 assumed 0.1)."""
-    wave_amplitude_m: float = 0.5
+    wave_amplitude_m: Annotated[float, Range(0.0, 30.0, lo_open=True)] = 0.5
     """Wave amplitude at which ``auh hydro rao --config`` linearises the quadratic drag, m."""
-    roll_pitch_damping_ratio_interval: tuple[float, float] | None = None
+    roll_pitch_damping_ratio_interval: tuple[float, ...] | None = None
     """A calibration's 95 % interval [low, high] of ``roll_pitch_damping_ratio`` (``auh calibrate`` writes it); the
     envs' model randomisation draws the ratio within it (:class:`auh_gym.config.ModelRandomisation`). None: unknown
     (the default here: an interval belongs to the ratio it was measured with; configs/sim/default.yaml gives the
@@ -52,8 +52,6 @@ class DampingConfig:
     def __post_init__(self) -> None:
         object.__setattr__(self, "quadratic", _six("damping.quadratic", self.quadratic))
         object.__setattr__(self, "linear", _six("damping.linear", self.linear))
-        check_range("damping.roll_pitch_damping_ratio", self.roll_pitch_damping_ratio, 0.0, 2.0)
-        check_range("damping.wave_amplitude_m", self.wave_amplitude_m, 0.0, 30.0, lo_open=True)
         iv = self.roll_pitch_damping_ratio_interval
         if iv is not None:
             name = "damping.roll_pitch_damping_ratio_interval"
@@ -67,21 +65,17 @@ class DampingConfig:
             object.__setattr__(self, "roll_pitch_damping_ratio_interval", (lo, hi))
 
 
-@dataclass(frozen=True)
+@config
 class CurrentConfig:
     """A uniform, steady current (ship frame)."""
 
-    speed_m_s: float = 0.0
+    speed_m_s: Annotated[float, Range(0.0, 5.0)] = 0.0
     """Current speed, m/s."""
-    direction_deg: float = 0.0
+    direction_deg: Annotated[float, Range(-360.0, 360.0)] = 0.0
     """Direction the current flows toward, deg from the ship's x axis toward y."""
 
-    def __post_init__(self) -> None:
-        check_range("current.speed_m_s", self.speed_m_s, 0.0, 5.0)
-        check_range("current.direction_deg", self.direction_deg, -360.0, 360.0)
 
-
-@dataclass(frozen=True)
+@config
 class ThrusterConfig:
     """One vectoring thruster (body frame: x forward, z up, origin at the CG)."""
 
@@ -89,13 +83,13 @@ class ThrusterConfig:
     """Where the thrust acts, m."""
     direction: tuple[float, float, float]
     """Horizontal thrust direction at zero vectoring angle (normalised here)."""
-    max_thrust_n: float = 122.6
+    max_thrust_n: Annotated[float, Range(0.0, 100000.0)] = 122.6
     """Thrust limit (both ways), N. Default: 12.5 kgf, the study's 50 kgf shared by four thrusters."""
-    time_constant_s: float = 0.2
+    time_constant_s: Annotated[float, Range(0.0, 60.0, lo_open=True)] = 0.2
     """First-order lag of the thrust, s."""
-    max_vector_deg: float = 90.0
+    max_vector_deg: Annotated[float, Range(0.0, 180.0)] = 90.0
     """Vectoring limit: the thrust turns from ``direction`` toward +z by up to this angle (both ways), deg."""
-    vector_time_constant_s: float = 0.3
+    vector_time_constant_s: Annotated[float, Range(0.0, 60.0, lo_open=True)] = 0.3
     """First-order lag of the vectoring angle, s."""
 
     def __post_init__(self) -> None:
@@ -106,10 +100,6 @@ class ThrusterConfig:
             raise ValueError(f"thrusters[].direction = {list(self.direction)} must be horizontal and non-zero")
         object.__setattr__(self, "direction", tuple(float(v) for v in d / np.linalg.norm(d)))
         object.__setattr__(self, "position_m", tuple(float(v) for v in self.position_m))
-        check_range("thrusters[].max_thrust_n", self.max_thrust_n, 0.0, 1e5)
-        check_range("thrusters[].time_constant_s", self.time_constant_s, 0.0, 60.0, lo_open=True)
-        check_range("thrusters[].max_vector_deg", self.max_vector_deg, 0.0, 180.0)
-        check_range("thrusters[].vector_time_constant_s", self.vector_time_constant_s, 0.0, 60.0, lo_open=True)
 
 
 def _default_thrusters() -> tuple[ThrusterConfig, ...]:
@@ -121,42 +111,40 @@ def _default_thrusters() -> tuple[ThrusterConfig, ...]:
     return tuple(out)
 
 
-@dataclass(frozen=True)
+@config
 class BuoyancyEngineConfig:
     """One buoyancy engine: an oil bladder that changes the displaced volume (mass unchanged)."""
 
     position_m: tuple[float, float, float]
     """Bladder centre in the body frame, m."""
-    max_volume_ml: float = 500.0
+    max_volume_ml: Annotated[float, Range(0.0, 100000.0)] = 500.0
     """Volume change limit (both ways), ml."""
-    max_rate_ml_s: float = 10.0
+    max_rate_ml_s: Annotated[float, Range(0.0, 100000.0)] = 10.0
     """Rate limit of the pump, ml/s."""
 
     def __post_init__(self) -> None:
         if len(self.position_m) != 3:
             raise ValueError("buoyancy_engines[].position_m must have 3 values")
         object.__setattr__(self, "position_m", tuple(float(v) for v in self.position_m))
-        check_range("buoyancy_engines[].max_volume_ml", self.max_volume_ml, 0.0, 1e5)
-        check_range("buoyancy_engines[].max_rate_ml_s", self.max_rate_ml_s, 0.0, 1e5)
 
 
 def _default_engines() -> tuple[BuoyancyEngineConfig, ...]:
     return (BuoyancyEngineConfig((0.25, 0.0, 0.0)), BuoyancyEngineConfig((-0.25, 0.0, 0.0)))
 
 
-@dataclass(frozen=True)
+@config
 class TableConfig:
     """The box of positions around the start over which the coefficients are tabulated."""
 
-    half_width_m: float = 4.0
+    half_width_m: Annotated[float, Range(0.0, 50.0)] = 4.0
     """Half-width of the box in x and y, m (an uncontrolled AUH drifts ~2 m in 10 min of Hs 1 m)."""
-    spacing_m: float = 1.0
+    spacing_m: Annotated[float, Range(0.05, 10.0)] = 1.0
     """Node spacing in x and y, m."""
-    half_height_m: float = 1.0
+    half_height_m: Annotated[float, Range(0.0, 10.0)] = 1.0
     """Half-height of the box in z, m (0: one depth, whose coefficients then hold at any depth)."""
-    spacing_z_m: float = 0.5
+    spacing_z_m: Annotated[float, Range(0.05, 10.0)] = 0.5
     """Node spacing in z, m."""
-    refresh_m: float = 0.1
+    refresh_m: Annotated[float, Range(0.0, 1.0)] = 0.1
     """The loads are re-interpolated from the table when the seakeeping reference has moved this far since the last
     time, or has left the box where they are one smooth function of position (a table cell cut by the hull box's
     planes), m. Between, they follow their gradient at the last refresh, so they change smoothly (a jump would kick
@@ -178,17 +166,12 @@ class TableConfig:
     the table's nodes, not over a wavelength, and their jumps kick nothing); at least ``refresh_m``."""
 
     def __post_init__(self) -> None:
-        check_range("table.half_width_m", self.half_width_m, 0.0, 50.0)
-        check_range("table.spacing_m", self.spacing_m, 0.05, 10.0)
-        check_range("table.half_height_m", self.half_height_m, 0.0, 10.0)
-        check_range("table.spacing_z_m", self.spacing_z_m, 0.05, 10.0)
-        check_range("table.refresh_m", self.refresh_m, 0.0, 1.0)
         check_range("table.follow_m", self.follow_m, 0.0, self.refresh_m, hi_open=True)
         check_range("table.follow_step_m", self.follow_step_m, 0.0, self.refresh_m - self.follow_m, hi_open=True)
         check_range("table.radiation_refresh_m", self.radiation_refresh_m, self.refresh_m, 1.0)
 
 
-@dataclass(frozen=True)
+@config
 class Timing:
     """The time steps of a run: the one home of ``sim_dt_s``, ``ctrl_dt_s`` and ``wave_ramp_s``.
 
@@ -196,7 +179,7 @@ class Timing:
     override the simulation config's, explicitly: :meth:`SimConfig.with_timing`); both validate them here.
     """
 
-    sim_dt_s: float = 0.05
+    sim_dt_s: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.05
     """Physics time step, s (0.05 s: the regular-wave RAO is within 0.15 % of the 0.02 s one at every checked
     point; the memory fit, not the step, sets the model's accuracy, docs/results.md)."""
     ctrl_dt_s: float = 0.1
@@ -207,7 +190,6 @@ class Timing:
     if they ask for a ramp."""
 
     def __post_init__(self) -> None:
-        check_range("sim_dt_s", self.sim_dt_s, 0.0, 1.0, lo_open=True)
         check_range("ctrl_dt_s", self.ctrl_dt_s, self.sim_dt_s, 60.0)
         if self.wave_ramp_s != 0.0:
             raise ValueError(f"wave_ramp_s = {self.wave_ramp_s}: runs start on the steady-state wave response, so the "
@@ -227,35 +209,35 @@ class Timing:
         return Timing(self.sim_dt_s, self.ctrl_dt_s, self.wave_ramp_s)
 
 
-@dataclass(frozen=True)
+@config
 class SimConfig(Timing):
     """Everything ``auh simulate`` needs besides the sea and the start (its time steps: :class:`Timing`)."""
 
     database: str = "data/hydro/default.nc"
     """Hydrodynamic database (netCDF)."""
-    wave_frame_filter_s: float = 30.0
+    wave_frame_filter_s: Annotated[float, Range(0.0, 3600.0)] = 30.0
     """Not used since the two-layer model (env ids -v3): the slow position is a state, not a low-passed copy of the
     CG. Accepted so that older files load."""
-    munk_filter_s: float = 5.0
+    munk_filter_s: Annotated[float, Range(0.01, 3600.0)] = 5.0
     """Not used since the two-layer model: the Munk terms act on the slow layer's own velocity. Accepted so that
     older files load."""
-    handover_rad_s: float = 0.03
+    handover_rad_s: Annotated[float, Range(0.0, 0.5)] = 0.03
     """Natural frequency ω_h at which the seakeeping layer's free DOFs (translation, yaw: no restoring) hand their
     low-frequency motion to the manoeuvring layer, rad/s (0: never). Low-frequency loads in the linear layer
     (the slow layer's own wave-frequency motion through the waves, coefficient steps) would otherwise drift it
     without bound; the total motion is unchanged by the hand-over (docs/physics.md)."""
-    handover_damping_ratio: float = 1.0
+    handover_damping_ratio: Annotated[float, Range(0.0, 5.0)] = 1.0
     """Damping ratio ζ_h of that hand-over."""
-    handover_filter_rad_s: float = 0.15
+    handover_filter_rad_s: Annotated[float, Range(0.001, 2.0)] = 0.15
     """Corner ω_L of the critically damped low-pass of ξ whose motion is handed over, rad/s: at wave frequencies
     ω ≫ ω_L the hand-over takes ≈ 2ζ_h ω_h ω_L²/ω³ of the wave-frequency motion (0.08 % at 1.2 rad/s, 1.9 % at 0.4)."""
-    reference_rad_s: float = 0.15
+    reference_rad_s: Annotated[float, Range(0.001, 2.0)] = 0.15
     """Bandwidth ω_s of the seakeeping reference x_s, the slow position without its wave-frequency part (what a
     controller's wave-frequency thrust adds), at which the wave loads and coefficients are taken, rad/s. Three
     low-passes of x̄ + (3/ω_s)ẋ̄: exact at constant velocity, ≈ 3ω_s²/ω² of x̄'s motion at wave frequencies ω
     (5 % at 1.2 rad/s); it would run ≈ 0.84 Δv/ω_s behind (ahead of) x̄ after a step Δv up (down) in its
     velocity, but is held within ``reference_max_offset_m``."""
-    reference_max_offset_m: float = 0.3
+    reference_max_offset_m: Annotated[float, Range(0.01, 10.0)] = 0.3
     """The seakeeping reference stays within this distance of x̄, m (its filter stages are moved back together):
     wide enough for a controller's wave-frequency shake (~0.1 m), narrow enough that a stopping vehicle's loads
     are not taken metres ahead, in the hull."""
@@ -267,13 +249,6 @@ class SimConfig(Timing):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        check_range("wave_frame_filter_s", self.wave_frame_filter_s, 0.0, 3600.0)
-        check_range("munk_filter_s", self.munk_filter_s, 0.01, 3600.0)
-        check_range("handover_rad_s", self.handover_rad_s, 0.0, 0.5)
-        check_range("handover_damping_ratio", self.handover_damping_ratio, 0.0, 5.0)
-        check_range("reference_rad_s", self.reference_rad_s, 0.001, 2.0)
-        check_range("handover_filter_rad_s", self.handover_filter_rad_s, 0.001, 2.0)
-        check_range("reference_max_offset_m", self.reference_max_offset_m, 0.01, 10.0)
         if len(self.thrusters) != 4:
             raise ValueError(f"thrusters: the AUH has four vectoring thrusters, got {len(self.thrusters)}")
         if len(self.buoyancy_engines) != 2:
@@ -287,22 +262,7 @@ class SimConfig(Timing):
     @staticmethod
     def from_dict(data: dict[str, Any]) -> SimConfig:
         """Build and validate from plain data (as read from YAML), rejecting unknown keys by name."""
-        data = dict(data or {})
-        kw: dict[str, Any] = {}
-        for k, v in data.items():
-            if k == "damping":
-                kw[k] = from_mapping(DampingConfig, v, "damping")
-            elif k == "current":
-                kw[k] = from_mapping(CurrentConfig, v, "current")
-            elif k == "table":
-                kw[k] = from_mapping(TableConfig, v, "table")
-            elif k == "thrusters":
-                kw[k] = tuple(from_mapping(ThrusterConfig, t, "thrusters[]") for t in v)
-            elif k == "buoyancy_engines":
-                kw[k] = tuple(from_mapping(BuoyancyEngineConfig, e, "buoyancy_engines[]") for e in v)
-            else:
-                kw[k] = v
-        return from_mapping(SimConfig, kw, "sim config")
+        return build(SimConfig, data, "sim config")
 
 
 def load_sim_config(path: str | Path) -> SimConfig:

@@ -35,6 +35,30 @@ def test_expected_config_mismatch(tiny_db_path, tiny_cfg):
         HydroDatabase(tiny_db_path, expect_config=other)
 
 
+def test_a_database_whose_config_kept_yaml_integers_still_reads(tiny_db_path, tiny_cfg, tmp_path):
+    """Before the declarative configs a YAML integer in a float field stayed an integer in the stored config and its
+    hash; such a file must still read, and match its configuration by value."""
+    import json
+
+    from hydro.bem.config import config_sha256
+
+    ds = xr.load_dataset(tiny_db_path, engine="h5netcdf")
+    stored = json.loads(ds.attrs["config_json"])
+    assert stored["water"]["rho_kg_m3"] == 1025.0
+    stored["water"]["rho_kg_m3"] = 1025  # as an earlier version wrote `rho_kg_m3: 1025`
+    ds.attrs["config_json"] = json.dumps(stored)
+    ds.attrs["config_sha256"] = config_sha256(stored)
+    assert ds.attrs["config_sha256"] != tiny_cfg.sha256()
+    old = tmp_path / "old.nc"
+    ds.to_netcdf(old, engine="h5netcdf")
+    db = HydroDatabase(old, expect_config=tiny_cfg)
+    assert db.cfg == tiny_cfg and db.cfg.water.rho_kg_m3 == 1025.0
+    ds.attrs["config_sha256"] = tiny_cfg.sha256()  # a hash that is not the stored form's: altered
+    ds.to_netcdf(tmp_path / "altered.nc", engine="h5netcdf")
+    with pytest.raises(ValueError, match="the file was altered"):
+        HydroDatabase(tmp_path / "altered.nc")
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(FileNotFoundError, match="hydro database not found"):
         HydroDatabase(tmp_path / "absent.nc")
