@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from agents.navigation import O_RATES, NavConfig, NavigationFilter
+from agents.navigation import NavConfig, NavigationFilter
 from auh_gym.config import resolve
+from auh_gym.observation import O_RATES
 from hydro.bem.database import HydroDatabase
 from hydro.constants import LLOYD_EQUIVALENT
 from hydro.sim.config import load_sim_config

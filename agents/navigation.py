@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# observation indices (see the env's docstring)
-O_TARGET, O_AGE, O_DEPTH, O_COS, O_SIN, O_DVL, O_ROLL, O_PITCH, O_RATES = 0, 3, 4, 5, 6, 7, 10, 11, 12
+from auh_gym.observation import O_AGE, O_COS, O_DEPTH, O_DVL, O_PITCH, O_RATES, O_ROLL, O_SIN, O_TARGET
+
 HISTORY = 64
 """Control steps of dead-reckoned history kept for late fixes (6.4 s at 0.1 s)."""
 

@@ -16,31 +16,16 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from auh_gym import rewards, sensors
+from auh_gym import observation, rewards, sensors
 from auh_gym.area import table_axes
 from auh_gym.config import HS_ENVELOPE_M, TP_ENVELOPE_S, EnvConfig, resolve
-from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exported for the envs)
+from auh_gym.kernel import (  # noqa: F401  (outcome codes, re-exported for the envs)
     CHUNK,
+    ENV_PARAMS,
     HULL,
     LEFT_AREA,
-    N_BASE_OBS,
-    N_PAR,
-    N_PRIV_OBS,
     NONFINITE,
     OUTCOMES,
-    P_CTRL_DT,
-    P_GEOM,
-    P_MODE,
-    P_PRIV,
-    P_RAMP,
-    P_RATE,
-    P_SCALE,
-    P_STATION,
-    P_SUB,
-    P_TERM,
-    P_TMAX,
-    P_TOL,
-    P_VMAX,
     RUNNING,
     SUCCESS,
     SURFACE,
@@ -49,6 +34,7 @@ from auh_gym.kernel import (  # noqa: F401  (outcome codes and sizes, re-exporte
     step_parallel,
     step_serial,
 )
+from auh_gym.observation import N_BASE_OBS, N_PRIV_OBS  # noqa: F401  (the sizes, re-exported for the envs)
 from hydro.bem.database import HydroDatabase
 from hydro.constants import wavenumber
 from hydro.freq.rao import ship_rao
@@ -57,6 +43,7 @@ from hydro.sea.synthesis import SeaState
 from hydro.sim import kernel as SK
 from hydro.sim import model as SM
 from hydro.sim.config import load_sim_config
+from hydro.sim.jit import record
 from hydro.sim.table import default_cache_dir
 from hydro.validation import check_range
 
@@ -84,18 +71,8 @@ class Scenario(NamedTuple):
 
 
 def obs_bounds(n_act: int, privileged: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper bounds of the observation (see the table in :mod:`auh_gym.envs.recovery`)."""
-    hi = [200.0, 200.0, 200.0, 1e4, 1000.0, 1.0, 1.0, 20.0, 20.0, 20.0, math.pi, math.pi, 50.0, 50.0, 50.0, 1.0]
-    lo = [-200.0, -200.0, -200.0, 0.0, -10.0, -1.0, -1.0, -20.0, -20.0, -20.0, -math.pi, -math.pi, -50.0, -50.0,
-          -50.0, -1.0]
-    hi += [1.0] * n_act
-    lo += [-1.0] * n_act
-    if privileged:
-        priv = [200.0] * 3 + [20.0] * 3 + [math.pi] * 3 + [50.0] * 6
-        hi += priv
-        lo += [-v for v in priv]
-    # float32 bounds, so that a clipped value is inside the float32 Box
-    return (np.array(lo, dtype=np.float32).astype(np.float64), np.array(hi, dtype=np.float32).astype(np.float64))
+    """Lower and upper bounds of the observation (:func:`auh_gym.observation.bounds`)."""
+    return observation.bounds(n_act, privileged)
 
 
 def compiled_entry(fn: Any, *args: Any) -> Any:
@@ -169,20 +146,20 @@ class Engine:
         # action 1 on one axis alone drives the most-loaded thruster to its limit
         scale = [tmax / np.abs(alloc[:, i]).max() for i in range(3)]
         auh = self.db.auh
-        par = np.zeros(N_PAR)
-        par[P_CTRL_DT], par[P_SUB] = cfg.ctrl_dt_s, cfg.substeps
-        par[P_MODE], par[P_PRIV] = (0.0 if cfg.action_mode == "wrench" else 1.0), float(cfg.privileged)
-        par[P_TMAX], par[P_VMAX] = tmax, min(math.radians(t.max_vector_deg) for t in thr)
-        par[P_RATE] = min(eng.max_rate_ml_s for eng in self.sim.buoyancy_engines) * 1e-6
-        par[P_SCALE:P_SCALE + 4] = scale[0], scale[1], 4.0 * tmax, scale[2]
-        sc = cfg.success
-        par[P_TOL:P_TOL + 4] = sc.position_tol_m, sc.speed_tol_m_s, math.radians(sc.rate_tol_deg_s), sc.hold_s
-        par[P_TERM] = float(sc.terminate)
-        ship = self.db.cfg.ship
-        par[P_GEOM:P_GEOM + 6] = (0.5 * ship.length_m, 0.5 * ship.beam_m, ship.draft_m, auh.radius, auh.half_height,
-                                  auh.bg)
-        par[P_STATION:P_STATION + 3] = cfg.station_m
-        par[P_RAMP] = cfg.wave_ramp_s
+        sc, ship = cfg.success, self.db.cfg.ship
+        par = record(
+            ENV_PARAMS,
+            ctrl_dt_s=float(cfg.ctrl_dt_s), substeps=int(cfg.substeps), thruster_mode=cfg.action_mode == "thrusters",
+            privileged=bool(cfg.privileged), max_thrust_n=float(tmax),
+            max_vector_rad=min(math.radians(t.max_vector_deg) for t in thr),
+            engine_rate_m3_s=min(eng.max_rate_ml_s for eng in self.sim.buoyancy_engines) * 1e-6,
+            action_scale=(float(scale[0]), float(scale[1]), 4.0 * tmax, float(scale[2])),
+            position_tol_m=float(sc.position_tol_m), speed_tol_m_s=float(sc.speed_tol_m_s),
+            rate_tol_rad_s=math.radians(sc.rate_tol_deg_s), hold_s=float(sc.hold_s), terminate=bool(sc.terminate),
+            ship_half_length_m=0.5 * ship.length_m, ship_half_beam_m=0.5 * ship.beam_m,
+            ship_draft_m=float(ship.draft_m), auh_radius_m=float(auh.radius), auh_half_height_m=float(auh.half_height),
+            auh_bg_m=float(auh.bg), station_m=cfg.station_m,
+            wave_ramp_s=float(cfg.wave_ramp_s))
         self.action_scale = np.array([*scale[:2], 4.0 * tmax, scale[2]])
         """Wrench at action 1 per axis: X, Y, Z (N), N (N·m)."""
         a = cfg.area
@@ -395,4 +372,4 @@ class Engine:
 
     def thrust_fraction_sq(self) -> np.ndarray:
         """(n,) Σ over the thrusters of (thrust / max thrust)² now (the energy term)."""
-        return np.sum((self.state.act[:, :4] / self.arrays.par[P_TMAX]) ** 2, axis=1)
+        return np.sum((self.state.act[:, :4] / self.arrays.par[0]["max_thrust_n"]) ** 2, axis=1)

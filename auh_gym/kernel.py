@@ -14,6 +14,23 @@ import numpy as np
 from numba import njit, prange
 
 from auh_gym import rewards, sensors
+from auh_gym.observation import (
+    N_BASE_OBS,
+    O_AGE,
+    O_COS,
+    O_DEPTH,
+    O_DVL,
+    O_ENGINE,
+    O_PITCH,
+    O_RATES,
+    O_ROLL,
+    O_SIN,
+    O_TARGET,
+    P_ATTITUDE,
+    P_BODY_VELOCITY,
+    P_POSITION,
+    P_VELOCITY,
+)
 from hydro.sim import kernel as V
 from hydro.sim.jit import hot
 from hydro.sim.kinematics import euler_angles
@@ -23,8 +40,6 @@ CHUNK = 128
 RUNNING, SUCCESS, HULL, SURFACE, LEFT_AREA, NONFINITE = range(6)
 OUTCOMES = ("running", "success", "hull_collision", "surface_breach", "left_area", "non_finite")
 """``info["outcome"]`` by code."""
-N_BASE_OBS = 16
-N_PRIV_OBS = 15
 
 
 class EnvArrays(NamedTuple):
@@ -39,13 +54,13 @@ class EnvArrays(NamedTuple):
     ship_rot: np.ndarray
     """(nc,) complex: e^{iω ctrl_dt}."""
     par: np.ndarray
-    """Shared scalars, see :func:`_params`."""
+    """(1,) record of :data:`ENV_PARAMS`: the shared scalars."""
     area: np.ndarray
     """(6,) x, y, z bounds, m."""
     sp: np.ndarray
-    """Packed sensor parameters."""
+    """(1,) record of :data:`auh_gym.sensors.SENSOR_PARAMS`."""
     shape: np.ndarray
-    """Reward shaping constants."""
+    """(1,) record of :data:`auh_gym.rewards.SHAPING`: the reward's shaping constants."""
     alloc: np.ndarray
     """(4, 3) least-norm allocation of (X, Y, N) to the thrusters' horizontal thrusts."""
     qual: np.ndarray
@@ -82,23 +97,28 @@ class EnvArrays(NamedTuple):
     """(nb,) the weighted sum of the terms."""
 
 
-# indices into EnvArrays.par
-P_CTRL_DT, P_SUB, P_MODE, P_PRIV, P_TMAX, P_VMAX, P_RATE = 0, 1, 2, 3, 4, 5, 6
-P_SCALE = 7  # 7-10: X, Y, Z (N), N (N m) at action 1
-P_TOL = 11  # 11-14: position (m), speed (m/s), rate (rad/s), hold (s)
-P_TERM, P_GEOM = 15, 16  # terminate on success; 16-21: half length, half beam, draft, radius, half height, bg
-P_STATION = 22  # 22-24
-P_RAMP = 25
-N_PAR = 26
+ENV_PARAMS = np.dtype([
+    ("ctrl_dt_s", "f8"), ("substeps", "i8"),            # control step; physics steps per control step
+    ("thruster_mode", "?"), ("privileged", "?"),         # action_mode: thrusters (else wrench); the true state
+    ("max_thrust_n", "f8"), ("max_vector_rad", "f8"), ("engine_rate_m3_s", "f8"),
+    ("action_scale", "f8", (4,)),                         # X, Y, Z (N), N (N·m) at action 1 (wrench mode)
+    ("position_tol_m", "f8"), ("speed_tol_m_s", "f8"), ("rate_tol_rad_s", "f8"), ("hold_s", "f8"),
+    ("terminate", "?"),                                   # end the episode at success
+    ("ship_half_length_m", "f8"), ("ship_half_beam_m", "f8"), ("ship_draft_m", "f8"),
+    ("auh_radius_m", "f8"), ("auh_half_height_m", "f8"), ("auh_bg_m", "f8"),
+    ("station_m", "f8", (3,)),                            # the recovery station, ship frame
+    ("wave_ramp_s", "f8"),
+], align=True)
+"""The step kernel's shared scalars, by name (SI units, radians): :attr:`EnvArrays.par` is a (1,) record."""
 
 
 @hot()
 def _commands(e, b, a, cmd):
     """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s)."""
-    p = e.par
-    tmax, vmax = p[P_TMAX], p[P_VMAX]
-    if p[P_MODE] == 0.0:  # wrench: X, Y, Z, N, buoyancy rate
-        x, y, z, n = a[0] * p[P_SCALE], a[1] * p[P_SCALE + 1], a[2] * p[P_SCALE + 2], a[3] * p[P_SCALE + 3]
+    p = e.par[0]
+    tmax, vmax, sc = p.max_thrust_n, p.max_vector_rad, p.action_scale
+    if not p.thruster_mode:  # wrench: X, Y, Z, N, buoyancy rate
+        x, y, z, n = a[0] * sc[0], a[1] * sc[1], a[2] * sc[2], a[3] * sc[3]
         big = 0.0
         for i in range(4):
             h = e.alloc[i, 0] * x + e.alloc[i, 1] * y + e.alloc[i, 2] * n
@@ -118,8 +138,8 @@ def _commands(e, b, a, cmd):
             cmd[i] = a[i] * tmax
             cmd[4 + i] = a[4 + i] * vmax
         rate = a[8]
-    cmd[8] = rate * p[P_RATE]
-    cmd[9] = rate * p[P_RATE]
+    cmd[8] = rate * p.engine_rate_m3_s
+    cmd[9] = rate * p.engine_rate_m3_s
 
 
 POST_WORK = 51
@@ -132,12 +152,12 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
 
     ``pw`` (:data:`POST_WORK`,) and ``r`` (3, 3): private work arrays.
     """
-    p = e.par
+    p = e.par[0]
     y = s.y[b]
     t = s.t[b]
     g = 1.0
-    if t < p[P_RAMP]:
-        g = 0.5 * (1.0 - math.cos(math.pi * t / p[P_RAMP]))
+    if t < p.wave_ramp_s:
+        g = 0.5 * (1.0 - math.cos(math.pi * t / p.wave_ramp_s))
     # the ship's motion (RAO superposition in the same sea) and the station point riding on it
     ship, shipv = pw[0:6], pw[6:12]
     for d in range(6):
@@ -162,7 +182,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
             zi = e.xi_ship[c, d].real * ei + e.xi_ship[c, d].imag * er
             ship[d] += g * zr
             shipv[d] -= g * m.omega[c] * zi
-    st = p[P_STATION:P_STATION + 3]
+    st = p.station_m
     sx = st[0] + ship[0] + ship[4] * st[2] - ship[5] * st[1]
     sy = st[1] + ship[1] + ship[5] * st[0] - ship[3] * st[2]
     sz = st[2] + ship[2] + ship[3] * st[1] - ship[4] * st[0]
@@ -189,11 +209,11 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     for c in range(c0, c1):
         eta += s.phasor[b, c].real
     eta *= g
-    top = pos[2] + p[P_GEOM + 5] + p[P_GEOM + 4]
+    top = pos[2] + p.auh_bg_m + p.auh_half_height_m
     surf_clear = eta - top
-    dx = max(abs(pos[0]) - p[P_GEOM], 0.0)
-    dy = max(abs(pos[1]) - p[P_GEOM + 1], 0.0)
-    hull_clear = max(math.hypot(dx, dy) - p[P_GEOM + 3], -p[P_GEOM + 2] - top)
+    dx = max(abs(pos[0]) - p.ship_half_length_m, 0.0)
+    dy = max(abs(pos[1]) - p.ship_half_beam_m, 0.0)
+    hull_clear = max(math.hypot(dx, dy) - p.auh_radius_m, -p.ship_draft_m - top)
     code = RUNNING
     finite = math.isfinite(dist) and math.isfinite(rel_speed) and math.isfinite(rate)
     ar = e.area
@@ -217,7 +237,8 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
         due[k] = 0.0
         if init or t + 1e-9 >= clk[k]:
             due[k] = 1.0
-            clk[k] = t + sp[k] if init else clk[k] + sp[k] * max(1.0, math.floor((t + 1e-9 - clk[k]) / sp[k]) + 1.0)
+            per = sp[0].periods_s[k]
+            clk[k] = t + per if init else clk[k] + per * max(1.0, math.floor((t + 1e-9 - clk[k]) / per) + 1.0)
     pend, fix = e.pend[b], e.fix[b]
     if not init and math.isfinite(pend[4]) and pend[4] <= t + 1e-9:
         fix[0], fix[1], fix[2], fix[3] = pend[0], pend[1], pend[2], pend[3]
@@ -238,18 +259,18 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
         sensors.sample_onboard(sp, q, due, pos, eul, nu_b, n, e.meas[b])
     # success: held within the tolerances for the hold time
     tr = e.track[b]
-    inside = dist < p[P_TOL] and rel_speed < p[P_TOL + 1] and rate < p[P_TOL + 2]
+    inside = dist < p.position_tol_m and rel_speed < p.speed_tol_m_s and rate < p.rate_tol_rad_s
     if init:
         tr[1], tr[2], tr[3] = 0.0, 0.0, 0.0
         tr[0] = dist
     else:
-        tr[1] = tr[1] + p[P_CTRL_DT] if inside else 0.0
+        tr[1] = tr[1] + p.ctrl_dt_s if inside else 0.0
         tr[3] += 1.0
     succeeded_now = False
-    if not init and code == RUNNING and tr[1] >= p[P_TOL + 3] - 1e-9 and tr[2] == 0.0:
+    if not init and code == RUNNING and tr[1] >= p.hold_s - 1e-9 and tr[2] == 0.0:
         tr[2] = 1.0
         succeeded_now = True
-        if p[P_TERM] != 0.0:
+        if p.terminate:
             code = SUCCESS
     if init:
         for k in range(terms.shape[0]):
@@ -257,7 +278,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     else:
         frac = 0.0
         for i in range(4):
-            frac += (s.act[b, i] / p[P_TMAX]) ** 2
+            frac += (s.act[b, i] / p.max_thrust_n) ** 2
         rewards.reward_terms(e.shape, tr[0], dist if finite else tr[0], rel_speed if finite else 0.0,
                              rate if finite else 0.0, frac, hull_clear if finite else 0.0,
                              surf_clear if finite else 0.0, succeeded_now, code >= HULL, terms)
@@ -267,28 +288,28 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     mm = e.meas[b]
     cy, sy_ = math.cos(mm[1]), math.sin(mm[1])
     tx, ty, tz = st[0] - fix[0], st[1] - fix[1], st[2] - fix[2]
-    obs[0] = cy * tx + sy_ * ty
-    obs[1] = -sy_ * tx + cy * ty
-    obs[2] = tz
-    obs[3] = t - fix[3]
-    obs[4] = mm[0]
-    obs[5], obs[6] = cy, sy_
+    obs[O_TARGET] = cy * tx + sy_ * ty  # the blocks of auh_gym.observation, in its order
+    obs[O_TARGET + 1] = -sy_ * tx + cy * ty
+    obs[O_TARGET + 2] = tz
+    obs[O_AGE] = t - fix[3]
+    obs[O_DEPTH] = mm[0]
+    obs[O_COS], obs[O_SIN] = cy, sy_
     for d in range(3):
-        obs[7 + d] = mm[2 + d]
-    obs[10], obs[11] = mm[5], mm[6]
+        obs[O_DVL + d] = mm[2 + d]
+    obs[O_ROLL], obs[O_PITCH] = mm[5], mm[6]
     for d in range(3):
-        obs[12 + d] = mm[7 + d]
-    obs[15] = 0.5 * (s.act[b, 8] + s.act[b, 9]) / m.eng_lim[0, 0]
+        obs[O_RATES + d] = mm[7 + d]
+    obs[O_ENGINE] = 0.5 * (s.act[b, 8] + s.act[b, 9]) / m.eng_lim[0, 0]
     na = e.last_act.shape[1]
     for k in range(na):
         obs[N_BASE_OBS + k] = e.last_act[b, k]
-    if p[P_PRIV] != 0.0:
+    if p.privileged:
         j = N_BASE_OBS + na
-        obs[j], obs[j + 1], obs[j + 2] = rx, ry, rz
-        obs[j + 3], obs[j + 4], obs[j + 5] = vx, vy, vz
-        obs[j + 6], obs[j + 7], obs[j + 8] = roll, pitch, yaw
+        obs[j + P_POSITION], obs[j + P_POSITION + 1], obs[j + P_POSITION + 2] = rx, ry, rz
+        obs[j + P_VELOCITY], obs[j + P_VELOCITY + 1], obs[j + P_VELOCITY + 2] = vx, vy, vz
+        obs[j + P_ATTITUDE], obs[j + P_ATTITUDE + 1], obs[j + P_ATTITUDE + 2] = roll, pitch, yaw
         for d in range(6):
-            obs[j + 9 + d] = nu_b[d]
+            obs[j + P_BODY_VELOCITY + d] = nu_b[d]
     return code
 
 
@@ -312,7 +333,7 @@ def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
     for k in range(a.shape[0]):
         e.last_act[b, k] = min(max(a[k], -1.0), 1.0)
     _commands(e, b, e.last_act[b], e.cmd[b])
-    V.advance_one(m, s, b, e.cmd[b], int(e.par[P_SUB]), 0, e.rec, e.eta, 0, wk)
+    V.advance_one(m, s, b, e.cmd[b], e.par[0].substeps, 0, e.rec, e.eta, 0, wk)
     codes[b] = _post(m, s, e, b, False, obs[b], terms[b], pw, r)
     _finish(e, b, obs, terms)
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from auh_gym.config import RewardConfig
-from hydro.sim.jit import hot
+from hydro.sim.jit import hot, record
 
 TERMS = ("progress", "distance", "station_motion", "energy", "safety", "success", "failure")
 """The reward terms, in the order of the kernel's output."""
@@ -33,9 +33,14 @@ def weights(cfg: RewardConfig) -> np.ndarray:
     return np.array([float(getattr(cfg, name)) for name in TERMS])
 
 
+SHAPING = np.dtype([("motion_radius_m", "f8"), ("safety_margin_m", "f8"), ("rate_weight_s", "f8")], align=True)
+"""The shaping constants the kernel needs (:class:`auh_gym.config.RewardConfig`'s), by name."""
+
+
 def shaping(cfg: RewardConfig) -> np.ndarray:
-    """The shaping constants the kernel needs: motion radius (m), safety margin (m), rate weight (s)."""
-    return np.array([cfg.motion_radius_m, cfg.safety_margin_m, cfg.rate_weight_s])
+    """The shaping constants of ``cfg``: a (1,) record of :data:`SHAPING`."""
+    return record(SHAPING, motion_radius_m=cfg.motion_radius_m, safety_margin_m=cfg.safety_margin_m,
+                  rate_weight_s=cfg.rate_weight_s)
 
 
 @hot()
@@ -43,9 +48,9 @@ def reward_terms(shape, d_prev, d, rel_speed, rate, thrust_frac_sq, hull_clear, 
     """Fill ``out`` (len(TERMS),) with the unweighted terms of one step."""
     out[0] = d_prev - d
     out[1] = -d
-    out[2] = -(rel_speed + shape[2] * rate) if d < shape[0] else 0.0
+    out[2] = -(rel_speed + shape[0].rate_weight_s * rate) if d < shape[0].motion_radius_m else 0.0
     out[3] = -thrust_frac_sq
-    margin = shape[1]
+    margin = shape[0].safety_margin_m
     out[4] = -(max(0.0, 1.0 - hull_clear / margin) + max(0.0, 1.0 - surf_clear / margin)) if margin > 0 else 0.0
     out[5] = 1.0 if success else 0.0
     out[6] = -1.0 if failure else 0.0

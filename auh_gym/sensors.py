@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from auh_gym.config import SensorConfig
-from hydro.sim.jit import hot
+from hydro.sim.jit import hot, record
 
 N_NOISE = 18
 """Noise draws per env step: 16 standard normals (USBL 6, depth, compass, DVL 3, IMU 5) and 2 uniforms."""
@@ -34,24 +34,34 @@ N_SENSORS = 5
 """Update clocks: USBL, depth, compass, DVL, IMU."""
 N_MEAS = 10
 """Held measurements: depth, yaw, DVL (3), roll, pitch, rates (3)."""
-N_PARAMS = 27
-"""Length of the packed sensor parameters (:func:`pack_params`)."""
+
+
+SENSOR_PARAMS = np.dtype([
+    ("periods_s", "f8", (5,)),                            # update periods: USBL, depth, compass, DVL, IMU
+    ("sound_speed_m_s", "f8"), ("latency_s", "f8"),       # the USBL's sound speed and processing latency
+    ("range_sigma_m", "f8"), ("range_sigma_rel", "f8"), ("bearing_sigma_rad", "f8"),
+    ("dropout_prob", "f8"), ("dropout_prob_per_m", "f8"),
+    ("ship_attitude_sigma_rad", "f8"), ("motion_compensation", "f8"), ("transceiver_m", "f8", (3,)),
+    ("depth_sigma_m", "f8"), ("compass_sigma_rad", "f8"),
+    ("dvl_sigma_m_s", "f8"), ("dvl_sigma_rel", "f8"), ("dvl_dropout_prob", "f8"),
+    ("imu_attitude_sigma_rad", "f8"), ("imu_rate_sigma_rad_s", "f8"),
+], align=True)
+"""The sensor configuration in the kernels' units (SI, radians), by name."""
 
 
 def pack_params(cfg: SensorConfig) -> np.ndarray:
-    """The sensor configuration as one float array for the kernels (SI units, radians)."""
+    """The sensor configuration for the kernels: a (1,) record of :data:`SENSOR_PARAMS`."""
     u, d, c, v, i = cfg.usbl, cfg.depth, cfg.compass, cfg.dvl, cfg.imu
     deg = math.pi / 180.0
-    out = np.array([
-        u.period_s, d.period_s, c.period_s, v.period_s, i.period_s,                         # 0-4 periods
-        u.sound_speed_m_s, u.processing_latency_s, u.range_sigma_m, u.range_sigma_rel,      # 5-8
-        u.bearing_sigma_deg * deg, u.dropout_prob, u.dropout_prob_per_m,                    # 9-11
-        u.attitude_sigma_deg * deg, u.motion_compensation, *u.transceiver_m,                 # 12-16
-        d.sigma, c.sigma * deg, v.sigma_m_s, v.sigma_rel, v.dropout_prob,                   # 17-21
-        i.attitude_sigma_deg * deg, i.rate_sigma_deg_s * deg,                               # 22-23
-        0.0, 0.0, 0.0])                                                                     # 24-26 spare
-    assert len(out) == N_PARAMS
-    return out
+    return record(
+        SENSOR_PARAMS, periods_s=(u.period_s, d.period_s, c.period_s, v.period_s, i.period_s),
+        sound_speed_m_s=u.sound_speed_m_s, latency_s=u.processing_latency_s, range_sigma_m=u.range_sigma_m,
+        range_sigma_rel=u.range_sigma_rel, bearing_sigma_rad=u.bearing_sigma_deg * deg, dropout_prob=u.dropout_prob,
+        dropout_prob_per_m=u.dropout_prob_per_m, ship_attitude_sigma_rad=u.attitude_sigma_deg * deg,
+        motion_compensation=u.motion_compensation, transceiver_m=u.transceiver_m, depth_sigma_m=d.sigma,
+        compass_sigma_rad=c.sigma * deg, dvl_sigma_m_s=v.sigma_m_s, dvl_sigma_rel=v.sigma_rel,
+        dvl_dropout_prob=v.dropout_prob, imu_attitude_sigma_rad=i.attitude_sigma_deg * deg,
+        imu_rate_sigma_rad_s=i.rate_sigma_deg_s * deg)
 
 
 @hot()
@@ -75,43 +85,44 @@ def usbl_ping(sp, q, pos, ship, n, fix):
 
     ``ship`` (6,): the ship's motion (m, rad); ``n``: this step's draws (normals 0-5 used, uniform 16).
     """
-    t0, t1, t2 = sp[14], sp[15], sp[16]
+    tr = sp[0].transceiver_m
+    t0, t1, t2 = tr[0], tr[1], tr[2]
     # the AUH relative to the transceiver, in the moving ship's axes (small ship rotations)
     r0, r1, r2 = pos[0] - (t0 + ship[0]), pos[1] - (t1 + ship[1]), pos[2] - (t2 + ship[2])
     r0, r1, r2 = _rotate_small(r0, r1, r2, -ship[3], -ship[4], -ship[5])
     rng = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-    p_loss = min(1.0, sp[10] + sp[11] * rng)
+    p_loss = min(1.0, sp[0].dropout_prob + sp[0].dropout_prob_per_m * rng)
     if n[U_USBL] < p_loss:
         return -1.0
     # range and direction noise
-    rn = max(rng + q * (sp[7] + sp[8] * rng) * n[0], 0.0)
-    az = math.atan2(r1, r0) + q * sp[9] * n[1]
-    el = math.atan2(r2, math.hypot(r0, r1)) + q * sp[9] * n[2]
+    rn = max(rng + q * (sp[0].range_sigma_m + sp[0].range_sigma_rel * rng) * n[0], 0.0)
+    az = math.atan2(r1, r0) + q * sp[0].bearing_sigma_rad * n[1]
+    el = math.atan2(r2, math.hypot(r0, r1)) + q * sp[0].bearing_sigma_rad * n[2]
     m0, m1, m2 = rn * math.cos(el) * math.cos(az), rn * math.cos(el) * math.sin(az), rn * math.sin(el)
     # back to the mean ship frame with the ship's attitude, of which (1 − compensation) is missed, plus the
     # attitude sensor's error
-    keep = sp[13]
-    sa = q * sp[12]
+    keep = sp[0].motion_compensation
+    sa = q * sp[0].ship_attitude_sigma_rad
     m0, m1, m2 = _rotate_small(m0, m1, m2, keep * ship[3] + sa * n[3], keep * ship[4] + sa * n[4],
                                keep * ship[5] + sa * n[5])
     fix[0], fix[1], fix[2] = t0 + ship[0] + m0, t1 + ship[1] + m1, t2 + ship[2] + m2
-    return rng / sp[5] + sp[6]
+    return rng / sp[0].sound_speed_m_s + sp[0].latency_s
 
 
 @hot()
 def sample_onboard(sp, q, which, pos, euler, nu_b, n, meas):
     """Update the on-board sensors whose clock is due (``which``: depth, compass, DVL, IMU flags) into ``meas``."""
     if which[1]:
-        meas[0] = -pos[2] + q * sp[17] * n[6]
+        meas[0] = -pos[2] + q * sp[0].depth_sigma_m * n[6]
     if which[2]:
-        meas[1] = euler[2] + q * sp[18] * n[7]
-    if which[3] and n[U_DVL] >= sp[21]:
+        meas[1] = euler[2] + q * sp[0].compass_sigma_rad * n[7]
+    if which[3] and n[U_DVL] >= sp[0].dvl_dropout_prob:
         sp_ = math.sqrt(nu_b[0] ** 2 + nu_b[1] ** 2 + nu_b[2] ** 2)
-        sig = q * (sp[19] + sp[20] * sp_)
+        sig = q * (sp[0].dvl_sigma_m_s + sp[0].dvl_sigma_rel * sp_)
         for d in range(3):
             meas[2 + d] = nu_b[d] + sig * n[8 + d]
     if which[4]:
-        meas[5] = euler[0] + q * sp[22] * n[11]
-        meas[6] = euler[1] + q * sp[22] * n[12]
+        meas[5] = euler[0] + q * sp[0].imu_attitude_sigma_rad * n[11]
+        meas[6] = euler[1] + q * sp[0].imu_attitude_sigma_rad * n[12]
         for d in range(3):
-            meas[7 + d] = nu_b[3 + d] + q * sp[23] * n[13 + d]
+            meas[7 + d] = nu_b[3 + d] + q * sp[0].imu_rate_sigma_rad_s * n[13 + d]

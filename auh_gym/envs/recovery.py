@@ -29,23 +29,10 @@ down together at saturation). With ``action_mode: thrusters``: ``Box(-1, 1, (9,)
 commands with first-order lags (0.2 s, 0.3 s); the engines are rate-limited and saturate at ±500 ml.
 
 ## Observation Space
-``Box(float32)`` of 16 + n_actions (+ 15 privileged) values, each clipped to the bounds shown:
+``Box(float32)`` of {n_base} + n_actions (+ {n_priv} privileged) values, each clipped to the bounds shown
+(the table is :mod:`auh_gym.observation`'s, which the kernel writes and the navigation filter reads):
 
-| Num | Observation | Frame | Type (Unit) | Bounds |
-|-----|-------------|-------|-------------|--------|
-| 0-2 | station − last USBL fix, turned by the compass heading | AUH heading (x fwd, y port, z up) | float (m) | ±200 |
-| 3 | age of that fix (time since its ping) | — | float (s) | 0 … 1e4 |
-| 4 | depth of the CG (depth sensor) | — | float (m, positive down) | −10 … 1000 |
-| 5-6 | cos, sin of the compass heading | ship frame (yaw from the ship's x axis) | float (—) | ±1 |
-| 7-9 | DVL velocity over ground u, v, w | AUH body | float (m/s) | ±20 |
-| 10-11 | IMU roll, pitch | ZYX Euler, ship frame | float (rad) | ±π |
-| 12-14 | IMU rates p, q, r | AUH body | float (rad/s) | ±50 |
-| 15 | buoyancy-engine volume / its limit (the vehicle's own state) | — | float (—) | ±1 |
-| 16… | last action | — | float (—) | ±1 |
-| +0-2 | *privileged*: true CG − moving station point | ship frame | float (m) | ±200 |
-| +3-5 | *privileged*: true velocity relative to the station point | ship frame | float (m/s) | ±20 |
-| +6-8 | *privileged*: true roll, pitch, yaw | ZYX Euler, ship frame | float (rad) | ±π |
-| +9-14 | *privileged*: true body velocities u v w p q r | AUH body | float (m/s, rad/s) | ±50 |
+{observation_table}
 
 Sensor rates, noise, latency and dropouts come from the named presets of ``configs/env/sensors.yaml``
 (``ideal``, ``typical``, ``flume``, ``degraded``); the privileged block is off unless ``privileged: true``.
@@ -116,9 +103,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from auh_gym import core, rewards
+from auh_gym import core, observation, rewards
 from auh_gym.config import EnvConfig, load_env_config
 from auh_gym.render import Renderer
+
+__doc__ = (__doc__ or "").format(observation_table=observation.table(), n_base=observation.N_BASE_OBS,
+                                 n_priv=observation.N_PRIV_OBS)
 
 DEFAULT_CONFIG = "configs/env/recovery.yaml"
 

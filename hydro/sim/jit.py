@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from numba import njit
 
 FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
@@ -39,3 +40,17 @@ def hot(fastmath: bool = False, inline: str = "never") -> Any:
     options: dict[str, Any] = dict(cache=True, error_model="numpy", fastmath=FASTMATH if fastmath else False,
                                    inline=inline, **NO_REFCOUNT)
     return njit(**options)
+
+
+def record(dtype: np.dtype, **values: Any) -> np.ndarray:
+    """A parameter block for the kernels: a (1,) structured array of ``dtype``, every field named and given.
+
+    The kernels read it by name (``par[0].max_thrust_n``), where a packed float array was read by offset.
+    """
+    missing, unknown = sorted(set(dtype.names or ()) - set(values)), sorted(set(values) - set(dtype.names or ()))
+    if missing or unknown:
+        raise ValueError(f"record of {dtype.names}: missing {missing}, unknown {unknown}")
+    out = np.zeros(1, dtype=dtype)
+    for name, v in values.items():
+        out[0][name] = v
+    return out
