@@ -12,6 +12,8 @@ key                      meaning
 =======================  ============================================================================
 ``success_rate``         fraction of episodes that held the station (the env's success: 0.5 m, 0.25 m/s,
                          5°/s for 10 s)
+``success_ci``           its Wilson 95 % interval [low, high] (:func:`wilson_interval`); ``overall``'s is
+                         that of all the set's episodes pooled
 ``time_to_station_s``    time of the first arrival within the position tolerance, over the episodes
                          that arrived (null if none did)
 ``rms_position_m``       RMS distance to the moving station from the first arrival to the episode's end
@@ -48,6 +50,8 @@ from hydro.atomic import atomic_write
 METRICS = ("success_rate", "time_to_station_s", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg",
            "energy_used", "collisions", "breaches")
 """The per-scenario metric keys of a results file (a contract: scripts read them)."""
+Z_95 = 1.959963984540054
+"""The standard normal's two-sided 95 % quantile."""
 TRACK_EVERY = 10
 """Control steps between the recorded trajectory points of an episode (1 s at 0.1 s)."""
 
@@ -192,6 +196,7 @@ def summarize(scenario: Scenario, per: Sequence[Mapping[str, Any]], trajectory: 
     return {
         "options": dict(scenario.options), "overrides": dict(scenario.overrides), "episodes": episodes,
         "success_rate": float(np.mean(success)),
+        "success_ci": wilson_interval(int(success.sum()), episodes),
         "time_to_station_s": _mean([e["time_to_station_s"] for e in per]),
         "rms_position_m": _mean([e["rms_position_m"] for e in per]),
         "rms_heave_m": _mean([e["rms_heave_m"] for e in per]),
@@ -201,6 +206,20 @@ def summarize(scenario: Scenario, per: Sequence[Mapping[str, Any]], trajectory: 
         "collisions": counts.get("hull_collision", 0), "breaches": counts.get("surface_breach", 0),
         "outcomes": counts, "per_episode": list(per), "trajectory": trajectory,
     }
+
+
+def wilson_interval(successes: int, n: int, z: float = Z_95) -> list[float]:
+    """Wilson's score interval [low, high] of a success probability from ``successes`` of ``n`` trials.
+
+    Unlike the normal approximation p ± z√(p(1−p)/n) it stays inside [0, 1] and does not collapse to a point at
+    0 or n successes, which is where small evaluations of controllers often are.
+    """
+    if n <= 0 or not 0 <= successes <= n:
+        raise ValueError(f"successes = {successes} of n = {n}; allowed: 0 ≤ successes ≤ n, n ≥ 1")
+    p, z2 = successes / n, z * z
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return [max(0.0, centre - half), min(1.0, centre + half)]
 
 
 def run_scenario(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
@@ -302,7 +321,9 @@ def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: Sce
     for sc in scenarios.scenarios:  # assembled in the scenario file's and the episodes' order
         parts = [done[(u.scenario.name, u.first)] for u in units if u.scenario.name == sc.name]
         results[sc.name] = summarize(sc, [e for r in parts for e in r["per_episode"]], parts[0]["track"])
-    overall = {k: _mean([r[k] for r in results.values()]) for k in METRICS}
+    overall: dict[str, Any] = {k: _mean([r[k] for r in results.values()]) for k in METRICS}
+    every_episode = [e for r in results.values() for e in r["per_episode"]]
+    overall["success_ci"] = wilson_interval(sum(bool(e["success"]) for e in every_episode), len(every_episode))
     overall["collisions"] = sum(r["collisions"] for r in results.values())
     overall["breaches"] = sum(r["breaches"] for r in results.values())
     return {"policy": policy_name, "env_id": scenarios.env_id, "scenario_file": scenarios.path, "episodes": n,

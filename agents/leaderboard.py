@@ -34,11 +34,11 @@ def load_results(paths: Sequence[str | Path]) -> list[dict[str, Any]]:
     return docs
 
 
-def _fmt(key: str, v: Any) -> str:
+def _fmt(key: str, v: Any, ci: Sequence[float] | None = None) -> str:
     if v is None:
         return "—"
     if key == "success_rate":
-        return f"{100 * v:.0f} %"
+        return f"{100 * v:.0f} %" + (f" [{100 * ci[0]:.0f}–{100 * ci[1]:.0f}]" if ci else "")
     if key in ("collisions", "breaches"):
         return str(int(v))
     return f"{v:.2f}" if abs(v) < 100 else f"{v:.0f}"
@@ -50,7 +50,9 @@ def markdown(docs: Sequence[dict[str, Any]]) -> str:
     lines = ["| policy | " + " | ".join(HEADERS[k] for k in METRICS) + " |",
              "|---" * (len(METRICS) + 1) + "|"]
     for d in order:
-        lines.append(f"| {d['policy']} | " + " | ".join(_fmt(k, d["overall"].get(k)) for k in METRICS) + " |")
+        ov = d["overall"]
+        lines.append(f"| {d['policy']} | " + " | ".join(_fmt(k, ov.get(k), ov.get("success_ci") if k == "success_rate"
+                                                             else None) for k in METRICS) + " |")
     names = list(order[0]["scenarios"])
     lines += ["", "Success rate and RMS position at the station, per scenario:", "",
               "| scenario | " + " | ".join(d["policy"] for d in order) + " |", "|---" * (len(order) + 1) + "|"]
@@ -58,12 +60,13 @@ def markdown(docs: Sequence[dict[str, Any]]) -> str:
         cells = []
         for d in order:
             r = d["scenarios"].get(n)
-            cells.append("—" if r is None else f"{_fmt('success_rate', r['success_rate'])}, "
+            cells.append("—" if r is None else f"{_fmt('success_rate', r['success_rate'], r.get('success_ci'))}, "
                                                 f"{_fmt('rms_position_m', r['rms_position_m'])} m")
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     e = order[0]
     lines += ["", f"{e['episodes']} episodes per scenario, seeds {e['seed']}…{e['seed'] + e['episodes'] - 1}, "
-              f"scenario set `{e['scenario_file']}`."]
+              f"scenario set `{e['scenario_file']}`; success with its Wilson 95 % interval [low–high] where the "
+              "results carry it."]
     return "\n".join(lines) + "\n"
 
 
@@ -100,6 +103,7 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
     written.append(p)
+    written.append(_success_plot(docs, names, out / "success.png"))
     keys = ("success_rate", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg", "energy_used")
     fig, axes = plt.subplots(len(keys), 1, figsize=(max(8, 0.9 * len(names)), 2.0 * len(keys)), sharex=True)
     x = np.arange(len(names))
@@ -120,3 +124,32 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     plt.close(fig)
     written.append(p)
     return written
+
+
+def _success_plot(docs: Sequence[dict[str, Any]], names: list[str], path: Path) -> Path:
+    """Success by scenario (and overall) with each result's Wilson 95 % interval as an error bar."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    rows = [*names, "overall"]
+    fig, ax = plt.subplots(figsize=(max(8, 0.9 * len(rows)), 3.6))
+    x = np.arange(len(rows))
+    w = 0.8 / len(docs)
+    for i, d in enumerate(docs):
+        res = [d["scenarios"][n] for n in names] + [d["overall"]]
+        rate = np.array([100 * (r["success_rate"] or 0.0) for r in res])
+        ci = [r.get("success_ci") for r in res]
+        lo = np.array([rate[j] - 100 * c[0] if c else 0.0 for j, c in enumerate(ci)])
+        hi = np.array([100 * c[1] - rate[j] if c else 0.0 for j, c in enumerate(ci)])
+        ax.bar(x + i * w, rate, w, yerr=np.vstack([lo, hi]), capsize=2, label=d["policy"])
+    ax.set_xticks(x + 0.4 - w / 2, rows, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("success (%)")
+    ax.set_ylim(0, 105)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7, ncol=len(docs))
+    ax.set_title(f"success by scenario, Wilson 95 % intervals ({docs[0]['episodes']} episodes each)", fontsize=10)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    return path

@@ -3,7 +3,7 @@
 # episode's seed: start pose, wave phases, model spread, sensor quality) and may override the env config.
 # Units are in the key names. Headings: 0 following, 90 beam (from the weather side y < 0), 180 head.
 env_id: auh_gym/AUHRecovery-v5
-episodes: 8            # per scenario; `auh evaluate --episodes N` overrides
+episodes: 16           # per scenario (issue 18: ≥ 16, for intervals that can tell policies apart); `--episodes N` overrides
 seed: 0                # episode k of every scenario uses seed + k
 scenarios:
   - name: calm

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from agents.cli import main
-from agents.evaluate import METRICS, evaluate, load_scenarios, write_json
+from agents.evaluate import METRICS, evaluate, load_scenarios, wilson_interval, write_json
 from agents.leaderboard import load_results, markdown
 from agents.policies import policy_factory
 
@@ -72,7 +73,36 @@ def test_leaderboard_ranks_and_writes_markdown_and_plots(results, tmp_path):
     out = tmp_path / "board"
     assert main(["leaderboard", *map(str, paths), "--out", str(out)]) == 0
     assert (out / "leaderboard.md").is_file() and (out / "trajectories.png").stat().st_size > 5000
-    assert (out / "station_motion.png").is_file()
+    assert (out / "station_motion.png").is_file() and (out / "success.png").stat().st_size > 5000
+    lo, hi = results["pid"]["overall"]["success_ci"]
+    assert f"[{100 * lo:.0f}–{100 * hi:.0f}]" in table.splitlines()[2]
+
+
+@pytest.mark.parametrize("n", [1, 2, 8, 16, 80])
+def test_the_wilson_interval_is_scipys(n):
+    from scipy.stats import binomtest
+
+    for k in range(n + 1):
+        ref = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert wilson_interval(k, n) == pytest.approx([ref.low, ref.high], abs=1e-12)
+
+
+def test_the_wilson_interval_holds_the_rate_and_narrows_with_episodes():
+    for n in (4, 16, 64):
+        lo, hi = wilson_interval(n // 4, n)
+        assert 0.0 <= lo < 0.25 < hi <= 1.0
+    assert wilson_interval(0, 8)[0] == 0.0 and wilson_interval(8, 8)[1] == 1.0
+    widths = [np.diff(wilson_interval(n // 2, n))[0] for n in (8, 16, 64)]
+    assert widths[0] > widths[1] > widths[2]
+    with pytest.raises(ValueError, match="successes = 3 of n = 2"):
+        wilson_interval(3, 2)
+
+
+def test_results_carry_the_success_interval(results):
+    for doc in results.values():
+        for r in [*doc["scenarios"].values(), doc["overall"]]:
+            lo, hi = r["success_ci"]
+            assert 0.0 <= lo <= r["success_rate"] <= hi <= 1.0
 
 
 def test_evaluate_command_writes_json(scen_file, tmp_path, capsys):
