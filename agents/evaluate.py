@@ -24,6 +24,9 @@ key                      meaning
 ``collisions``           episodes that ended on the hull (count)
 ``breaches``             episodes that broke the surface (count)
 ``outcomes``             count per ending (success, hull_collision, surface_breach, left_area, …)
+``spectra``              mean one-sided spectra of the relative roll and pitch at the station (where the motion
+                         is): ``omega_rad_s`` and ``roll_deg2_s_rad``, ``pitch_deg2_s_rad`` over the
+                         ``episodes`` that held the station long enough (:data:`SPECTRUM_SAMPLES`; else null)
 =======================  ============================================================================
 """
 
@@ -52,6 +55,11 @@ METRICS = ("success_rate", "time_to_station_s", "rms_position_m", "rms_heave_m",
 """The per-scenario metric keys of a results file (a contract: scripts read them)."""
 Z_95 = 1.959963984540054
 """The standard normal's two-sided 95 % quantile."""
+SPECTRUM_SAMPLES = 256
+"""Samples per Welch segment of the relative roll and pitch spectra (25.6 s at 0.1 s: Δω = 0.245 rad/s); an episode
+with fewer samples at the station has none."""
+SPECTRUM_MAX_RAD_S = 5.0
+"""The spectra are kept up to this frequency (the waves' band; the rest is the controllers' own chatter)."""
 TRACK_EVERY = 10
 """Control steps between the recorded trajectory points of an episode (1 s at 0.1 s)."""
 
@@ -111,6 +119,21 @@ def _rms(x: list[float]) -> float | None:
 def _mean(x: Sequence[float | None]) -> float | None:
     v = [a for a in x if a is not None]
     return float(np.mean(v)) if v else None
+
+
+def spectrum(x: Sequence[float], dt: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """One-sided spectrum S(ω) of a record by Welch's method, unit²·s/rad (∫S dω is its variance).
+
+    Kept up to :data:`SPECTRUM_MAX_RAD_S`; None if the record is shorter than :data:`SPECTRUM_SAMPLES`.
+    """
+    from scipy.signal import welch
+
+    if len(x) < SPECTRUM_SAMPLES:
+        return None
+    f, s_f = welch(np.asarray(x, dtype=float), fs=1.0 / dt, nperseg=SPECTRUM_SAMPLES, detrend="constant")
+    omega, s_w = 2.0 * math.pi * f, s_f / (2.0 * math.pi)
+    keep = omega <= SPECTRUM_MAX_RAD_S
+    return omega[keep], s_w[keep]
 
 
 def run_episodes(make_policy: Callable[[Any], Any], env_id: str, scenario: Scenario, episodes: int, seed: int,
@@ -179,8 +202,35 @@ def run_episodes(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
         per.append({"seed": seed + k, "outcome": outcome[k], "success": bool(success[k]),
                     "time_to_station_s": None if np.isnan(arrived[k]) else float(arrived[k]),
                     "rms_position_m": _rms(h["d"]), "rms_heave_m": _rms(h["z"]), "rms_roll_deg": _rms(h["roll"]),
-                    "rms_pitch_deg": _rms(h["pitch"]), "energy_used": float(energy[k])})
+                    "rms_pitch_deg": _rms(h["pitch"]), "energy_used": float(energy[k]),
+                    **_spectra(h["roll"], h["pitch"], dt)})
     return {"per_episode": per, "track": tracks[0]}
+
+
+SPECTRUM_KEYS = {"roll": "roll_spectrum_deg2_s_rad", "pitch": "pitch_spectrum_deg2_s_rad"}
+"""An episode record's spectra (None where it held the station too briefly)."""
+
+
+def _spectra(roll: list[float], pitch: list[float], dt: float) -> dict[str, Any]:
+    out: dict[str, Any] = {"spectrum_dt_s": dt}
+    for name, series in (("roll", roll), ("pitch", pitch)):
+        sp = spectrum(series, dt)
+        out[SPECTRUM_KEYS[name]] = None if sp is None else [round(float(v), 6) for v in sp[1]]
+    return out
+
+
+def _mean_spectra(per: Sequence[Mapping[str, Any]]) -> dict[str, Any] | None:
+    """The episodes' mean relative roll and pitch spectra (of those with one), on their common frequencies."""
+    have = [e for e in per if e.get(SPECTRUM_KEYS["roll"]) is not None]
+    if not have:
+        return None
+    dt = float(have[0]["spectrum_dt_s"])
+    n = len(have[0][SPECTRUM_KEYS["roll"]])
+    out: dict[str, Any] = {"omega_rad_s": [round(2.0 * math.pi * i / (SPECTRUM_SAMPLES * dt), 4) for i in range(n)],
+                           "episodes": len(have)}
+    for name, key in SPECTRUM_KEYS.items():
+        out[f"{name}_deg2_s_rad"] = [round(float(v), 6) for v in np.mean([e[key] for e in have], axis=0)]
+    return out
 
 
 def summarize(scenario: Scenario, per: Sequence[Mapping[str, Any]], trajectory: list[list[float]]
@@ -204,7 +254,7 @@ def summarize(scenario: Scenario, per: Sequence[Mapping[str, Any]], trajectory: 
         "rms_pitch_deg": _mean([e["rms_pitch_deg"] for e in per]),
         "energy_used": float(np.mean(energy)),
         "collisions": counts.get("hull_collision", 0), "breaches": counts.get("surface_breach", 0),
-        "outcomes": counts, "per_episode": list(per), "trajectory": trajectory,
+        "outcomes": counts, "spectra": _mean_spectra(per), "per_episode": list(per), "trajectory": trajectory,
     }
 
 

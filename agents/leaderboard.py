@@ -104,6 +104,9 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     plt.close(fig)
     written.append(p)
     written.append(_success_plot(docs, names, out / "success.png"))
+    spectra = _spectra_plot(docs, names, out / "roll_pitch_spectra.png")
+    if spectra is not None:
+        written.append(spectra)
     keys = ("success_rate", "rms_position_m", "rms_heave_m", "rms_roll_deg", "rms_pitch_deg", "energy_used")
     fig, axes = plt.subplots(len(keys), 1, figsize=(max(8, 0.9 * len(names)), 2.0 * len(keys)), sharex=True)
     x = np.arange(len(names))
@@ -148,6 +151,43 @@ def _success_plot(docs: Sequence[dict[str, Any]], names: list[str], path: Path) 
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=7, ncol=len(docs))
     ax.set_title(f"success by scenario, Wilson 95 % intervals ({docs[0]['episodes']} episodes each)", fontsize=10)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _spectra_plot(docs: Sequence[dict[str, Any]], names: list[str], path: Path) -> Path | None:
+    """Mean spectra of the roll and pitch relative to the ship at the station, per scenario (None: no spectra)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    have = [n for n in names if any((d["scenarios"][n].get("spectra") or None) for d in docs)]
+    if not have:
+        return None
+    ncol = min(len(have), 5)
+    nrow = int(np.ceil(len(have) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.8 * nrow), squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, n in zip(axes.flat, have, strict=False):
+        for i, d in enumerate(docs):
+            sp = d["scenarios"][n].get("spectra")
+            if not sp:
+                continue
+            c = colors[i % len(colors)]
+            ax.plot(sp["omega_rad_s"], sp["roll_deg2_s_rad"], color=c, lw=1.2, label=f"{d['policy']} roll")
+            ax.plot(sp["omega_rad_s"], sp["pitch_deg2_s_rad"], color=c, lw=1.0, ls="--", label=f"{d['policy']} pitch")
+        ax.set_title(n, fontsize=9)
+        ax.set_xlabel("ω (rad/s)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(have):]:
+        ax.axis("off")
+    axes.flat[0].set_ylabel("S (deg²·s/rad)", fontsize=8)
+    axes.flat[0].legend(fontsize=6)
+    fig.suptitle("roll (solid) and pitch (dashed) relative to the ship, at the station: mean spectra of the episodes "
+                 "that held it ≥ 25.6 s", fontsize=10)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agents.cli import main
-from agents.evaluate import METRICS, evaluate, load_scenarios, wilson_interval, write_json
+from agents.evaluate import METRICS, SPECTRUM_SAMPLES, evaluate, load_scenarios, spectrum, wilson_interval, write_json
 from agents.leaderboard import load_results, markdown
 from agents.policies import policy_factory
 
@@ -96,6 +96,35 @@ def test_the_wilson_interval_holds_the_rate_and_narrows_with_episodes():
     assert widths[0] > widths[1] > widths[2]
     with pytest.raises(ValueError, match="successes = 3 of n = 2"):
         wilson_interval(3, 2)
+
+
+def test_the_spectrum_keeps_the_variance_and_finds_the_wave():
+    dt, w0, amp = 0.1, 1.2, 3.0
+    t = np.arange(3000) * dt
+    x = amp * np.sin(w0 * t) + 0.5  # a mean the spectrum leaves out
+    omega, s = spectrum(x, dt)
+    assert np.trapezoid(s, omega) == pytest.approx(amp**2 / 2, rel=0.02)  # Parseval: the variance
+    assert abs(omega[np.argmax(s)] - w0) <= omega[1] - omega[0]
+    assert spectrum(x[:SPECTRUM_SAMPLES - 1], dt) is None
+
+
+def test_the_results_hold_the_relative_roll_spectra_and_the_leaderboard_draws_them(tmp_path):
+    p = tmp_path / "hold.yaml"
+    p.write_text(SMALL.split("scenarios:")[0].replace("episodes: 2", "episodes: 1") + """scenarios:
+  - name: hold
+    options: {hs_m: 0.5, tp_s: 5.0, heading_deg: 90.0, start_m: [3.0, -8.0, -2.0]}
+    overrides: {time_limit_s: 200.0, success: {terminate: false}}
+""")
+    doc = evaluate("pid", policy_factory("pid")[1], load_scenarios(p), progress=False)
+    r = doc["scenarios"]["hold"]
+    sp, ep = r["spectra"], r["per_episode"][0]
+    assert sp is not None and sp["episodes"] == 1 and len(sp["omega_rad_s"]) == len(sp["roll_deg2_s_rad"])
+    var = np.trapezoid(sp["roll_deg2_s_rad"], sp["omega_rad_s"])  # the variance below 5 rad/s
+    assert 0.8 * ep["rms_roll_deg"] ** 2 < var < 1.2 * ep["rms_roll_deg"] ** 2, (var, ep["rms_roll_deg"] ** 2)
+    assert 0.5 < sp["omega_rad_s"][int(np.argmax(sp["roll_deg2_s_rad"]))] < 2.5  # the 5 s sea's band, not 0
+    out = tmp_path / "board"
+    assert main(["leaderboard", str(write_json(doc, tmp_path / "pid.json")), "--out", str(out)]) == 0
+    assert (out / "roll_pitch_spectra.png").stat().st_size > 5000
 
 
 def test_results_carry_the_success_interval(results):
