@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from scipy.signal import welch
 
 import auh_gym  # noqa: F401
 from auh_gym.config import resolve
@@ -60,6 +61,8 @@ SPECTRUM_SAMPLES = 256
 with fewer samples at the station has none."""
 SPECTRUM_MAX_RAD_S = 5.0
 """The spectra are kept up to this frequency (the waves' band; the rest is the controllers' own chatter)."""
+SPECTRUM_DIGITS = 6
+"""Decimals kept of the spectra in a results file (deg²·s/rad)."""
 TRACK_EVERY = 10
 """Control steps between the recorded trajectory points of an episode (1 s at 0.1 s)."""
 
@@ -126,8 +129,6 @@ def spectrum(x: Sequence[float], dt: float) -> tuple[np.ndarray, np.ndarray] | N
 
     Kept up to :data:`SPECTRUM_MAX_RAD_S`; None if the record is shorter than :data:`SPECTRUM_SAMPLES`.
     """
-    from scipy.signal import welch
-
     if len(x) < SPECTRUM_SAMPLES:
         return None
     f, s_f = welch(np.asarray(x, dtype=float), fs=1.0 / dt, nperseg=SPECTRUM_SAMPLES, detrend="constant")
@@ -215,7 +216,7 @@ def _spectra(roll: list[float], pitch: list[float], dt: float) -> dict[str, Any]
     out: dict[str, Any] = {"spectrum_dt_s": dt}
     for name, series in (("roll", roll), ("pitch", pitch)):
         sp = spectrum(series, dt)
-        out[SPECTRUM_KEYS[name]] = None if sp is None else [round(float(v), 6) for v in sp[1]]
+        out[SPECTRUM_KEYS[name]] = None if sp is None else [round(float(v), SPECTRUM_DIGITS) for v in sp[1]]
     return out
 
 
@@ -229,7 +230,7 @@ def _mean_spectra(per: Sequence[Mapping[str, Any]]) -> dict[str, Any] | None:
     out: dict[str, Any] = {"omega_rad_s": [round(2.0 * math.pi * i / (SPECTRUM_SAMPLES * dt), 4) for i in range(n)],
                            "episodes": len(have)}
     for name, key in SPECTRUM_KEYS.items():
-        out[f"{name}_deg2_s_rad"] = [round(float(v), 6) for v in np.mean([e[key] for e in have], axis=0)]
+        out[f"{name}_deg2_s_rad"] = [round(float(v), SPECTRUM_DIGITS) for v in np.mean([e[key] for e in have], axis=0)]
     return out
 
 

@@ -17,7 +17,7 @@ import yaml
 from pydantic import StrictBool
 
 from hydro.sim.config import Timing
-from hydro.validation import Ends, Range, Span, build, check_range, config
+from hydro.validation import Ends, Range, Span, build, check_range, config, deep_merge, read_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 """The project root (configs and the shipped database are found relative to it)."""
@@ -300,13 +300,6 @@ def sensor_presets() -> dict[str, dict[str, Any]]:
     return dict(data["presets"])
 
 
-def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else v
-    return out
-
-
 def _sensor_data(data: Any) -> dict[str, Any]:
     """``sensors: <preset>`` or ``{preset: <name>, <overrides>...}``, as the preset's data with the overrides."""
     if isinstance(data, str):
@@ -318,7 +311,7 @@ def _sensor_data(data: Any) -> dict[str, Any]:
     name = data.pop("preset", "typical")
     if name not in presets:
         raise ValueError(f"sensors.preset = {name!r}; allowed: {sorted(presets)}")
-    return _merge(presets[name], data)
+    return deep_merge(presets[name], data)
 
 
 def env_config_from_dict(data: Mapping[str, Any], where: str = "env config") -> EnvConfig:
@@ -328,21 +321,17 @@ def env_config_from_dict(data: Mapping[str, Any], where: str = "env config") -> 
     data = dict(data)
     base = data.pop("base", None)
     if base is not None:
-        data = _merge(_read(resolve(base)), data)
+        data = deep_merge(_read(resolve(base)), data)
         data.pop("base", None)
     data["sensors"] = _sensor_data(data.get("sensors", "typical"))
     return build(EnvConfig, data, where)
 
 
 def _read(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise FileNotFoundError(f"environment config {path} not found")
-    data = yaml.safe_load(path.read_text()) or {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: the top level must be a mapping")
+    data = read_mapping(path, "environment config")
     if "base" in data:
         base = data.pop("base")
-        data = _merge(_read(resolve(base)), data)
+        data = deep_merge(_read(resolve(base)), data)
     return data
 
 
@@ -350,5 +339,5 @@ def load_env_config(path: str | Path, overrides: Mapping[str, Any] | None = None
     """Read an environment YAML (which may name a ``base`` file it extends), then apply ``overrides``."""
     data = _read(resolve(path))
     if overrides:
-        data = _merge(data, overrides)
+        data = deep_merge(data, overrides)
     return env_config_from_dict(data, str(path))

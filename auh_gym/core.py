@@ -109,7 +109,7 @@ class Engine:
         self.cfg = cfg
         self.n = int(n_envs)
         sim = load_sim_config(resolve(cfg.sim_config))
-        self.sim = sim.with_timing(cfg.timing)
+        self.sim = sim.with_timing(cfg)
         self.db = HydroDatabase(resolve(self.sim.database))
         water = self.db.cfg.water
         heads = np.radians(np.asarray(cfg.sea.headings_deg))

@@ -10,7 +10,8 @@ class's ``__post_init__``.
 :func:`build` reads plain data (as from YAML) into such a class and turns pydantic's report into the house's
 words: the field's dotted path, its value and the allowed range (``damping.roll_pitch_damping_ratio = 5 is
 outside the allowed range [0, 2]``), or the unknown key and the allowed ones. :func:`check_range` is the same
-check for a function's arguments.
+check for a function's arguments. :func:`read_mapping` reads a config file and :func:`deep_merge` lays a file over
+the ``base:`` it extends, for every kind alike.
 """
 
 from __future__ import annotations
@@ -20,9 +21,12 @@ import math
 import types
 import typing
 from collections import defaultdict
+from collections.abc import Mapping
+from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
 import annotated_types as at
+import yaml
 from pydantic import (
     AfterValidator,
     BeforeValidator,
@@ -117,20 +121,27 @@ def build(cls: type[T], data: Any, where: str) -> T:
     if not isinstance(data, dict):
         raise ValueError(f"{where}: expected a mapping of keys to values, got {type(data).__name__}")
     try:
-        return TypeAdapter(cls).validate_python(_defaults_for_nulls(cls, data))
+        return TypeAdapter(cls).validate_python(_yaml_spellings(cls, data))
     except ValidationError as err:
         raise ValueError(describe(err, cls, where)) from None
 
 
-def _defaults_for_nulls(cls: Any, data: Any) -> Any:
-    """``data`` with every ``section: null`` dropped (YAML's empty ``water:`` means its defaults, as it always has).
+INFINITY_SPELLINGS = {".inf": math.inf, "inf": math.inf, "-.inf": -math.inf, "-inf": -math.inf}
+"""Strings a float field reads as infinite: YAML's own, quoted (as a case's ``to_dict`` writes it), and JSON's."""
 
-    A section is a nested configuration or a list of them; a field that takes None keeps it.
+
+def _yaml_spellings(cls: Any, data: Any) -> Any:
+    """``data`` as the fields of ``cls`` mean it: ``section: null`` dropped, ``".inf"`` in a float field infinite.
+
+    YAML's empty ``water:`` means its defaults, as it always has. A section is a nested configuration or a list of
+    them; a field that takes None keeps it.
     """
     tp = _strip(cls)
     if isinstance(data, list):
         args = [a for a in typing.get_args(tp) if a is not Ellipsis]
-        return [_defaults_for_nulls(args[min(i, len(args) - 1)], x) for i, x in enumerate(data)] if args else data
+        return [_yaml_spellings(args[min(i, len(args) - 1)], x) for i, x in enumerate(data)] if args else data
+    if tp is float and isinstance(data, str):
+        return INFINITY_SPELLINGS.get(data.strip().lower(), data)
     fields = getattr(tp, "__pydantic_fields__", None)
     if not fields or not isinstance(data, dict):
         return data
@@ -142,7 +153,7 @@ def _defaults_for_nulls(cls: Any, data: Any) -> Any:
         elif v is None and not _takes_none(info.annotation) and _is_section(info.annotation):
             continue
         else:
-            out[k] = _defaults_for_nulls(info.annotation, v)
+            out[k] = _yaml_spellings(info.annotation, v)
     return out
 
 
@@ -257,6 +268,25 @@ def bounds(cls: type, loc: tuple[Any, ...]) -> tuple[float, float, bool, bool]:
         elif isinstance(m, at.Le):
             hi = float(m.le)  # type: ignore[arg-type]
     return lo, hi, lo_open, hi_open
+
+
+def read_mapping(path: str | Path, what: str) -> dict[str, Any]:
+    """The YAML mapping in ``path`` (``what`` names it in the errors: ``"hydro config"``)."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{what} not found: {p}")
+    data = yaml.safe_load(p.read_text()) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
+    return data
+
+
+def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``over``'s keys, nested mappings merged key by key (how a file extends its ``base:``)."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = deep_merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else v
+    return out
 
 
 def schema(cls: type) -> dict[str, Any]:

@@ -15,10 +15,9 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-import yaml
 
 from hydro import constants as C
-from hydro.validation import Range, build, check_range, config
+from hydro.validation import Range, build, check_range, config, read_mapping
 
 Inertia = Annotated[float, Range(0.0, 1e6, lo_open=True)]
 """A principal moment of inertia, kg·m²."""
@@ -372,12 +371,7 @@ class HydroConfig:
     @staticmethod
     def from_dict(data: dict[str, Any]) -> HydroConfig:
         """Build and validate a configuration from plain data (as read from YAML, or its provenance's "inf")."""
-        def inf(v: Any) -> Any:
-            if isinstance(v, dict):
-                return {k: inf(x) for k, x in v.items()}
-            return math.inf if v in ("inf", ".inf") else v
-
-        return build(HydroConfig, inf(dict(data or {})), "hydro config")
+        return build(HydroConfig, data, "hydro config")
 
 
 def config_sha256(data: dict[str, Any]) -> str:
@@ -392,11 +386,4 @@ def config_sha256(data: dict[str, Any]) -> str:
 
 def load_hydro_config(path: str | Path) -> HydroConfig:
     """Read a hydro YAML file into a validated :class:`HydroConfig`."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"hydro config not found: {p}")
-    with p.open() as fh:
-        data = yaml.safe_load(fh) or {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
-    return HydroConfig.from_dict(data)
+    return HydroConfig.from_dict(read_mapping(path, "hydro config"))

@@ -15,13 +15,12 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-import yaml
 from pydantic import StrictBool
 
 from hydro.bem.channel import check_off_mode, cross_mode
 from hydro.bem.config import AUH_KEYS_ADDED_LATER, AUHConfig, FrequencyConfig, WaterConfig
 from hydro.constants import DOF_NAMES, wavenumber
-from hydro.validation import Range, build, check_range, config
+from hydro.validation import Range, build, check_range, config, deep_merge, read_mapping
 
 ROOT = Path(__file__).resolve().parents[2]
 """The project root (shipped data paths in cases are relative to it or to the working directory)."""
@@ -250,22 +249,12 @@ class CaseConfig:
         return d
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def case_from_dict(data: dict[str, Any], source: str = "") -> CaseConfig:
     """Build and validate a case from plain data (unknown keys are named)."""
     data = dict(data)
     if "source" in data:  # set from the file read, never written
         known = sorted({f.name for f in fields(CaseConfig)} - {"source"})
         raise ValueError(f"calibration case: unknown key(s) ['source']; allowed keys are {known}")
-    water = dict(data.get("water") or {})
-    if water.get("depth_m") in ("inf", ".inf"):
-        data["water"] = {**water, "depth_m": math.inf}
     if "effects" in data:  # {id, parameters} each; no parameters: none
         items = []
         for i, e in enumerate(data["effects"] or []):
@@ -280,18 +269,14 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> CaseConfig:
 def load_case(path: str | Path) -> CaseConfig:
     """Read a case YAML (following ``base:`` files, relative to the case's folder) and validate it."""
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"calibration case not found: {p}")
-    data = yaml.safe_load(p.read_text()) or {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
+    data = read_mapping(p, "calibration case")
     seen = {p.resolve()}
     while "base" in data:
         bp = (p.parent / str(data.pop("base"))).resolve()
         if bp in seen or not bp.is_file():
             raise ValueError(f"{p}: base case {bp} is missing or circular")
         seen.add(bp)
-        data = _merge(yaml.safe_load(bp.read_text()) or {}, data)  # the base's own ``base`` is followed next
+        data = deep_merge(read_mapping(bp, "base case"), data)  # the base's own ``base`` is followed next
         p = bp
     return case_from_dict(data, source=str(path))
 

@@ -14,9 +14,8 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-import yaml
 
-from hydro.validation import Range, build, check_range, config
+from hydro.validation import Range, build, check_range, config, read_mapping
 
 
 def _six(name: str, values: Any) -> tuple[float, ...]:
@@ -203,11 +202,6 @@ class Timing:
         """Physics steps per control step."""
         return int(round(self.ctrl_dt_s / self.sim_dt_s))
 
-    @property
-    def timing(self) -> Timing:
-        """These time steps on their own."""
-        return Timing(self.sim_dt_s, self.ctrl_dt_s, self.wave_ramp_s)
-
 
 @config
 class SimConfig(Timing):
@@ -267,11 +261,4 @@ class SimConfig(Timing):
 
 def load_sim_config(path: str | Path) -> SimConfig:
     """Read a simulation YAML file into a validated :class:`SimConfig`."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"simulation config not found: {p}")
-    with p.open() as fh:
-        data = yaml.safe_load(fh) or {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{p}: expected a mapping at the top level, got {type(data).__name__}")
-    return SimConfig.from_dict(data)
+    return SimConfig.from_dict(read_mapping(path, "simulation config"))

@@ -70,6 +70,8 @@ def test_values_are_converted_and_kept():
     assert cfg.drag == (3.0, 4.0) and cfg.span_m == (2.5, 2.5) and cfg.count == 3 and cfg.depth_m == math.inf
     assert isinstance(cfg.count, int) and isinstance(cfg.drag, tuple)
     assert build(Outer, None, "demo") == Outer()
+    for spelling in (".inf", "Inf", " .inf "):  # YAML's .inf quoted, as a case's to_dict writes it
+        assert build(Outer, {"depth_m": spelling}, "demo").depth_m == math.inf
 
 
 def test_a_null_section_means_its_defaults():
