@@ -3,16 +3,16 @@
 Example::
 
     import gymnasium, auh_gym
-    env = gymnasium.make("auh_gym/AUHRecovery-v5")
-    vec = gymnasium.make_vec("auh_gym/AUHRecovery-v5", num_envs=64)   # the native batched vector env
+    env = gymnasium.make("auh_gym/AUHRecovery-v6")
+    vec = gymnasium.make_vec("auh_gym/AUHRecovery-v6", num_envs=64)   # the native batched vector env
 """
 
 from gymnasium.envs.registration import register, registry
 
 ENV_IDS = {
-    "auh_gym/AUHRecovery-v5": "configs/env/recovery.yaml",
-    "auh_gym/AUHStationKeep-v5": "configs/env/station_keep.yaml",
-    "auh_gym/AUHRecoveryCalm-v5": "configs/env/recovery_calm.yaml",
+    "auh_gym/AUHRecovery-v6": "configs/env/recovery.yaml",
+    "auh_gym/AUHStationKeep-v6": "configs/env/station_keep.yaml",
+    "auh_gym/AUHRecoveryCalm-v6": "configs/env/recovery_calm.yaml",
 }
 """Every registered id and its default config (the one place of registration)."""
 

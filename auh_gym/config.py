@@ -78,7 +78,7 @@ class SeaConfig:
     """``pm`` (Pierson–Moskowitz) or ``jonswap`` (γ = 3.3)."""
     hs_m: Annotated[Span, Ends(*HS_ENVELOPE_M)] = (0.25, 1.0)
     tp_s: Annotated[Span, Ends(*TP_ENVELOPE_S)] = (4.0, 8.0)
-    headings_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0)
+    headings_deg: tuple[float, ...] = (0.0, 45.0, 90.0, 135.0, 180.0, 270.0)
     """Directions the waves travel toward, deg, ship frame (database headings); one is drawn per episode."""
     n_components: Annotated[int, Range(1, 400)] = 24
     """Wave components per heading (fixed jittered frequencies; each episode draws amplitudes and phases)."""
@@ -165,14 +165,57 @@ class ScalarSensor:
 
 @config
 class DvlConfig:
-    """Doppler velocity log: body-frame velocity over ground."""
+    """Doppler velocity log: the body-frame velocity relative to what its beams lock on (its mode, per sample).
+
+    Bottom track (over ground) within ``bottom_range_m`` of the seabed; else hull track (relative to the ship's
+    hull above) where an upward-looking head sees the hull; else water track (relative to the water layer
+    ``water_layer_m`` below, its current and wave orbital velocity included).
+    """
 
     period_s: Annotated[float, Range(0.01, 60.0)] = 0.2
-    sigma_m_s: float = 0.005
-    sigma_rel: float = 0.01
+    sigma_m_s: Annotated[float, Range(0.0, 10.0)] = 0.005
+    sigma_rel: Annotated[float, Range(0.0, 1.0)] = 0.01
     """Noise: σ = sigma_m_s + sigma_rel · speed."""
     dropout_prob: Annotated[float, Range(0.0, 1.0)] = 0.01
     """A lost sample keeps the last one."""
+    bottom_range_m: Annotated[float, Range(0.0, 1000.0)] = 75.0
+    """Altitude above the seabed within which it bottom-tracks (deep water: never)."""
+    water_layer_m: Annotated[float, Range(0.1, 100.0)] = 3.0
+    """Water track: distance below the CG of the water layer it measures against."""
+    hull_track: StrictBool = True
+    """An upward-looking head: hull track where the ship's keel is within ``hull_range_m`` above and its beams
+    (``beam_angle_deg`` from the vertical) reach the hull's footprint."""
+    hull_range_m: Annotated[float, Range(0.0, 100.0)] = 20.0
+    beam_angle_deg: Annotated[float, Range(0.0, 60.0)] = 30.0
+
+
+@config
+class ShipMruConfig:
+    """The ship's motion-reference unit, sent to the vehicle: roll, pitch, rates and the station point's motion.
+
+    Two links: acoustic (the USBL transceiver's modem, everywhere, slow and late: range / sound speed +
+    ``acoustic_latency_s``) and optical (a modem at the station, within ``optical_range_m`` of it, fast). The
+    vehicle holds the newest sample it has received; ``enabled: false`` switches the sensor off (its block reads
+    0 and its age the bound).
+    """
+
+    enabled: StrictBool = True
+    acoustic_period_s: Annotated[float, Range(0.1, 60.0)] = 3.0
+    acoustic_latency_s: Annotated[float, Range(0.0, 10.0)] = 0.3
+    """Processing latency, added to the acoustic travel time from the USBL transceiver."""
+    acoustic_dropout_prob: Annotated[float, Range(0.0, 1.0)] = 0.1
+    optical_range_m: Annotated[float, Range(0.0, 100.0)] = 5.0
+    """The optical link works within this distance of the station point."""
+    optical_period_s: Annotated[float, Range(0.01, 60.0)] = 0.1
+    optical_latency_s: Annotated[float, Range(0.0, 10.0)] = 0.02
+    optical_dropout_prob: Annotated[float, Range(0.0, 1.0)] = 0.02
+    attitude_sigma_deg: Annotated[float, Range(0.0, 100.0)] = 0.05
+    rate_sigma_deg_s: Annotated[float, Range(0.0, 100.0)] = 0.1
+    heave_sigma_m: Annotated[float, Range(0.0, 10.0)] = 0.02
+    """Noise of the station point's heave."""
+    velocity_sigma_m_s: Annotated[float, Range(0.0, 10.0)] = 0.01
+    acceleration_sigma_m_s2: Annotated[float, Range(0.0, 10.0)] = 0.02
+    """Noise of the station point's velocity and acceleration, per axis."""
 
 
 @config
@@ -193,6 +236,7 @@ class SensorConfig:
     compass: ScalarSensor = field(default_factory=lambda: ScalarSensor(0.1, 0.5))
     dvl: DvlConfig = field(default_factory=DvlConfig)
     imu: ImuConfig = field(default_factory=ImuConfig)
+    ship_mru: ShipMruConfig = field(default_factory=ShipMruConfig)
     quality: Annotated[Span, Ends(0.0, 10.0)] = (1.0, 1.0)
     """Noise multiplier drawn per episode (0: noise-free; dropouts and latency stay)."""
 
@@ -206,8 +250,8 @@ class RewardConfig:
     distance: float = 0.01
     """Per metre of distance to the station, every step."""
     station_motion: float = 0.5
-    """Per m/s of velocity relative to the (moving) station plus per rad/s of angular rate, when within
-    ``motion_radius_m`` of it."""
+    """Per m/s of velocity relative to the (moving) station plus per rad/s of angular rate relative to the ship's,
+    when within ``motion_radius_m`` of it."""
     energy: float = 0.01
     """Per unit of Σ (thrust / max thrust)² over the thrusters."""
     safety: float = 1.0
@@ -230,6 +274,7 @@ class SuccessConfig:
     speed_tol_m_s: float = 0.25
     """Velocity relative to the (moving) station point."""
     rate_tol_deg_s: float = 5.0
+    """Angular rate relative to the ship's, |ω − ω_ship|."""
     hold_s: float = 10.0
     terminate: bool = True
     """End the episode at success (``False``: keep holding until the time limit)."""
@@ -249,7 +294,7 @@ class EnvConfig(Timing):
     station_m: tuple[float, float, float] = (3.0, -2.4, -2.0)
     """The recovery station, ship frame (it moves with the ship's motion)."""
     action_mode: str = "wrench"
-    """``wrench``: 5 actions (surge, sway, heave force, yaw moment, buoyancy rate) allocated to the thrusters;
+    """``wrench``: 7 actions (X, Y, Z forces, K, M, N moments, buoyancy rate) allocated to the thrusters;
     ``thrusters``: 9 actions (4 thrusts, 4 vectoring angles, buoyancy rate)."""
     privileged: bool = False
     """Append the true state to the observation (research only; off by default)."""

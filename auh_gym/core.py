@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from auh_gym import observation, rewards, sensors
+from auh_gym.allocation import allocation_matrix, wrench_scale
 from auh_gym.area import table_axes
 from auh_gym.config import HS_ENVELOPE_M, TP_ENVELOPE_S, EnvConfig, resolve
 from auh_gym.kernel import (  # noqa: F401  (outcome codes, re-exported for the envs)
@@ -47,6 +48,8 @@ from hydro.sim.jit import record
 from hydro.sim.table import default_cache_dir
 from hydro.validation import check_range
 
+N_WRENCH_ACTIONS, N_THRUSTER_ACTIONS = 7, 9
+"""Action sizes: ``wrench`` (X, Y, Z, K, M, N, buoyancy rate), ``thrusters`` (4 thrusts, 4 angles, buoyancy rate)."""
 OPTION_KEYS = ("hs_m", "tp_s", "heading_deg", "current_speed_m_s", "current_direction_deg", "start_m", "yaw_deg",
                "sensor_quality", "mass_scale", "inertia_scale", "damping_scale", "roll_pitch_damping_ratio")
 """Keys ``reset(options=...)`` accepts: each fixes that part of the scenario for the episode."""
@@ -135,16 +138,12 @@ class Engine:
         nb, nc = self.n, len(omega)
         start = np.tile(np.asarray(cfg.station_m, dtype=float), (nb, 1))
         self.state = SM.blank_state(self.model, np.zeros((nb, nc)), np.zeros((nb, nc)), start)
-        self.n_act = 5 if cfg.action_mode == "wrench" else 9
+        self.n_act = N_WRENCH_ACTIONS if cfg.action_mode == "wrench" else N_THRUSTER_ACTIONS
         self.n_obs = N_BASE_OBS + self.n_act + (N_PRIV_OBS if cfg.privileged else 0)
         thr = self.sim.thrusters
         tmax = min(t.max_thrust_n for t in thr)
-        pos_b = np.array([t.position_m for t in thr])
-        dir_b = np.array([t.direction for t in thr])
-        bmat = np.stack([dir_b[:, 0], dir_b[:, 1], pos_b[:, 0] * dir_b[:, 1] - pos_b[:, 1] * dir_b[:, 0]])  # (3, 4)
-        alloc = np.linalg.pinv(bmat)  # (4, 3)
-        # action 1 on one axis alone drives the most-loaded thruster to its limit
-        scale = [tmax / np.abs(alloc[:, i]).max() for i in range(3)]
+        self.effectiveness, alloc = allocation_matrix(thr)
+        scale = wrench_scale(alloc, tmax)  # action 1 on one axis alone drives the most-loaded thruster to its limit
         auh = self.db.auh
         sc, ship = cfg.success, self.db.cfg.ship
         par = record(
@@ -153,15 +152,17 @@ class Engine:
             privileged=bool(cfg.privileged), max_thrust_n=float(tmax),
             max_vector_rad=min(math.radians(t.max_vector_deg) for t in thr),
             engine_rate_m3_s=min(eng.max_rate_ml_s for eng in self.sim.buoyancy_engines) * 1e-6,
-            action_scale=(float(scale[0]), float(scale[1]), 4.0 * tmax, float(scale[2])),
+            action_scale=tuple(float(v) for v in scale),
             position_tol_m=float(sc.position_tol_m), speed_tol_m_s=float(sc.speed_tol_m_s),
             rate_tol_rad_s=math.radians(sc.rate_tol_deg_s), hold_s=float(sc.hold_s), terminate=bool(sc.terminate),
             ship_half_length_m=0.5 * ship.length_m, ship_half_beam_m=0.5 * ship.beam_m,
             ship_draft_m=float(ship.draft_m), auh_radius_m=float(auh.radius), auh_half_height_m=float(auh.half_height),
             auh_bg_m=float(auh.bg), station_m=cfg.station_m,
-            wave_ramp_s=float(cfg.wave_ramp_s))
-        self.action_scale = np.array([*scale[:2], 4.0 * tmax, scale[2]])
-        """Wrench at action 1 per axis: X, Y, Z (N), N (N·m)."""
+            wave_ramp_s=float(cfg.wave_ramp_s), depth_m=float(water.depth_m))
+        self.action_scale = scale
+        """Wrench at action 1 per axis: X, Y, Z (N), K, M, N (N·m)."""
+        self.allocation, self.max_thrust_n = alloc, float(tmax)
+        """The least-norm allocation B⁺ (8, 6) of the wrench action, and each thruster's thrust limit (N)."""
         a = cfg.area
         obs_lo, obs_hi = obs_bounds(self.n_act, cfg.privileged)
         self.arrays = EnvArrays(
@@ -169,8 +170,10 @@ class Engine:
             ship_rot=np.exp(1j * omega * cfg.ctrl_dt_s), par=par,
             area=np.array([*a.x_m, *a.y_m, *a.z_m]), sp=sensors.pack_params(cfg.sensors),
             shape=rewards.shaping(cfg.reward), alloc=np.ascontiguousarray(alloc), qual=np.ones(nb),
-            clock=np.zeros((nb, 5)), pend=np.full((nb, 5), np.nan), fix=np.zeros((nb, 4)),
-            meas=np.zeros((nb, sensors.N_MEAS)), noise=np.zeros((nb, CHUNK, sensors.N_NOISE)),
+            clock=np.zeros((nb, sensors.N_SENSORS)), pend=np.full((nb, 5), np.nan), fix=np.zeros((nb, 4)),
+            meas=np.zeros((nb, sensors.N_MEAS)), ship_pend=np.full((nb, 2, sensors.N_SHIP + 2), np.nan),
+            ship_held=np.zeros((nb, sensors.N_SHIP + 2)),
+            noise=np.zeros((nb, CHUNK, sensors.N_NOISE)),
             nidx=np.full(nb, CHUNK, dtype=np.int64), last_act=np.zeros((nb, self.n_act)),
             track=np.zeros((nb, 4)), cmd=np.zeros((nb, SK.N_COMMANDS)), rec=np.zeros((1, 1, SK.N_POSE)),
             eta=np.zeros((1, 1)),
@@ -200,8 +203,9 @@ class Engine:
     # ------------------------------------------------------------------------------------------ reset
     def _refill(self, b: int, rng: np.random.Generator) -> None:
         e = self.arrays
-        e.noise[b, :, :16] = rng.standard_normal((CHUNK, 16))
-        e.noise[b, :, 16:] = rng.random((CHUNK, 2))
+        k = sensors.N_NORMALS
+        e.noise[b, :, :k] = rng.standard_normal((CHUNK, k))
+        e.noise[b, :, k:] = rng.random((CHUNK, sensors.N_NOISE - k))
         e.nidx[b] = 0
 
     def draw(self, rng: np.random.Generator, options: Mapping[str, Any] | None) -> Scenario:
@@ -319,6 +323,7 @@ class Engine:
         e.qual[b] = sc.sensor_quality
         e.last_act[b] = 0.0
         e.pend[b] = np.nan
+        e.meas[b] = 0.0
         self._refill(b, rng)
         self.codes[b] = observe_reset(m, s, e, b, self.obs, self.terms)
         self.scenarios[b] = sc

@@ -20,17 +20,27 @@ from auh_gym.observation import (
     O_COS,
     O_DEPTH,
     O_DVL,
+    O_DVL_MODE,
     O_ENGINE,
+    O_HEAVE,
     O_PITCH,
     O_RATES,
     O_ROLL,
+    O_SHIP_AGE,
+    O_SHIP_ATT,
+    O_SHIP_LINK,
+    O_SHIP_RATES,
     O_SIN,
+    O_STATION_ACC,
+    O_STATION_VEL,
     O_TARGET,
     P_ATTITUDE,
     P_BODY_VELOCITY,
     P_POSITION,
+    P_SHIP,
     P_VELOCITY,
 )
+from auh_gym.sensors import U_ACOUSTIC as U_LINK
 from hydro.sim import kernel as V
 from hydro.sim.jit import hot
 from hydro.sim.kinematics import euler_angles
@@ -62,17 +72,23 @@ class EnvArrays(NamedTuple):
     shape: np.ndarray
     """(1,) record of :data:`auh_gym.rewards.SHAPING`: the reward's shaping constants."""
     alloc: np.ndarray
-    """(4, 3) least-norm allocation of (X, Y, N) to the thrusters' horizontal thrusts."""
+    """(8, 6) least-norm allocation of the body wrench (X, Y, Z, K, M, N) to the thrusters' horizontal (4) and
+    vertical (4) thrust components (:func:`auh_gym.allocation.allocation_matrix`)."""
     qual: np.ndarray
     """(nb,) sensor noise multiplier."""
     clock: np.ndarray
-    """(nb, 5) next sample time of USBL, depth, compass, DVL, IMU, s."""
+    """(nb, 7) next sample time of USBL, depth, compass, DVL, IMU, ship MRU acoustic and optical, s."""
     pend: np.ndarray
     """(nb, 5) fix in flight: x, y, z (m), ping time, arrival time (s); arrival NaN: none."""
     fix: np.ndarray
     """(nb, 4) last fix received: x, y, z (m), ping time (s)."""
     meas: np.ndarray
-    """(nb, 10) held samples: depth, yaw, DVL u v w, roll, pitch, p q r."""
+    """(nb, 11) held samples: depth, yaw, DVL u v w, roll, pitch, p q r, DVL mode."""
+    ship_pend: np.ndarray
+    """(nb, 2, 14) ship MRU samples in flight per link (acoustic, optical): the 12 values of
+    :data:`auh_gym.sensors.N_SHIP`, sample time, arrival time (s; NaN: none)."""
+    ship_held: np.ndarray
+    """(nb, 14) the newest ship MRU sample received: 12 values, sample time (s), link."""
     noise: np.ndarray
     """(nb, CHUNK, N_NOISE) draws: normals then uniforms."""
     nidx: np.ndarray
@@ -101,38 +117,137 @@ ENV_PARAMS = np.dtype([
     ("ctrl_dt_s", "f8"), ("substeps", "i8"),            # control step; physics steps per control step
     ("thruster_mode", "?"), ("privileged", "?"),         # action_mode: thrusters (else wrench); the true state
     ("max_thrust_n", "f8"), ("max_vector_rad", "f8"), ("engine_rate_m3_s", "f8"),
-    ("action_scale", "f8", (4,)),                         # X, Y, Z (N), N (N·m) at action 1 (wrench mode)
+    ("action_scale", "f8", (6,)),                         # X, Y, Z (N), K, M, N (N·m) at action 1 (wrench mode)
     ("position_tol_m", "f8"), ("speed_tol_m_s", "f8"), ("rate_tol_rad_s", "f8"), ("hold_s", "f8"),
     ("terminate", "?"),                                   # end the episode at success
     ("ship_half_length_m", "f8"), ("ship_half_beam_m", "f8"), ("ship_draft_m", "f8"),
     ("auh_radius_m", "f8"), ("auh_half_height_m", "f8"), ("auh_bg_m", "f8"),
     ("station_m", "f8", (3,)),                            # the recovery station, ship frame
-    ("wave_ramp_s", "f8"),
+    ("wave_ramp_s", "f8"), ("depth_m", "f8"),           # the water depth (inf: deep)
 ], align=True)
 """The step kernel's shared scalars, by name (SI units, radians): :attr:`EnvArrays.par` is a (1,) record."""
 
 
+REVERSAL_LOSS = 0.2
+"""A reversed thrust may leave this fraction of a thruster's push across its clipped angle (sin 11.5°)."""
+DIRECTION_WEIGHT = 20.0
+"""β: the fast thrusts' least squares weighs the wrench error across the command 1 + β times the error along it."""
+THRUST_RIDGE = 1e-3
+"""Ridge of the fast thrusts' least squares toward each thruster's own components projected on its angle, per
+(thrust / max thrust)²: bounds them where the angles span little, and leaves the settled solution exact."""
+
+
 @hot()
-def _commands(e, b, a, cmd):
-    """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s)."""
+def _solve_spd4(a, rhs, out):
+    """Solve a · out = rhs for a symmetric positive-definite (4, 4) ``a`` (Cholesky; ``a`` is overwritten)."""
+    for j in range(4):
+        d = a[j, j]
+        for k in range(j):
+            d -= a[j, k] * a[j, k]
+        a[j, j] = math.sqrt(max(d, 1e-300))
+        for i in range(j + 1, 4):
+            v = a[i, j]
+            for k in range(j):
+                v -= a[i, k] * a[j, k]
+            a[i, j] = v / a[j, j]
+    for i in range(4):
+        v = rhs[i]
+        for k in range(i):
+            v -= a[i, k] * out[k]
+        out[i] = v / a[i, i]
+    for i in range(3, -1, -1):
+        v = out[i]
+        for k in range(i + 1, 4):
+            v -= a[k, i] * out[k]
+        out[i] = v / a[i, i]
+
+
+@hot()
+def _commands(m, e, b, a, angle, cmd, wk):
+    """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s).
+
+    Wrench mode, on two time scales (:mod:`auh_gym.allocation`): the body wrench τ (X, Y, Z, K, M, N) → each
+    thruster's horizontal and vertical components by the least-norm allocation, scaled down together (the wrench's
+    direction kept) where one would exceed its thrust limit; each vectoring angle turns toward its components'
+    direction (or the reversed thrust's, where that is nearer); the fast thrusts are the least squares of τ on the
+    directions the thrusters point in *now* (``angle`` (4,), rad), each axis weighed by its scale, so that a slow
+    angle does not push the wrench where it was not asked. ``wk`` (≥ 62,): work space.
+    """
     p = e.par[0]
     tmax, vmax, sc = p.max_thrust_n, p.max_vector_rad, p.action_scale
-    if not p.thruster_mode:  # wrench: X, Y, Z, N, buoyancy rate
-        x, y, z, n = a[0] * sc[0], a[1] * sc[1], a[2] * sc[2], a[3] * sc[3]
+    if not p.thruster_mode:
         big = 0.0
+        tau = wk[0:6]
+        for j in range(6):
+            tau[j] = a[j] * sc[j]
         for i in range(4):
-            h = e.alloc[i, 0] * x + e.alloc[i, 1] * y + e.alloc[i, 2] * n
-            v = 0.25 * z
-            cmd[i] = math.copysign(math.hypot(h, v), h) if h != 0.0 else abs(v)
+            h, v = 0.0, 0.0
+            for j in range(6):
+                h += e.alloc[i, j] * tau[j]
+                v += e.alloc[4 + i, j] * tau[j]
+            cmd[i], cmd[4 + i] = h, v
+            big = max(big, math.hypot(h, v))
+        f = tmax / big if big > tmax else 1.0
+        hv = wk[58:62]  # the vertical components (cmd[4:8] takes the angles)
+        for i in range(4):
+            h, v = f * cmd[i], f * cmd[4 + i]
             if h != 0.0:
-                cmd[4 + i] = math.atan(v / h)
+                d1 = math.atan(v / h)
             else:
-                cmd[4 + i] = math.copysign(0.5 * math.pi, v) if v != 0.0 else 0.0
-            big = max(big, abs(cmd[i]))
-        if big > tmax:
-            for i in range(4):
-                cmd[i] *= tmax / big
-        rate = a[4]
+                d1 = math.copysign(0.5 * math.pi, v) if v != 0.0 else angle[i]
+            # the angle to turn to: d1, or the reversed thrust's d1 ± π where the limit costs little of the
+            # component across it, whichever is nearest the angle now (a near-vertical push changing sign
+            # reverses the thrust rather than swinging the slow vectoring through the horizontal)
+            best = min(max(d1, -vmax), vmax)
+            for turn in (math.pi, -math.pi):
+                d2 = d1 + turn
+                c2 = min(max(d2, -vmax), vmax)
+                if abs(math.sin(d2 - c2)) <= REVERSAL_LOSS and abs(c2 - angle[i]) < abs(best - angle[i]):
+                    best = c2
+            hv[i] = cmd[4 + i]
+            cmd[4 + i] = best
+        # the thrusts: least squares of the (scaled) wrench on the thrusters' present directions, in units of
+        # each axis's scale and of the thrust limit
+        g = wk[6:30].reshape((6, 4))
+        for i in range(4):
+            ca, sa = math.cos(angle[i]), math.sin(angle[i])
+            f0, f1, f2 = tmax * ca * m.thr_dir[i, 0], tmax * ca * m.thr_dir[i, 1], tmax * sa
+            px, py, pz = m.thr_pos[i, 0], m.thr_pos[i, 1], m.thr_pos[i, 2]
+            g[0, i], g[1, i], g[2, i] = f0 / sc[0], f1 / sc[1], f2 / sc[2]
+            g[3, i] = (py * f2 - pz * f1) / sc[3]
+            g[4, i] = (pz * f0 - px * f2) / sc[4]
+            g[5, i] = (px * f1 - py * f0) / sc[5]
+        # weights W = I + β (I − t tᵀ), t the command's direction: what it did not ask for costs 1 + β times
+        # what falls short of it (a slow angle then gives less of the wrench rather than another one)
+        nm = wk[30:46].reshape((4, 4))
+        rhs, sol, gt = wk[46:50], wk[50:54], wk[54:58]
+        norm = 0.0
+        for j in range(6):
+            norm += a[j] * a[j]
+        norm = math.sqrt(norm)
+        for i in range(4):
+            v = 0.0
+            if norm > 0.0:
+                for j in range(6):
+                    v += g[j, i] * a[j] / norm
+            gt[i] = v
+        for i in range(4):
+            for k in range(4):
+                v = 0.0
+                for j in range(6):
+                    v += g[j, i] * g[j, k]
+                nm[i, k] = (1.0 + DIRECTION_WEIGHT) * v - DIRECTION_WEIGHT * gt[i] * gt[k] + (
+                    THRUST_RIDGE if i == k else 0.0)
+            v = 0.0
+            for j in range(6):
+                v += g[j, i] * f * a[j]
+            # the ridge pulls toward the thruster's own components projected on its angle (exact once settled)
+            t0 = f * (cmd[i] * math.cos(angle[i]) + hv[i] * math.sin(angle[i])) / tmax
+            rhs[i] = v + THRUST_RIDGE * t0
+        _solve_spd4(nm, rhs, sol)
+        for i in range(4):
+            cmd[i] = min(max(sol[i], -1.0), 1.0) * tmax
+        rate = a[6]
     else:
         for i in range(4):
             cmd[i] = a[i] * tmax
@@ -142,8 +257,46 @@ def _commands(e, b, a, cmd):
     cmd[9] = rate * p.engine_rate_m3_s
 
 
-POST_WORK = 51
+POST_WORK = 97
 """Length of :func:`_post`'s work array."""
+
+
+@hot(inline="always")
+def _ship_link(e, b, t, init, code_ok, pos, dist, truth, n, q, due, out):
+    """The ship MRU's links of env b this step: deliveries, then new samples sent (``truth``: the true values)."""
+    sp = e.sp
+    held, pend = e.ship_held[b], e.ship_pend[b]
+    ns = sensors.N_SHIP
+    if init:
+        for d in range(ns):
+            held[d] = 0.0
+        held[ns], held[ns + 1] = t - 1e4, 0.0
+        pend[0, ns + 1], pend[1, ns + 1] = np.nan, np.nan
+    if not sp[0].mru_enabled:
+        return
+    for k in range(2):  # deliveries: the newest sample received is held
+        if not init and math.isfinite(pend[k, ns + 1]) and pend[k, ns + 1] <= t + 1e-9:
+            if pend[k, ns] > held[ns]:
+                for d in range(ns + 1):
+                    held[d] = pend[k, d]
+                held[ns + 1] = float(k)
+            pend[k, ns + 1] = np.nan
+    if not code_ok:
+        return
+    tr = sp[0].transceiver_m
+    for k in range(2):
+        if not due[5 + k] or n[U_LINK + k] < sp[0].mru_dropout_prob[k]:
+            continue
+        lat = sp[0].mru_latency_s[k]
+        if k == 0:
+            r0, r1, r2 = pos[0] - tr[0], pos[1] - tr[1], pos[2] - tr[2]
+            lat += math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) / sp[0].sound_speed_m_s
+        elif dist > sp[0].mru_optical_range_m:
+            continue
+        sensors.ship_sample(sp, q, truth, n, out)
+        for d in range(ns):
+            pend[k, d] = out[d]
+        pend[k, ns], pend[k, ns + 1] = t, t + lat
 
 
 @hot(inline="always")
@@ -159,10 +312,11 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     if t < p.wave_ramp_s:
         g = 0.5 * (1.0 - math.cos(math.pi * t / p.wave_ramp_s))
     # the ship's motion (RAO superposition in the same sea) and the station point riding on it
-    ship, shipv = pw[0:6], pw[6:12]
+    ship, shipv, shipa = pw[0:6], pw[6:12], pw[67:73]
     for d in range(6):
         ship[d] = 0.0
         shipv[d] = 0.0
+        shipa[d] = 0.0
     sph = e.ship_ph[b]
     resync = init or (int(e.track[b, 3]) + 1) % V.RESYNC_STEPS == 0
     c0, c1 = s.active[b, 0], s.active[b, 1]  # the components of this env's sea (the others are silent)
@@ -182,6 +336,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
             zi = e.xi_ship[c, d].real * ei + e.xi_ship[c, d].imag * er
             ship[d] += g * zr
             shipv[d] -= g * m.omega[c] * zi
+            shipa[d] -= g * m.omega[c] * m.omega[c] * zr
     st = p.station_m
     sx = st[0] + ship[0] + ship[4] * st[2] - ship[5] * st[1]
     sy = st[1] + ship[1] + ship[5] * st[0] - ship[3] * st[2]
@@ -190,12 +345,12 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     svy = shipv[1] + shipv[5] * st[0] - shipv[3] * st[2]
     svz = shipv[2] + shipv[3] * st[1] - shipv[4] * st[0]
     # the total motion (slow ⊕ wave-frequency): position, attitude, ship-axes velocity
-    pose = pw[38:51]
+    pose = pw[44:57]
     V.total_pose(y, pose)
     pos = pose[0:3]
     roll, pitch, yaw = euler_angles(pose[3], pose[4], pose[5], pose[6])
     V.rotation(pose, 3, r)
-    nu_b = pw[21:27]
+    nu_b = pw[25:31]
     for d in range(3):
         nu_b[d] = r[0, d] * pose[7] + r[1, d] * pose[8] + r[2, d] * pose[9]
         nu_b[3 + d] = r[0, d] * pose[10] + r[1, d] * pose[11] + r[2, d] * pose[12]
@@ -203,7 +358,9 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     dist = math.sqrt(rx * rx + ry * ry + rz * rz)
     vx, vy, vz = pose[7] - svx, pose[8] - svy, pose[9] - svz
     rel_speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    rate = math.sqrt(pose[10] ** 2 + pose[11] ** 2 + pose[12] ** 2)
+    # the angular rate relative to the ship's (what a capture device on the ship meets)
+    wx, wy, wz = pose[10] - shipv[3], pose[11] - shipv[4], pose[12] - shipv[5]
+    rate = math.sqrt(wx * wx + wy * wy + wz * wz)
     # clearances: the surface (incident elevation at the AUH) above its top, the hull (box) from its rim
     eta = 0.0
     for c in range(c0, c1):
@@ -232,8 +389,8 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     q = e.qual[b]
     sp = e.sp
     clk = e.clock[b]
-    due = pw[27:32]
-    for k in range(5):
+    due = pw[31:38]
+    for k in range(sensors.N_SENSORS):
         due[k] = 0.0
         if init or t + 1e-9 >= clk[k]:
             due[k] = 1.0
@@ -244,7 +401,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
         fix[0], fix[1], fix[2], fix[3] = pend[0], pend[1], pend[2], pend[3]
         pend[4] = np.nan
     if due[0] and finite:
-        got = pw[32:35]
+        got = pw[38:41]
         lat = sensors.usbl_ping(sp, q, pos, ship, n, got)
         if init:  # at launch the vehicle is told where it is (a fix without loss or delay)
             if lat < 0.0:
@@ -253,10 +410,35 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
             pend[4] = np.nan
         elif lat >= 0.0:
             pend[0], pend[1], pend[2], pend[3], pend[4] = got[0], got[1], got[2], t, t + lat
+    truth = pw[73:85]  # the ship MRU's values (sensors.N_SHIP): the station point's acceleration without the
+    # centripetal part (second order in the ship's small rates)
+    truth[0], truth[1], truth[2], truth[3], truth[4] = ship[3], ship[4], shipv[3], shipv[4], shipv[5]
+    truth[5], truth[6], truth[7], truth[8] = sz - st[2], svx, svy, svz
+    truth[9] = shipa[0] + shipa[4] * st[2] - shipa[5] * st[1]
+    truth[10] = shipa[1] + shipa[5] * st[0] - shipa[3] * st[2]
+    truth[11] = shipa[2] + shipa[3] * st[1] - shipa[4] * st[0]
+    _ship_link(e, b, t, init, finite, pos, dist, truth, n, q, due, pw[85:97])
     if finite:
-        eul = pw[35:38]
+        eul = pw[41:44]
         eul[0], eul[1], eul[2] = roll, pitch, yaw
-        sensors.sample_onboard(sp, q, due, pos, eul, nu_b, n, e.meas[b])
+        # the DVL: the velocity relative to what it locks on (ship frame), turned into the body
+        mode = sensors.dvl_mode(sp, pos, p.depth_m, p.ship_half_length_m, p.ship_half_beam_m, p.ship_draft_m)
+        vref = pw[12:15]
+        if mode == sensors.DVL_BOTTOM:
+            vref[0], vref[1], vref[2] = 0.0, 0.0, 0.0
+        elif mode == sensors.DVL_HULL:  # the hull point above the CG, moving with the ship
+            hz = -p.ship_draft_m
+            vref[0] = shipv[0] + shipv[4] * hz - shipv[5] * pos[1]
+            vref[1] = shipv[1] + shipv[5] * pos[0] - shipv[3] * hz
+            vref[2] = shipv[2] + shipv[3] * pos[1] - shipv[4] * pos[0]
+        else:
+            sensors.orbital_velocity(m, s, b, c0, c1, g, pos[2] - sp[0].dvl_water_layer_m, vref)
+            for d in range(3):
+                vref[d] += s.cur[b, d]
+        dvl_b = pw[15:18]
+        for d in range(3):
+            dvl_b[d] = nu_b[d] - (r[0, d] * vref[0] + r[1, d] * vref[1] + r[2, d] * vref[2])
+        sensors.sample_onboard(sp, q, due, pos, eul, nu_b, dvl_b, float(mode), n, e.meas[b])
     # success: held within the tolerances for the hold time
     tr = e.track[b]
     inside = dist < p.position_tol_m and rel_speed < p.speed_tol_m_s and rate < p.rate_tol_rad_s
@@ -296,10 +478,21 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     obs[O_COS], obs[O_SIN] = cy, sy_
     for d in range(3):
         obs[O_DVL + d] = mm[2 + d]
+        obs[O_DVL_MODE + d] = 1.0 if int(mm[10]) == d + 1 else 0.0
     obs[O_ROLL], obs[O_PITCH] = mm[5], mm[6]
     for d in range(3):
         obs[O_RATES + d] = mm[7 + d]
     obs[O_ENGINE] = 0.5 * (s.act[b, 8] + s.act[b, 9]) / m.eng_lim[0, 0]
+    sh = e.ship_held[b]
+    obs[O_SHIP_ATT], obs[O_SHIP_ATT + 1] = sh[0], sh[1]
+    for d in range(3):
+        obs[O_SHIP_RATES + d] = sh[2 + d]
+    obs[O_HEAVE] = sh[5]
+    for d in range(3):
+        obs[O_STATION_VEL + d] = sh[6 + d]
+        obs[O_STATION_ACC + d] = sh[9 + d]
+    obs[O_SHIP_AGE] = t - sh[sensors.N_SHIP]
+    obs[O_SHIP_LINK] = sh[sensors.N_SHIP + 1]
     na = e.last_act.shape[1]
     for k in range(na):
         obs[N_BASE_OBS + k] = e.last_act[b, k]
@@ -310,6 +503,10 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
         obs[j + P_ATTITUDE], obs[j + P_ATTITUDE + 1], obs[j + P_ATTITUDE + 2] = roll, pitch, yaw
         for d in range(6):
             obs[j + P_BODY_VELOCITY + d] = nu_b[d]
+        for d in range(5):
+            obs[j + P_SHIP + d] = truth[d]
+        for d in range(3):
+            obs[j + P_SHIP + 5 + d] = truth[9 + d]
     return code
 
 
@@ -329,10 +526,11 @@ def _finish(e, b, obs, terms):
 
 @hot(inline="always")
 def _step_one(m, s, e, b, actions, obs, terms, codes, wk, pw, r):
+    # pw serves _commands first (its work space), then _post
     a = actions[b]
     for k in range(a.shape[0]):
         e.last_act[b, k] = min(max(a[k], -1.0), 1.0)
-    _commands(e, b, e.last_act[b], e.cmd[b])
+    _commands(m, e, b, e.last_act[b], s.act[b, 4:8], e.cmd[b], pw)
     V.advance_one(m, s, b, e.cmd[b], e.par[0].substeps, 0, e.rec, e.eta, 0, wk)
     codes[b] = _post(m, s, e, b, False, obs[b], terms[b], pw, r)
     _finish(e, b, obs, terms)

@@ -8,8 +8,8 @@ term                    value per step (before its weight)
 ======================  ==================================================================================
 ``progress``            distance to the (moving) station at the last step minus now, m
 ``distance``            −distance to the station, m
-``station_motion``      −(|velocity relative to the station| + rate_weight_s·|angular rate|) within
-                        ``motion_radius_m`` of the station, else 0
+``station_motion``      −(|velocity relative to the station| + rate_weight_s·|angular rate relative to the
+                        ship's|) within ``motion_radius_m`` of the station, else 0
 ``energy``              −Σ_i (thrust_i / max thrust)²
 ``safety``              −(hull intrusion + surface intrusion), each max(0, 1 − clearance / safety_margin_m)
 ``success``             1 at the step the hold succeeds

@@ -1,6 +1,6 @@
 """Benchmark: environment steps per second (ctrl_dt = 0.1 s: two 0.05 s physics steps per env step).
 
-    .venv/bin/python bench/bench_env.py [--env-id auh_gym/AUHRecovery-v5] [--vector 1 64 1024] [--steps 2000]
+    .venv/bin/python bench/bench_env.py [--env-id auh_gym/AUHRecovery-v6] [--vector 1 64 1024] [--steps 2000]
 
 Random actions (drawn before the clock starts), autoreset on. Measured: one ``gymnasium.make`` env
 (the Gymnasium wrappers included), the native vector env from ``gymnasium.make_vec`` at each
@@ -177,7 +177,7 @@ def profile(env_id: str, sizes: list[int], steps: int = 20, repeat: int = 3) -> 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--env-id", default="auh_gym/AUHRecovery-v5")
+    ap.add_argument("--env-id", default="auh_gym/AUHRecovery-v6")
     ap.add_argument("--vector", type=int, nargs="+", default=[1, 64, 1024])
     ap.add_argument("--steps", type=int, default=4000, help="env steps per measurement (vector: per sub-env ÷ n)")
     ap.add_argument("--repeat", type=int, default=3)

@@ -8,25 +8,29 @@ model (:mod:`hydro.sim`) and must reach the recovery station (default (3, −2.4
 below the ship's bilge) and hold it with little motion relative to the ship, which itself heaves, rolls and
 pitches. It knows only what its sensors tell it (:mod:`auh_gym.sensors`).
 
-Ids: ``auh_gym/AUHRecovery-v5`` (start 12–22 m out, waves Hs 0.25–1 m), ``auh_gym/AUHStationKeep-v5``
-(start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v5`` (no waves, no current).
+Ids: ``auh_gym/AUHRecovery-v6`` (start 12–22 m out, waves Hs 0.25–1 m from six headings),
+``auh_gym/AUHStationKeep-v6`` (start within 2 m of the station, hold for 120 s), ``auh_gym/AUHRecoveryCalm-v6``
+(no waves, no current).
 
 ## Action Space
-``Box(-1, 1, (5,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
+``Box(-1, 1, (7,), float32)`` with ``action_mode: wrench`` (default); values outside [−1, 1] are clipped:
 
-| Num | Action | Frame | Unit at 1 |
+| Num | Action | Frame | Unit at 1 (that axis alone drives the most loaded thruster to its 122.6 N) |
 |-----|--------|-------|-----------|
-| 0 | surge force X | AUH body (x forward) | 347 N (every thruster at its 122.6 N limit) |
+| 0 | surge force X | AUH body (x forward) | 347 N |
 | 1 | sway force Y | AUH body (y to port) | 347 N |
 | 2 | heave force Z (thrust vectored up) | AUH body (z up) | 490 N |
-| 3 | yaw moment N | AUH body | 156 N·m |
-| 4 | buoyancy-engine rate (both engines) | — | +10 ml/s each (lighter: rises) |
+| 3 | roll moment K (thrust vectored up on one side, down on the other) | AUH body | 156 N·m |
+| 4 | pitch moment M | AUH body | 156 N·m |
+| 5 | yaw moment N | AUH body | 221 N·m |
+| 6 | buoyancy-engine rate (both engines) | — | +10 ml/s each (lighter: rises) |
 
-The wrench is allocated to the four tangential rim thrusters (least-norm horizontal split, the vertical share
-equal on all four, each thruster's thrust and vectoring angle from its horizontal and vertical share, scaled
-down together at saturation). With ``action_mode: thrusters``: ``Box(-1, 1, (9,))``: the four thrusts
-(× 122.6 N), the four vectoring angles (× 90°) and the buoyancy-engine rate. Thrust and angle follow their
-commands with first-order lags (0.2 s, 0.3 s); the engines are rate-limited and saturate at ±500 ml.
+Each vectoring rim thruster gives a horizontal (tangential) and a vertical component, 8 virtual actuators that
+span the 6-DOF wrench; :mod:`auh_gym.allocation` splits the wrench among them by least norm and, where a
+thruster would pass its limit, scales the whole wrench down together (its direction kept). With ``action_mode:
+thrusters``: ``Box(-1, 1, (9,))``: the four thrusts (× 122.6 N), the four vectoring angles (× 90°) and the
+buoyancy-engine rate. Thrust and angle follow their commands with first-order lags (0.2 s, 0.3 s); the engines
+are rate-limited and saturate at ±500 ml.
 
 ## Observation Space
 ``Box(float32)`` of {n_base} + n_actions (+ {n_priv} privileged) values, each clipped to the bounds shown
@@ -48,7 +52,8 @@ phases), the current, the sensors' noise multiplier and the vehicle's mass, iner
 ``reset(options=...)`` fixes any of :data:`auh_gym.core.OPTION_KEYS`; the draws are in ``info["scenario"]``.
 
 ## Episode End
-Terminated: success (held within 0.5 m, 0.25 m/s relative speed and 5°/s rates for 10 s, if
+Terminated: success (held within 0.5 m of the moving station, 0.25 m/s speed relative to it and 5°/s angular
+rate relative to the ship's, for 10 s, if
 ``success.terminate``), collision with the hull, breaching the surface (the AUH's top above the local
 incident wave), leaving the operating area, or a non-finite state: ``info["outcome"]`` says which and
 ``info["is_success"]`` whether the hold succeeded. Truncated at ``time_limit_s`` (300 s; station keeping 120 s).
@@ -89,6 +94,16 @@ N single envs seeded ``seed, seed + 1, …``).
   calibration's 95 % interval [0.084, 0.277] (triangular, mode 0.1023; v4: ±20 % with the other damping), reported
   as ``roll_pitch_damping_ratio`` in the scenario and accepted as a reset option. Spaces, rewards and episode ends
   as in v4.
+- v6 (issue 18): full attitude authority and what the vehicle may know of the ship. The ``wrench`` action has 7
+  values (X, Y, Z, K, M, N, buoyancy rate; v5: 5, without roll and pitch moments), allocated to the thrusters'
+  8 horizontal and vertical components. The success rule and the reward's motion term take the angular rate
+  relative to the ship's, |ω − ω_ship| (v5: the absolute rate, which an AUH held rigidly on the rolling ship
+  would fail). The observation gains the ship's motion-reference data over an acoustic or optical link (14
+  values: the ship's roll, pitch, rates, the station's heave, velocity, acceleration, the sample's age and link)
+  and the DVL's mode (3): the DVL reports velocity relative to what it locks on (bottom, hull or water track; v5:
+  over ground, which a DVL in deep water cannot). The privileged block gains the ship's true roll, pitch and
+  rates and the station's true acceleration (8). The default sea adds the oblique headings 45° and 135°. The
+  noise draws per step grew (32; v5: 18), so the same seed gives other noise.
 """
 
 from __future__ import annotations

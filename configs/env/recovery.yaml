@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../schema/env.schema.json
-# auh_gym/AUHRecovery-v5: from tens of metres out to the recovery station, then hold it.
+# auh_gym/AUHRecovery-v6: from tens of metres out to the recovery station, then hold it.
 # Units are in the key names; ranges are [low, high] drawn uniformly at every reset.
 sim_config: configs/sim/default.yaml   # database, damping, thrusters, buoyancy engines
 sim_dt_s: 0.05
@@ -24,7 +24,7 @@ sea:
   spectrum: pm
   hs_m: [0.25, 1.0]
   tp_s: [4.0, 8.0]
-  headings_deg: [0.0, 90.0, 180.0, 270.0]
+  headings_deg: [0.0, 45.0, 90.0, 135.0, 180.0, 270.0]   # toward; 45 and 135 oblique from the weather side
   n_components: 24
   omega_min_rad_s: 0.4
   omega_max_rad_s: 3.4

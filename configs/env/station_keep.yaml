@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../schema/env.schema.json
-# auh_gym/AUHStationKeep-v5: start near the station and hold it for the whole episode.
+# auh_gym/AUHStationKeep-v6: start near the station and hold it for the whole episode.
 base: configs/env/recovery.yaml
 time_limit_s: 120.0
 start:

@@ -38,7 +38,7 @@ def test_ids_are_registered_and_make_vec_uses_the_native_vector_env(env_id):
     vec = gym.make_vec(env_id, num_envs=3)
     assert isinstance(vec.unwrapped, AUHRecoveryVectorEnv)
     assert vec.observation_space.shape == (3, *env.observation_space.shape)
-    assert vec.action_space.shape == (3, 5) and env.action_space.shape == (5,)
+    assert vec.action_space.shape == (3, 7) and env.action_space.shape == (7,)
     assert env.action_space.low.min() == -1.0 and env.action_space.high.max() == 1.0
     env.close()
     vec.close()
@@ -76,7 +76,7 @@ def test_thruster_mode_and_privileged_observations_change_the_spaces():
 # ------------------------------------------------------------------------------------------ determinism
 def test_same_seed_and_actions_give_the_same_observations_and_different_seeds_differ():
     env = gym.make(RECOVERY)
-    acts = np.random.default_rng(0).uniform(-1, 1, (60, 5)).astype(np.float32)
+    acts = np.random.default_rng(0).uniform(-1, 1, (60, 7)).astype(np.float32)
     a, b, c = _rollout(env, 11, acts), _rollout(env, 11, acts), _rollout(env, 12, acts)
     assert len(a) == len(b)
     for (oa, ra, *_), (ob, rb, *_) in zip(a, b, strict=True):
@@ -96,7 +96,7 @@ def test_the_compiled_entry_steps_as_numbas_dispatcher_does(n, kernel):
     eng = vecs[1].engine
     eng._step = getattr(K, kernel)  # the dispatcher itself, bound to the engine's own arguments
     eng._bound = (eng.model, eng.state, eng.arrays, eng.obs, eng.terms, eng.codes)
-    wide = np.random.default_rng(4).uniform(-1, 1, (40, n, 10)).astype(np.float32)
+    wide = np.random.default_rng(4).uniform(-1, 1, (40, n, 14)).astype(np.float32)
     outs = []
     for v in vecs:
         obs, _ = v.reset(seed=21)
@@ -166,7 +166,7 @@ def test_without_calibrated_damping_the_ratio_scales_with_the_rest():
 
 def test_randomised_mass_changes_the_motion():
     env = gym.make(CALM)
-    acts = np.tile(np.array([0.0, 0.0, 0.3, 0.0, 0.0], np.float32), (30, 1))
+    acts = np.tile(np.array([0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0], np.float32), (30, 1))
     opts = {"start_m": [0.0, -15.0, -3.0], "yaw_deg": 0.0, "sensor_quality": 0.0}
     a = _rollout(env, 0, acts, {**opts, "mass_scale": 0.995})
     b = _rollout(env, 0, acts, {**opts, "mass_scale": 1.005})
@@ -178,7 +178,7 @@ def test_vector_env_gives_the_single_envs_trajectories_including_autoreset(n):
     over = {"time_limit_s": 2.0}  # 20 steps: the 45-step run crosses two autoresets
     vec = gym.make_vec(RECOVERY, num_envs=n, overrides=over)
     singles = [gym.make(RECOVERY, overrides=over) for _ in range(n)]
-    acts = np.random.default_rng(5).uniform(-1, 1, (45, n, 5)).astype(np.float32)
+    acts = np.random.default_rng(5).uniform(-1, 1, (45, n, 7)).astype(np.float32)
     obs, _ = vec.reset(seed=100)
     vec_obs, vec_rew, vec_done = [obs], [np.zeros(n)], [np.zeros(n, bool)]
     for a in acts:
@@ -210,7 +210,7 @@ def test_vector_reset_mask_resets_only_the_masked_sub_envs():
     vec = gym.make_vec(RECOVERY, num_envs=4)
     obs0, _ = vec.reset(seed=0)
     for _ in range(5):
-        obs, *_ = vec.step(np.zeros((4, 5), np.float32))
+        obs, *_ = vec.step(np.zeros((4, 7), np.float32))
     mask = np.array([True, False, True, False])
     obs2, info = vec.reset(seed=0, options={"reset_mask": mask})
     np.testing.assert_array_equal(obs2[mask], obs0[mask])
@@ -248,7 +248,7 @@ def test_long_random_rollouts_stay_finite_and_inside_the_observation_space(env_i
 def test_reward_is_the_weighted_sum_of_the_named_terms_in_info():
     env = gym.make(RECOVERY)
     env.reset(seed=4)
-    for a in np.random.default_rng(4).uniform(-1, 1, (30, 5)).astype(np.float32):
+    for a in np.random.default_rng(4).uniform(-1, 1, (30, 7)).astype(np.float32):
         _, r, term, trunc, info = env.step(a)
         assert r == pytest.approx(sum(info[f"reward_{n}"] for n in rewards.TERMS), rel=1e-12, abs=1e-12)
         assert info["reward_energy"] <= 0.0 and info["reward_distance"] <= 0.0
@@ -269,18 +269,18 @@ def _drive(env_id: str, options: dict, action, overrides: dict | None = None, n:
 
 
 def test_pushing_into_the_hull_ends_in_a_collision():
-    _, steps, term, trunc, info, r = _drive(CALM, {"start_m": [0.0, -3.0, -0.7], "yaw_deg": 0.0}, [0, 1, 0, 0, 0])
+    _, steps, term, trunc, info, r = _drive(CALM, {"start_m": [0.0, -3.0, -0.7], "yaw_deg": 0.0}, [0, 1, 0, 0, 0, 0, 0])
     assert term and not trunc and info["outcome"] == "hull_collision" and steps < 50
     assert info["reward_failure"] == -100.0 and r < -99.0
 
 
 def test_rising_through_the_surface_ends_in_a_breach():
-    _, steps, term, _, info, _ = _drive(CALM, {"start_m": [0.0, -20.0, -1.0], "yaw_deg": 0.0}, [0, 0, 1, 0, 0])
+    _, steps, term, _, info, _ = _drive(CALM, {"start_m": [0.0, -20.0, -1.0], "yaw_deg": 0.0}, [0, 0, 1, 0, 0, 0, 0])
     assert term and info["outcome"] == "surface_breach" and steps < 60
 
 
 def test_driving_out_of_the_operating_area_ends_the_episode():
-    _, _, term, _, info, _ = _drive(CALM, {"start_m": [26.0, -20.0, -2.0], "yaw_deg": 0.0}, [1, 0, 0, 0, 0])
+    _, _, term, _, info, _ = _drive(CALM, {"start_m": [26.0, -20.0, -2.0], "yaw_deg": 0.0}, [1, 0, 0, 0, 0, 0, 0])
     assert term and info["outcome"] == "left_area"
 
 
@@ -288,20 +288,20 @@ def test_a_non_finite_state_ends_the_episode_with_a_finite_observation():
     env = gym.make(RECOVERY)
     env.reset(seed=2)
     env.unwrapped.engine.state.y[0, 7] = np.nan  # a blown-up velocity, as a numerical failure would leave it
-    obs, r, term, trunc, info = env.step(np.zeros(5, np.float32))
+    obs, r, term, trunc, info = env.step(np.zeros(7, np.float32))
     assert term and info["outcome"] == "non_finite" and np.all(np.isfinite(obs)) and np.isfinite(r)
     assert env.observation_space.contains(obs)
 
 
 def test_the_time_limit_truncates():
-    _, steps, term, trunc, info, _ = _drive(CALM, {}, [0, 0, 0, 0, 0], {"time_limit_s": 2.0})
+    _, steps, term, trunc, info, _ = _drive(CALM, {}, [0, 0, 0, 0, 0, 0, 0], {"time_limit_s": 2.0})
     assert steps == 20 and trunc and not term and info["outcome"] == "time_limit"
 
 
 def test_stepping_a_finished_episode_is_refused():
-    env, *_ = _drive(CALM, {}, [0, 0, 0, 0, 0], {"time_limit_s": 1.0})
+    env, *_ = _drive(CALM, {}, [0, 0, 0, 0, 0, 0, 0], {"time_limit_s": 1.0})
     with pytest.raises(RuntimeError, match="reset"):
-        env.step(np.zeros(5, np.float32))
+        env.step(np.zeros(7, np.float32))
 
 
 @pytest.mark.parametrize("options", [{}, {"hs_m": 0.5, "tp_s": 6.0}])
@@ -337,7 +337,7 @@ def env() -> gym.Env:
     return e
 
 
-@pytest.mark.parametrize("action", [np.zeros(4), np.zeros((1, 5)), "forward", [0, 0, 0, 0, 0, 0]])
+@pytest.mark.parametrize("action", [np.zeros(4), np.zeros((1, 7)), "forward", [0, 0, 0, 0, 0, 0]])
 def test_a_wrong_action_shape_is_a_value_error(env, action):
     with pytest.raises(ValueError, match="shape|numbers"):
         env.step(action)
@@ -346,25 +346,25 @@ def test_a_wrong_action_shape_is_a_value_error(env, action):
 def test_a_nan_action_is_a_value_error_and_moves_nothing(env):
     y = env.unwrapped.engine.state.y.copy()
     with pytest.raises(ValueError, match=r"action\[0\]\[2\] = nan"):
-        env.step(np.array([0, 0, np.nan, 0, 0], np.float32))
+        env.step(np.array([0, 0, np.nan, 0, 0, 0, 0], np.float32))
     np.testing.assert_array_equal(env.unwrapped.engine.state.y, y)
 
 
 def test_a_nan_action_in_a_vector_env_names_the_sub_env():
     vec = gym.make_vec(RECOVERY, num_envs=8)
     vec.reset(seed=0)
-    a = np.zeros((8, 5), np.float32)
+    a = np.zeros((8, 7), np.float32)
     a[5, 1] = np.inf
     with pytest.raises(ValueError, match=r"action\[5\]\[1\] = inf"):
         vec.step(a)
     with pytest.raises(ValueError, match="shape"):
-        vec.step(np.zeros((7, 5)))
+        vec.step(np.zeros((7, 7)))
 
 
 @pytest.mark.parametrize(("options", "words"), [
     ({"wave_height": 1.0}, ["wave_height", "allowed"]),
     ({"hs_m": 9.0}, ["hs_m", "9", "[0, 5]"]),
-    ({"heading_deg": 45.0}, ["heading_deg", "45.0"]),
+    ({"heading_deg": 60.0}, ["heading_deg", "60.0"]),
     ({"start_m": [0.0, -1.0, -0.5]}, ["start_m", "hull"]),
     ({"start_m": [100.0, -5.0, -2.0]}, ["start_m[0]", "area"]),
     ({"start_m": "here"}, ["start_m"]),

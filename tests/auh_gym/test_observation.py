@@ -28,11 +28,11 @@ def ideal_run():
         obs, *_ = env.step(privileged_pd(obs))
         out.append(obs)
     env.close()
-    return np.array(out), 5
+    return np.array(out), 7
 
 
 def test_the_blocks_tile_the_vector():
-    assert O.N_BASE_OBS == sum(b.size for b in O.BASE) == 16 and O.N_PRIV_OBS == 15
+    assert O.N_BASE_OBS == sum(b.size for b in O.BASE) == 33 and O.N_PRIV_OBS == 23
     starts = list(O.START.values())
     assert starts == sorted(starts) and starts[0] == 0
     assert (O.O_COS, O.O_SIN, O.O_ROLL, O.O_PITCH) == (O.O_HEADING, O.O_HEADING + 1, O.START["attitude"],
@@ -53,6 +53,16 @@ def test_the_kernel_writes_each_block_where_the_spec_puts_it(ideal_run):
     assert np.all(np.abs(obs[:, O.O_ENGINE]) <= 1.0) and np.all(obs[:, O.O_AGE] >= 0.0)
     rel_z = obs[:, j + O.P_POSITION + 2]  # CG − station point (−2 m, moving with the ship's small motion)
     assert np.allclose(obs[:, O.O_DEPTH], 2.0 - rel_z, atol=0.3)
+    # the ship MRU: a fresh sample (optical, near the station) is the ship's true attitude, rates and the station's
+    # acceleration of a step before
+    true_ship = obs[:, j + O.P_SHIP:j + O.P_SHIP + 8]
+    fresh = obs[:, O.O_SHIP_AGE] <= 0.11
+    assert fresh.sum() > 20 and np.all(obs[fresh, O.O_SHIP_LINK] == 1.0)
+    assert np.allclose(obs[fresh, O.O_SHIP_ATT:O.O_SHIP_ATT + 2], true_ship[fresh, :2], atol=0.01)
+    assert np.allclose(obs[fresh, O.O_SHIP_RATES:O.O_SHIP_RATES + 3], true_ship[fresh, 2:5], atol=0.02)
+    assert np.allclose(obs[fresh, O.O_STATION_ACC:O.O_STATION_ACC + 3], true_ship[fresh, 5:8], atol=0.1)
+    mode = obs[:, O.O_DVL_MODE:O.O_DVL_MODE + 3]
+    assert np.all(mode.sum(axis=1) <= 1.0) and np.all((mode == 0.0) | (mode == 1.0))
 
 
 def test_the_spaces_take_their_bounds_from_the_spec():

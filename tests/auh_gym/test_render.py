@@ -17,7 +17,7 @@ def test_rgb_array_frames_are_images_that_follow_the_vehicle():
     assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3 and min(first.shape[:2]) >= 300
     assert len(np.unique(first.reshape(-1, 3), axis=0)) > 10  # a drawn picture, not a blank canvas
     for _ in range(40):
-        env.step(np.array([1.0, 0.0, 0.0, 0.0, 0.0], np.float32))
+        env.step(np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], np.float32))
     later = env.render()
     assert later.shape == first.shape and np.mean(np.any(later != first, axis=2)) > 0.001
     env.close()
@@ -38,7 +38,7 @@ def test_record_video_writes_an_mp4(tmp_path):
 def test_human_mode_draws_without_returning_a_frame():
     env = gym.make(CALM, render_mode="human")  # MPLBACKEND=Agg in the tests: no window opens
     env.reset(seed=0)
-    env.step(np.zeros(5, np.float32))
+    env.step(np.zeros(7, np.float32))
     assert env.render() is None
     env.close()
 

@@ -20,8 +20,9 @@ def _params(preset: str, **usbl: float) -> np.ndarray:
 
 def _draws(n: int) -> np.ndarray:
     d = np.empty((n, sensors.N_NOISE))
-    d[:, :16] = RNG.standard_normal((n, 16))
-    d[:, 16:] = RNG.random((n, 2))
+    k = sensors.N_NORMALS
+    d[:, :k] = RNG.standard_normal((n, k))
+    d[:, k:] = RNG.random((n, sensors.N_NOISE - k))
     return d
 
 
@@ -94,16 +95,16 @@ def test_usbl_dropouts_follow_their_probability_and_grow_with_range():
 def test_onboard_sensors_ideal_are_exact_and_noise_scales_with_quality():
     pos, euler, nu = np.array([1.0, -5.0, -2.5]), np.array([0.1, -0.05, 1.2]), np.array([0.3, -0.1, 0.05, 0.01,
                                                                                          0.02, -0.03])
-    due = np.ones(5)
+    due = np.ones(sensors.N_SENSORS)
     meas = np.zeros(sensors.N_MEAS)
-    sensors.sample_onboard(_params("ideal"), 1.0, due, pos, euler, nu, _draws(1)[0], meas)
-    np.testing.assert_allclose(meas, [2.5, 1.2, *nu[:3], 0.1, -0.05, *nu[3:]], atol=1e-12)
+    sensors.sample_onboard(_params("ideal"), 1.0, due, pos, euler, nu, nu[:3], 2.0, _draws(1)[0], meas)
+    np.testing.assert_allclose(meas, [2.5, 1.2, *nu[:3], 0.1, -0.05, *nu[3:], 2.0], atol=1e-12)
     sp = _params("typical")
     spread = []
     for q in (0.5, 2.0):
         rows = []
         for d in _draws(3000):
-            sensors.sample_onboard(sp, q, due, pos, euler, nu, d, meas)
+            sensors.sample_onboard(sp, q, due, pos, euler, nu, nu[:3], 2.0, d, meas)
             rows.append(meas.copy())
         spread.append(np.std(rows, axis=0))
     imu = load_env_config("configs/env/recovery.yaml").sensors.imu
@@ -114,8 +115,8 @@ def test_onboard_sensors_ideal_are_exact_and_noise_scales_with_quality():
 def test_a_sensor_not_due_holds_its_last_sample():
     meas = np.arange(sensors.N_MEAS, dtype=float)
     before = meas.copy()
-    sensors.sample_onboard(_params("typical"), 1.0, np.zeros(5), np.zeros(3), np.zeros(3), np.zeros(6),
-                           _draws(1)[0], meas)
+    sensors.sample_onboard(_params("typical"), 1.0, np.zeros(sensors.N_SENSORS), np.zeros(3), np.zeros(3),
+                           np.zeros(6), np.zeros(3), 1.0, _draws(1)[0], meas)
     np.testing.assert_array_equal(meas, before)
 
 
