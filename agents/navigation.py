@@ -1,14 +1,16 @@
 """A navigation filter: where the AUH is relative to the station, from its sensors alone (the env's observation).
 
 The observation (``auh_gym/envs/recovery.py``) carries the last USBL fix as "station − fix" turned into the
-vehicle's compass heading frame and that fix's age; depth, compass, DVL velocity over ground, IMU attitude and
-rates. The filter estimates, per env, the position relative to the (mean) station and the velocity, in the
+vehicle's compass heading frame and that fix's age; depth, compass, the DVL's velocity and its mode, IMU attitude
+and rates. The filter estimates, per env, the position relative to the (mean) station and the velocity, in the
 ship frame:
 
-- **horizontal** (x, y): a Kalman filter whose prediction dead-reckons with the DVL velocity turned into the
-  ship frame by compass heading and IMU roll/pitch (a held DVL sample keeps the attitude it was taken
-  at), and whose update is the USBL fix. The fix is late (its
-  age is observed): the innovation is taken against the dead-reckoned estimate *at the ping* (a short history
+- **horizontal** (x, y): a Kalman filter per axis on (position, water velocity b) whose prediction dead-reckons
+  with the DVL velocity turned into the ship frame by compass heading and IMU roll/pitch (a held DVL sample
+  keeps the attitude it was taken at), plus b where the DVL water-tracks (its velocity is then relative to the
+  water: b is the current, which the fixes make observable; bottom and hull track need none: over ground,
+  and relative to the hull, which only oscillates about its mean), and whose update is the USBL fix. The fix is
+  late (its age is observed): the innovation is taken against the dead-reckoned estimate *at the ping* (a short history
   is kept) and applied to the estimate now, the standard treatment of a delayed measurement when the
   propagation is a pure shift. Its variance is (σ₀ + σ_r·range)², range from the fix itself.
 - **vertical**: the depth sensor directly (it is accurate to centimetres); the vertical velocity from the DVL.
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auh_gym.observation import O_AGE, O_COS, O_DEPTH, O_DVL, O_PITCH, O_RATES, O_ROLL, O_SIN, O_TARGET
+from auh_gym.observation import O_AGE, O_COS, O_DEPTH, O_DVL, O_DVL_MODE, O_PITCH, O_RATES, O_ROLL, O_SIN, O_TARGET
 
 HISTORY = 64
 """Control steps of dead-reckoned history kept for late fixes (6.4 s at 0.1 s)."""
@@ -42,6 +44,10 @@ class NavConfig:
     between updates and turned by a heading read at another time while the AUH turns and accelerates."""
     initial_sigma_m: float = 0.05
     """Position σ just after the launch fix."""
+    current_sigma_m_s: float = 0.1
+    """σ of the water's velocity (the current) before any fix, per axis, m/s."""
+    current_walk_m_s: float = 0.002
+    """Its random walk per √s (what the water-track velocity's mean may drift by), m/s/√s."""
     transceiver_distance_m: float = 2.0
     """Rough distance of the USBL transceiver from the station (default config: (3, −2, −0.85) m against the
     station (3, −2.4, −2) m), added to the fix's distance from the station to estimate the slant range."""
@@ -71,8 +77,10 @@ class NavigationFilter:
         """Estimated CG − station, ship frame, m."""
         self.vel = np.zeros((self.n, 3))
         """Estimated velocity over ground, ship frame, m/s."""
-        self.var = np.zeros(self.n)
-        """Variance of each horizontal position component, m²."""
+        self.cov = np.zeros((self.n, 2, 2))
+        """Covariance of (position, water velocity) per horizontal axis (the same for x and y), m², m²/s, m²/s²."""
+        self.bias = np.zeros((self.n, 2))
+        """Estimated water velocity (the current) over ground, ship frame, m/s."""
         self.hist = np.zeros((self.n, HISTORY, 2))
         self.steps = np.zeros(self.n, dtype=np.int64)
         self.last_age = np.full(self.n, np.inf)
@@ -114,14 +122,22 @@ class NavigationFilter:
         f = self.fresh
         if f.any():  # the launch fix is exact and fresh
             self.pos[f, :2] = fix[f, :2]
-            self.var[f] = cfg.initial_sigma_m**2
+            self.cov[f] = np.diag([cfg.initial_sigma_m**2, cfg.current_sigma_m_s**2])
+            self.bias[f] = 0.0
             self.hist[f] = fix[f, None, :2]
             self.steps[f] = 0
             self.last_age[f] = age[f]
         go = ~f
-        # prediction: dead reckoning with the DVL velocity
+        # prediction: dead reckoning with the DVL velocity, over ground (+ the water's where it water-tracks)
+        water = obs[:, O_DVL_MODE + 1] > 0.5
+        vel[water, :2] += self.bias[water]
         self.pos[go, :2] += vel[go, :2] * self.dt
-        self.var[go] += (cfg.dvl_sigma_m_s * self.dt) ** 2
+        c, dt = self.cov, self.dt
+        w = np.where(water & go, dt, 0.0)  # F = [[1, w], [0, 1]]
+        c00 = c[:, 0, 0] + 2.0 * w * c[:, 0, 1] + w * w * c[:, 1, 1] + (cfg.dvl_sigma_m_s * dt) ** 2
+        c01 = c[:, 0, 1] + w * c[:, 1, 1]
+        c11 = c[:, 1, 1] + cfg.current_walk_m_s**2 * dt
+        c[go, 0, 0], c[go, 0, 1], c[go, 1, 0], c[go, 1, 1] = c00[go], c01[go], c01[go], c11[go]
         self.steps[go] += 1
         slot = self.steps % HISTORY
         self.hist[np.arange(self.n), slot] = self.pos[:, :2]
@@ -133,15 +149,27 @@ class NavigationFilter:
             then = self.hist[idx, (self.steps[idx] - back) % HISTORY]
             rng = np.linalg.norm(fix[idx], axis=1) + cfg.transceiver_distance_m
             r_var = (cfg.usbl_sigma_m + cfg.usbl_sigma_rel * rng) ** 2
-            gain = self.var[idx] / (self.var[idx] + r_var)
-            corr = gain[:, None] * (fix[idx, :2] - then)
+            ci = self.cov[idx]
+            k0 = ci[:, 0, 0] / (ci[:, 0, 0] + r_var)
+            k1 = ci[:, 1, 0] / (ci[:, 0, 0] + r_var)
+            innov = fix[idx, :2] - then
+            corr = k0[:, None] * innov
             self.pos[idx, :2] += corr
+            self.bias[idx] += k1[:, None] * innov
             self.hist[idx] += corr[:, None, :]  # the whole dead-reckoned track moves with the estimate
-            self.var[idx] *= 1.0 - gain
+            # P ← (I − K H) P
+            p00, p01, p11 = ci[:, 0, 0], ci[:, 0, 1], ci[:, 1, 1]
+            n00, n01, n11 = (1.0 - k0) * p00, (1.0 - k0) * p01, p11 - k1 * p01
+            self.cov[idx, 0, 0], self.cov[idx, 0, 1], self.cov[idx, 1, 0], self.cov[idx, 1, 1] = n00, n01, n01, n11
         self.last_age = age.copy()
         self.pos[:, 2] = -obs[:, O_DEPTH] - self.station_z
         self.vel[:] = vel
         self.fresh[:] = False
+
+    @property
+    def var(self) -> np.ndarray:
+        """Variance of each horizontal position component, m² (n,)."""
+        return self.cov[:, 0, 0]
 
     def sigma_m(self) -> np.ndarray:
         """The filter's own horizontal position σ per env, m."""

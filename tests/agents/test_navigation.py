@@ -10,8 +10,11 @@ import pytest
 
 import auh_gym  # noqa: F401
 from agents.navigation import NavigationFilter, rotation_ship_from_body
+from auh_gym.observation import N_BASE_OBS
 
-CALM = "auh_gym/AUHRecoveryCalm-v5"
+J = N_BASE_OBS + 7  # the privileged block's start (wrench actions)
+
+CALM = "auh_gym/AUHRecoveryCalm-v6"
 
 
 def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -22,17 +25,18 @@ def _run(overrides: dict, steps: int, seed: int = 0) -> tuple[np.ndarray, np.nda
     nav = NavigationFilter(1, cfg.station_m[2], cfg.ctrl_dt_s)
     rng = np.random.default_rng(seed)
     est, true, vel, raw = [], [], [], []
-    a = np.zeros(5, np.float32)
+    a = np.zeros(7, np.float32)
     for k in range(steps):
-        nav.update(obs[None, :21])
+        nav.update(obs[None, :J])
         est.append(nav.pos[0].copy())
-        raw.append(nav._fix(obs[None, :21])[0])
+        raw.append(nav._fix(obs[None, :J])[0])
         vel.append(nav.vel[0].copy())
-        true.append(obs[21:27].copy())
+        true.append(obs[J:J + 6].copy())
         if k % 20 == 0:  # a new random horizontal push every 2 s
-            a = rng.uniform(-0.3, 0.3, 5).astype(np.float32)
-            a[4] = 0.0
-        a[2] = np.clip(-0.3 * (obs[23] + 0.5) - 0.6 * obs[26], -0.5, 0.5)  # hold 2.5 m depth (true state)
+            a = rng.uniform(-0.3, 0.3, 7).astype(np.float32)
+            a[3:5] = 0.0  # no roll or pitch moment
+            a[6] = 0.0  # nor buoyancy
+        a[2] = np.clip(-0.3 * (obs[J + 2] + 0.5) - 0.6 * obs[J + 5], -0.5, 0.5)  # hold 2.5 m depth (true state)
         obs, _, term, trunc, _ = env.step(a)
         assert not (term or trunc)
     return np.array(est), np.array(true), np.array(vel), np.array(raw)
@@ -50,7 +54,9 @@ def test_with_ideal_sensors_the_estimate_is_the_true_position_within_dead_reckon
     est, true, vel, _ = _run({"sensors": "ideal"}, 300)
     err = np.linalg.norm(est - true[:, :3], axis=1)
     assert np.max(err[:, None]) < 0.05  # DVL dead reckoning between exact (late) fixes
-    np.testing.assert_allclose(vel, true[:, 3:6], atol=1e-6)  # ideal DVL + exact attitude: the true velocity
+    # ideal DVL + exact attitude: the true velocity, but for the filter's estimate of the water's velocity (the DVL
+    # water-tracks out here; calm water has none, and the estimate stays within 5 mm/s of it)
+    np.testing.assert_allclose(vel, true[:, 3:6], atol=5e-3)
 
 
 def test_with_typical_sensors_the_filter_beats_the_raw_fixes():

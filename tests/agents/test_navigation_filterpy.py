@@ -9,7 +9,7 @@ import pytest
 from filterpy.kalman import KalmanFilter
 
 from agents.navigation import NavConfig, NavigationFilter
-from auh_gym.observation import N_BASE_OBS, O_AGE, O_COS, O_DEPTH, O_DVL, O_TARGET
+from auh_gym.observation import N_BASE_OBS, O_AGE, O_COS, O_DEPTH, O_DVL, O_DVL_MODE, O_TARGET
 
 DT = 0.1
 STATION_Z = -2.0
@@ -20,7 +20,7 @@ def _inputs(steps: int, latency_steps: int, seed: int) -> tuple[np.ndarray, np.n
     rng = np.random.default_rng(seed)
     vel = np.cumsum(rng.normal(0.0, 0.02, (steps, 3)), axis=0) + [0.2, -0.1, 0.0]
     true = np.cumsum(vel * DT, axis=0) + [-12.0, -6.0, -0.5]
-    obs = np.zeros((steps, N_BASE_OBS + 5))
+    obs = np.zeros((steps, N_BASE_OBS + 7))
     obs[:, O_COS] = 1.0
     obs[:, O_DEPTH] = -(true[:, 2] + STATION_Z)
     obs[:, O_DVL:O_DVL + 3] = vel + rng.normal(0.0, 0.01, (steps, 3))
@@ -102,3 +102,32 @@ def test_with_late_fixes_it_stays_within_millimetres_of_refiltering(latency_step
     assert diff < 3e-3, diff
     err_ours, err_ref = (np.sqrt(np.mean((e - true[:, :2]) ** 2)) for e in (est[:, :2], ref))
     assert err_ours == pytest.approx(err_ref, rel=0.05)  # as close to the truth
+
+
+def test_water_tracking_it_is_filterpys_filter_on_position_and_current_and_finds_the_current():
+    """Water track gives velocity through the water: the filter's second state, the current, is filterpy's too."""
+    steps, current = 600, np.array([0.08, -0.05])
+    obs, true, fixes = _inputs(steps, 0, seed=3)
+    obs[:, O_DVL:O_DVL + 2] -= current  # the DVL sees the water carry the vehicle
+    obs[:, O_DVL_MODE + 1] = 1.0  # water track
+    cfg = NavConfig()
+    nav = NavigationFilter(1, STATION_Z, DT, cfg)
+    kf = KalmanFilter(dim_x=4, dim_z=2)
+    kf.x = np.concatenate([-obs[0, O_TARGET:O_TARGET + 2], [0.0, 0.0]])
+    kf.F = np.block([[np.eye(2), DT * np.eye(2)], [np.zeros((2, 2)), np.eye(2)]])
+    kf.B = np.vstack([DT * np.eye(2), np.zeros((2, 2))])
+    kf.H = np.hstack([np.eye(2), np.zeros((2, 2))])
+    kf.P = np.diag([cfg.initial_sigma_m**2] * 2 + [cfg.current_sigma_m_s**2] * 2)
+    kf.Q = np.diag([(cfg.dvl_sigma_m_s * DT) ** 2] * 2 + [cfg.current_walk_m_s**2 * DT] * 2)
+    for k in range(steps):
+        nav.update(obs[None, k])
+        if k > 0:
+            kf.predict(u=obs[k, O_DVL:O_DVL + 2])
+            if k in fixes:
+                rng = np.linalg.norm(obs[k, O_TARGET:O_TARGET + 3]) + cfg.transceiver_distance_m
+                r = (cfg.usbl_sigma_m + cfg.usbl_sigma_rel * rng) ** 2
+                kf.update(-obs[k, O_TARGET:O_TARGET + 2], R=r * np.eye(2))
+        np.testing.assert_allclose(nav.pos[0, :2], kf.x[:2], atol=1e-10)
+        np.testing.assert_allclose(nav.bias[0], kf.x[2:], atol=1e-10)
+    assert np.abs(nav.bias[0] - current).max() < 0.02
+    np.testing.assert_allclose(nav.vel[0, :2], obs[-1, O_DVL:O_DVL + 2] + nav.bias[0])
