@@ -22,8 +22,13 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--db", type=Path, default=hydro_cli.DEFAULT_DB)
     rep.add_argument("--out", type=Path, default=Path("results/report"))
     rep.set_defaults(func=_report)
+    al = sub.add_parser("allocation", help="plot the attainable wrench set of the wrench action's allocation")
+    al.add_argument("--sim-config", type=Path, default=Path("configs/sim/default.yaml"))
+    al.add_argument("--out", type=Path, default=Path("results/allocation/attainable_wrench.png"))
+    al.set_defaults(func=_allocation)
     ev = sub.add_parser("evaluate", help="seeded rollouts of a policy over a scenario set, metrics to JSON")
-    ev.add_argument("--policy", required=True, help="pid, lqr, random, or the path of a trained policy")
+    ev.add_argument("--policy", required=True,
+                    help="pid, lqr, mpc, oracle (privileged), random, or the path of a trained policy")
     ev.add_argument("--scenarios", type=Path, default=Path("configs/eval/standard.yaml"))
     ev.add_argument("--episodes", type=int, default=None, help="per scenario (default: the scenario file's)")
     ev.add_argument("--seed", type=int, default=None, help="episode k uses seed + k (default: the file's)")
@@ -36,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr = sub.add_parser("train", help="train a policy with Stable-Baselines3 from an RL-Zoo-style config")
     tr.add_argument("--algo", required=True, choices=["ppo", "sac", "td3"])
     tr.add_argument("--config", default=None, help="hyperparameter YAML (default configs/agents/ALGO.yml)")
-    tr.add_argument("--env-id", default="auh_gym/AUHRecovery-v5")
+    tr.add_argument("--env-id", default="auh_gym/AUHRecovery-v6")
     tr.add_argument("--timesteps", type=int, default=None, help="default: the config's n_timesteps")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--n-envs", type=int, default=None)
@@ -54,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--grid", nargs="*", default=[], metavar="KEY=V1,V2",
                     help="hyperparameters to sweep over the config's, e.g. learning_rate=3e-4,1e-3 "
                          "policy_kwargs.net_arch=[[64,64],[128,128]] (all combinations)")
-    sw.add_argument("--env-id", default="auh_gym/AUHRecovery-v5")
+    sw.add_argument("--env-id", default="auh_gym/AUHRecovery-v6")
     sw.add_argument("--timesteps", type=int, default=None, help="per trial (default: the config's n_timesteps)")
     sw.add_argument("--n-envs", type=int, default=None)
     sw.add_argument("--eval-every", type=int, default=50_000, help="steps between a trial's periodic evaluations")
@@ -77,6 +82,25 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--check", action="store_true", help="only report stale schemas (exit 1 if any)")
     sc.set_defaults(func=_schema)
     return root
+
+
+def _allocation(args: argparse.Namespace) -> int:
+    import tempfile
+
+    from auh_gym.allocation import allocation_matrix, plot_attainable, wrench_scale
+    from auh_gym.config import resolve
+    from hydro.sim.config import load_sim_config
+
+    thr = load_sim_config(resolve(str(args.sim_config))).thrusters
+    _, alloc = allocation_matrix(thr)
+    scale = wrench_scale(alloc, min(t.max_thrust_n for t in thr))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=args.out.parent, suffix=".png", delete=False) as tmp:
+        plot_attainable(thr, tmp.name)
+    Path(tmp.name).replace(args.out)
+    print("wrench at action 1: " + ", ".join(f"{a} {v:.0f}" for a, v in zip("XYZKMN", scale, strict=True))
+          + f" (N, N·m); figure {args.out}")
+    return 0
 
 
 def _schema(args: argparse.Namespace) -> int:

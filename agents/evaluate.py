@@ -2,8 +2,8 @@
 
 Every policy answers SB3's ``predict(obs, state, episode_start, deterministic)``. The harness runs each
 scenario's episodes together in one native vector env (both cores), with the privileged block switched on
-for its own bookkeeping: the policy sees only the sensor part of the observation, the metrics come from the
-true state.
+for its own bookkeeping: the policy sees only the sensor part of the observation (a policy with ``privileged =
+True``, the oracle, sees it all, and its results say ``"privileged": true``), the metrics come from the true state.
 
 Metrics per scenario (means over its episodes unless said):
 
@@ -11,7 +11,7 @@ Metrics per scenario (means over its episodes unless said):
 key                      meaning
 =======================  ============================================================================
 ``success_rate``         fraction of episodes that held the station (the env's success: 0.5 m, 0.25 m/s,
-                         5°/s for 10 s)
+                         5°/s relative to the ship's rate, for 10 s)
 ``success_ci``           its Wilson 95 % interval [low, high] (:func:`wilson_interval`); ``overall``'s is
                          that of all the set's episodes pooled
 ``time_to_station_s``    time of the first arrival within the position tolerance, over the episodes
@@ -111,7 +111,7 @@ def load_scenarios(path: str | Path) -> ScenarioSet:
     episodes = int(data.get("episodes", 8))
     if episodes < 1:
         raise ValueError(f"{p}: episodes = {episodes}; allowed: ≥ 1")
-    return ScenarioSet(str(data.get("env_id", "auh_gym/AUHRecovery-v5")), episodes, int(data.get("seed", 0)),
+    return ScenarioSet(str(data.get("env_id", "auh_gym/AUHRecovery-v6")), episodes, int(data.get("seed", 0)),
                        tuple(out), str(path))
 
 
@@ -172,7 +172,8 @@ def run_episodes(make_policy: Callable[[Any], Any], env_id: str, scenario: Scena
     tracks: list[list[list[float]]] = [[] for _ in range(episodes)]
     steps = 0
     while live.any():
-        act, _ = policy.predict(obs[:, :n_pol], episode_start=start, deterministic=deterministic)
+        seen = obs if getattr(policy, "privileged", False) else obs[:, :n_pol]  # the oracle sees the true state
+        act, _ = policy.predict(seen, episode_start=start, deterministic=deterministic)
         start[:] = False
         obs, _, term, trunc, info = vec.step(np.asarray(act, dtype=np.float32))
         steps += 1
@@ -377,7 +378,8 @@ def evaluate(policy_name: str, make_policy: Callable[[Any], Any], scenarios: Sce
     overall["success_ci"] = wilson_interval(sum(bool(e["success"]) for e in every_episode), len(every_episode))
     overall["collisions"] = sum(r["collisions"] for r in results.values())
     overall["breaches"] = sum(r["breaches"] for r in results.values())
-    return {"policy": policy_name, "env_id": scenarios.env_id, "scenario_file": scenarios.path, "episodes": n,
+    return {"policy": policy_name, "privileged": bool(getattr(make_policy, "privileged", False)),
+            "env_id": scenarios.env_id, "scenario_file": scenarios.path, "episodes": n,
             "seed": s, "git_revision": git_revision(), "wall_time_s": round(time.perf_counter() - t0, 1),
             "overall": overall, "scenarios": results}
 

@@ -34,6 +34,11 @@ def load_results(paths: Sequence[str | Path]) -> list[dict[str, Any]]:
     return docs
 
 
+def label(d: dict[str, Any]) -> str:
+    """A results document's name in tables and legends: a privileged policy (the oracle) is marked so."""
+    return f"{d['policy']} (privileged)" if d.get("privileged") else str(d["policy"])
+
+
 def _fmt(key: str, v: Any, ci: Sequence[float] | None = None) -> str:
     if v is None:
         return "—"
@@ -46,16 +51,17 @@ def _fmt(key: str, v: Any, ci: Sequence[float] | None = None) -> str:
 
 def markdown(docs: Sequence[dict[str, Any]]) -> str:
     """The overall table (best success first) and one success-rate table per scenario."""
-    order = sorted(docs, key=lambda d: (-(d["overall"]["success_rate"] or 0.0), d["overall"]["rms_position_m"] or 9e9))
+    order = sorted(docs, key=lambda d: (bool(d.get("privileged")), -(d["overall"]["success_rate"] or 0.0),
+                                        d["overall"]["rms_position_m"] or 9e9))  # the privileged rows last
     lines = ["| policy | " + " | ".join(HEADERS[k] for k in METRICS) + " |",
              "|---" * (len(METRICS) + 1) + "|"]
     for d in order:
         ov = d["overall"]
-        lines.append(f"| {d['policy']} | " + " | ".join(_fmt(k, ov.get(k), ov.get("success_ci") if k == "success_rate"
+        lines.append(f"| {label(d)} | " + " | ".join(_fmt(k, ov.get(k), ov.get("success_ci") if k == "success_rate"
                                                              else None) for k in METRICS) + " |")
     names = list(order[0]["scenarios"])
     lines += ["", "Success rate and RMS position at the station, per scenario:", "",
-              "| scenario | " + " | ".join(d["policy"] for d in order) + " |", "|---" * (len(order) + 1) + "|"]
+              "| scenario | " + " | ".join(label(d) for d in order) + " |", "|---" * (len(order) + 1) + "|"]
     for n in names:
         cells = []
         for d in order:
@@ -67,6 +73,9 @@ def markdown(docs: Sequence[dict[str, Any]]) -> str:
     lines += ["", f"{e['episodes']} episodes per scenario, seeds {e['seed']}…{e['seed'] + e['episodes'] - 1}, "
               f"scenario set `{e['scenario_file']}`; success with its Wilson 95 % interval [low–high] where the "
               "results carry it."]
+    if any(d.get("privileged") for d in docs):
+        lines += ["", "A *(privileged)* row reads the env's true state, not the sensors: it bounds what these "
+                  "actuators and this design reach, and is no controller a vehicle could run."]
     return "\n".join(lines) + "\n"
 
 
@@ -88,7 +97,7 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     for ax, n in zip(axes.flat, names, strict=False):
         for d in docs:
             tr = np.array(d["scenarios"][n]["trajectory"] or [[0, np.nan, np.nan, np.nan]])
-            ax.plot(tr[:, 1], tr[:, 2], lw=1.2, label=d["policy"])
+            ax.plot(tr[:, 1], tr[:, 2], lw=1.2, label=label(d))
         ax.plot(0, 0, "k+", ms=10)
         ax.set_title(n, fontsize=9)
         ax.set_aspect("equal", adjustable="datalim")
@@ -114,7 +123,7 @@ def plots(docs: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
     for ax, k in zip(axes, keys, strict=True):
         for i, d in enumerate(docs):
             vals = [d["scenarios"][n][k] for n in names]
-            ax.bar(x + i * w, [np.nan if v is None else v for v in vals], w, label=d["policy"])
+            ax.bar(x + i * w, [np.nan if v is None else v for v in vals], w, label=label(d))
         ax.set_ylabel(HEADERS[k], fontsize=8)
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=7, ncol=len(docs))
@@ -144,7 +153,7 @@ def _success_plot(docs: Sequence[dict[str, Any]], names: list[str], path: Path) 
         ci = [r.get("success_ci") for r in res]
         lo = np.array([rate[j] - 100 * c[0] if c else 0.0 for j, c in enumerate(ci)])
         hi = np.array([100 * c[1] - rate[j] if c else 0.0 for j, c in enumerate(ci)])
-        ax.bar(x + i * w, rate, w, yerr=np.vstack([lo, hi]), capsize=2, label=d["policy"])
+        ax.bar(x + i * w, rate, w, yerr=np.vstack([lo, hi]), capsize=2, label=label(d))
     ax.set_xticks(x + 0.4 - w / 2, rows, rotation=30, ha="right", fontsize=8)
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
@@ -176,8 +185,8 @@ def _spectra_plot(docs: Sequence[dict[str, Any]], names: list[str], path: Path) 
             if not sp:
                 continue
             c = colors[i % len(colors)]
-            ax.plot(sp["omega_rad_s"], sp["roll_deg2_s_rad"], color=c, lw=1.2, label=f"{d['policy']} roll")
-            ax.plot(sp["omega_rad_s"], sp["pitch_deg2_s_rad"], color=c, lw=1.0, ls="--", label=f"{d['policy']} pitch")
+            ax.plot(sp["omega_rad_s"], sp["roll_deg2_s_rad"], color=c, lw=1.2, label=f"{label(d)} roll")
+            ax.plot(sp["omega_rad_s"], sp["pitch_deg2_s_rad"], color=c, lw=1.0, ls="--", label=f"{label(d)} pitch")
         ax.set_title(n, fontsize=9)
         ax.set_xlabel("ω (rad/s)", fontsize=8)
         ax.tick_params(labelsize=7)

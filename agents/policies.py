@@ -1,4 +1,8 @@
-"""Policies by name for the command line: ``pid``, ``lqr``, ``random`` or the path of a trained policy."""
+"""Policies by name for the command line: ``pid``, ``lqr``, ``mpc``, ``oracle``, ``random`` or a trained policy's path.
+
+``oracle`` is privileged: the MPC on the env's true state (the evaluation gives it the whole observation and marks
+its results ``privileged``).
+"""
 
 from __future__ import annotations
 
@@ -6,10 +10,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from agents.baselines import EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
+from agents.baselines import N_WRENCH, EnvFacts, LQRPolicy, PIDPolicy, RandomPolicy
+from agents.mpc import MPCPolicy
 from agents.train import ALGOS, algo_class
 
-BASELINES = ("pid", "lqr", "random")
+BASELINES = ("pid", "lqr", "mpc", "oracle", "random")
+PRIVILEGED = ("oracle",)
+"""The baselines that read the true state (the privileged block of the observation)."""
 
 
 def policy_factory(spec: str) -> tuple[str, Callable[[Any], Any]]:
@@ -47,15 +54,18 @@ class PolicyMaker:
         self.files: dict[str, bytes] | None = None
         self.model_rel: str | None = None
         self.algo = policy.algo if policy is not None else None
+        self.privileged = spec in PRIVILEGED
 
     def __call__(self, env: Any) -> Any:
         """The policy for ``env``."""
         if self.spec == "pid":
             return PIDPolicy(EnvFacts.of(env))
         if self.spec == "random":
-            return RandomPolicy(seed=0, n_act=5 if EnvFacts.of(env).action_mode == "wrench" else 9)
+            return RandomPolicy(seed=0, n_act=N_WRENCH if EnvFacts.of(env).action_mode == "wrench" else 9)
         if self.spec == "lqr":
             return LQRPolicy(EnvFacts.of(env))
+        if self.spec in ("mpc", "oracle"):
+            return MPCPolicy(EnvFacts.of(env), privileged=self.spec == "oracle")
         return self._trained().bind(env)
 
     def _trained(self) -> TrainedPolicy:

@@ -13,7 +13,7 @@ from agents.leaderboard import load_results, markdown
 from agents.policies import policy_factory
 
 SMALL = """
-env_id: auh_gym/AUHRecovery-v5
+env_id: auh_gym/AUHRecovery-v6
 episodes: 2
 seed: 5
 scenarios:
@@ -144,7 +144,7 @@ def test_evaluate_command_writes_json(scen_file, tmp_path, capsys):
 
 
 @pytest.mark.parametrize(("argv", "words"), [
-    (["--policy", "mpc"], ["mpc", "pid"]),
+    (["--policy", "mpcc"], ["mpcc", "pid"]),
     (["--policy", "pid", "--scenarios", "configs/eval/none.yaml"], ["none.yaml", "not found"]),
 ])
 def test_bad_evaluate_input_exits_2_with_one_line(argv, words, tmp_path, capsys):
