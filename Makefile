@@ -14,14 +14,17 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 
 setup: $(VENV)/.installed
 
-# Main job on the shipped default data: RAO report and the study's comparisons, then PID, LQR and the
-# shipped policy on the standard scenario set, and their leaderboard.
+# Main job on the shipped default data: RAO report and the study's comparisons, then PID, LQR, MPC, the
+# privileged oracle and the shipped policy on the standard scenario set, and their leaderboard.
 demo: setup
 	$(VENV)/bin/auh report --db data/hydro/default.nc --out results/report
 	$(VENV)/bin/auh evaluate --policy pid --out results/eval/pid.json
 	$(VENV)/bin/auh evaluate --policy lqr --out results/eval/lqr.json
+	$(VENV)/bin/auh evaluate --policy mpc --out results/eval/mpc.json
+	$(VENV)/bin/auh evaluate --policy oracle --out results/eval/oracle.json
 	$(VENV)/bin/auh evaluate --policy models/ppo_recovery --out results/eval/ppo.json
-	$(VENV)/bin/auh leaderboard results/eval/pid.json results/eval/lqr.json results/eval/ppo.json --out results/leaderboard
+	$(VENV)/bin/auh leaderboard results/eval/pid.json results/eval/lqr.json results/eval/mpc.json \
+		results/eval/ppo.json results/eval/oracle.json --out results/leaderboard
 	$(VENV)/bin/auh calibrate --case configs/calibration/flume_table4.yaml --data data/measured/table4_roll.csv --out results/calibration/table4
 
 # Rebuild the shipped database from its committed config (24-30 min on 2 cores, by the speed of the hour).

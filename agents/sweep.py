@@ -119,7 +119,7 @@ def _numbers(v: Any) -> Any:
     return v
 
 
-def plan_trials(algo: str, seeds: Sequence[int], grid: dict[str, list[Any]], env_id: str = "auh_gym/AUHRecovery-v5",
+def plan_trials(algo: str, seeds: Sequence[int], grid: dict[str, list[Any]], env_id: str = "auh_gym/AUHRecovery-v6",
                 config: str | None = None, timesteps: int | None = None, n_envs: int | None = None,
                 eval_every: int = 50_000, eval_episodes: int = 16, torch_threads: int = 1) -> list[Trial]:
     """Every grid point × seed; the hyperparameters of each are checked here, before anything runs."""

@@ -108,7 +108,7 @@ class TrainArgs:
     """The arguments of one training run (those of `auh train`)."""
 
     algo: str
-    env_id: str = "auh_gym/AUHRecovery-v5"
+    env_id: str = "auh_gym/AUHRecovery-v6"
     config: str | None = None
     timesteps: int | None = None
     seed: int = 0

@@ -5,7 +5,7 @@
 Prints, each on the local backend (in-process and with 2 processes) and on a private local Ray instance:
 
 - Ray's fixed costs: starting the instance, and the round trip of a trivial task (mean over 200);
-- a small training sweep (PPO on AUHStationKeep-v5, ``--trials`` trials, each evaluated on 2 short episodes):
+- a small training sweep (PPO on AUHStationKeep-v6, ``--trials`` trials, each evaluated on 2 short episodes):
   wall time, Ray / local ratios, and whether the metrics agree;
 - a small BEM build (the tests' micro config: 16 pieces) and the CI evaluation of LQR (3 scenarios × 2 episodes).
 
@@ -27,7 +27,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-ENV = "auh_gym/AUHStationKeep-v5"
+ENV = "auh_gym/AUHStationKeep-v6"
 
 
 def _noop(x: int) -> int:

@@ -1,6 +1,6 @@
 # PPO hyperparameters, RL-Zoo style: keyed by env id (also readable by `python -m rl_zoo3.train -conf`).
 # Keys besides policy, n_envs, n_timesteps, normalize, policy_kwargs and env_kwargs go to the SB3 constructor.
-auh_gym/AUHRecovery-v5:
+auh_gym/AUHRecovery-v6:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
@@ -18,7 +18,7 @@ auh_gym/AUHRecovery-v5:
     net_arch: {pi: [128, 128], vf: [128, 128]}
     log_std_init: -1.0
   env_kwargs: {}
-auh_gym/AUHRecoveryCalm-v5:
+auh_gym/AUHRecoveryCalm-v6:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 1e6
@@ -32,7 +32,7 @@ auh_gym/AUHRecoveryCalm-v5:
   policy_kwargs:
     net_arch: {pi: [128, 128], vf: [128, 128]}
     log_std_init: -1.0
-auh_gym/AUHStationKeep-v5:
+auh_gym/AUHStationKeep-v6:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 1e6

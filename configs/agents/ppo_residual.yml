@@ -1,6 +1,6 @@
 # PPO learning corrections to the LQR baseline (residual policy learning): the shipped policy's config.
 # `residual` is this project's key (RL Zoo does not know it): train with `auh train --config` this file.
-auh_gym/AUHRecovery-v5:
+auh_gym/AUHRecovery-v6:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 1.5e6

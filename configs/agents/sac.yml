@@ -1,5 +1,5 @@
 # SAC hyperparameters, RL-Zoo style (keyed by env id).
-auh_gym/AUHRecovery-v5:
+auh_gym/AUHRecovery-v6:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 5e5
@@ -14,7 +14,7 @@ auh_gym/AUHRecovery-v5:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHRecoveryCalm-v5:
+auh_gym/AUHRecoveryCalm-v6:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 3e5
@@ -25,7 +25,7 @@ auh_gym/AUHRecoveryCalm-v5:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHStationKeep-v5:
+auh_gym/AUHStationKeep-v6:
   policy: MlpPolicy
   n_envs: 4
   n_timesteps: !!float 3e5

@@ -1,5 +1,5 @@
 # TD3 hyperparameters, RL-Zoo style (keyed by env id).
-auh_gym/AUHRecovery-v5:
+auh_gym/AUHRecovery-v6:
   policy: MlpPolicy
   noise_type: normal
   noise_std: 0.1
@@ -15,7 +15,7 @@ auh_gym/AUHRecovery-v5:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHRecoveryCalm-v5:
+auh_gym/AUHRecoveryCalm-v6:
   policy: MlpPolicy
   noise_type: normal
   noise_std: 0.1
@@ -28,7 +28,7 @@ auh_gym/AUHRecoveryCalm-v5:
   gradient_steps: 2
   policy_kwargs:
     net_arch: [256, 256]
-auh_gym/AUHStationKeep-v5:
+auh_gym/AUHStationKeep-v6:
   policy: MlpPolicy
   noise_type: normal
   noise_std: 0.1

@@ -1,6 +1,6 @@
 # The scenario set of the CI rollouts (tests/agents/test_rollouts.py): a few seeded episodes in seas the
 # baselines handle, from the standard set (configs/eval/standard.yaml).
-env_id: auh_gym/AUHRecovery-v5
+env_id: auh_gym/AUHRecovery-v6
 episodes: 2
 seed: 100
 scenarios:

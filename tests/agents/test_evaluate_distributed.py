@@ -13,7 +13,7 @@ from agents.policies import PolicyMaker, policy_factory
 from tests.faults import FailOnce
 
 SCENARIOS = """
-env_id: auh_gym/AUHRecovery-v5
+env_id: auh_gym/AUHRecovery-v6
 episodes: 3
 seed: 11
 scenarios:
@@ -81,7 +81,7 @@ def test_a_trained_policy_travels_with_its_files(tmp_path):
 
     import auh_gym  # noqa: F401
 
-    vec = gym.make_vec("auh_gym/AUHRecovery-v5", num_envs=3)
+    vec = gym.make_vec("auh_gym/AUHRecovery-v6", num_envs=3)
     obs, _ = vec.reset(seed=0)
     here, there = make(vec), clone(vec)  # a residual policy: each builds its base controller for the env
     assert np.array_equal(here.predict(obs)[0], there.predict(obs)[0])

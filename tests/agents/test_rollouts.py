@@ -1,11 +1,11 @@
 """CI rollouts: a few seeded episodes per baseline on configs/eval/ci.yaml, held to the measured figures.
 
-Measured (this machine, `auh evaluate --policy P --scenarios configs/eval/ci.yaml`, 3 scenarios × 2 episodes, on
-AUHRecovery-v5: issue 15's two-layer dynamics with the flume's calibrated roll and pitch damping, issue 16): PID
-success 100 %, RMS position at the station 0.50 m; LQR 100 %, 0.12 m; the shipped policy (models/ppo_recovery,
-retrained on AUHRecovery-v5) 100 %, 0.14 m; none touched the hull or the surface. The asserted floors are those
-minus a stated margin: 25 points of success rate (one episode of the six may fail), 0.15 m of RMS position, and
-still no collision or breach.
+Measured 2026-12-25 (this machine, `auh evaluate --policy P --scenarios configs/eval/ci.yaml`, 3 scenarios × 2
+episodes, on AUHRecovery-v6: the full 6-DOF wrench, the ship MRU, the physical DVL, the relative-rate rule): PID
+success 100 %, RMS position at the station 0.59 m; LQR 100 %, 0.17 m; MPC 100 %, 0.17 m; the shipped policy
+(models/ppo_recovery, retrained on AUHRecovery-v6) 100 %, 0.19 m; none touched the hull or the surface. The
+asserted floors are those minus a stated margin: 25 points of success rate (one episode of the six may fail),
+0.15 m of RMS position, and still no collision or breach.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 from agents.evaluate import evaluate, load_scenarios
 from agents.policies import policy_factory
 
-MEASURED = {"pid": (1.00, 0.50), "lqr": (1.00, 0.12), "models/ppo_recovery": (1.00, 0.14)}
+MEASURED = {"pid": (1.00, 0.59), "lqr": (1.00, 0.17), "mpc": (1.00, 0.17), "models/ppo_recovery": (1.00, 0.19)}
 SUCCESS_MARGIN, RMS_MARGIN_M = 0.25, 0.15
 
 

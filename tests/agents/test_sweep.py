@@ -12,7 +12,7 @@ from agents.cli import main
 from agents.evaluate import METRICS
 from agents.sweep import parse_grid, plan_trials
 
-ENV = "auh_gym/AUHStationKeep-v5"
+ENV = "auh_gym/AUHStationKeep-v6"
 PPO = {"policy": "MlpPolicy", "n_envs": 2, "n_timesteps": 256, "normalize": True, "n_steps": 64, "batch_size": 64,
        "n_epochs": 1, "policy_kwargs": {"net_arch": [16, 16]}}
 SCENARIOS = {"env_id": ENV, "episodes": 2, "seed": 7,
@@ -120,7 +120,7 @@ def test_trials_are_checked_before_anything_runs(files):
 
 def test_a_scenario_file_of_another_env_is_refused_before_training(files, tmp_path, capsys):
     args = _args(files, tmp_path / "sw")
-    args[args.index(str(files / "scen.yaml"))] = "configs/eval/ci.yaml"  # AUHRecovery-v5 scenarios
+    args[args.index(str(files / "scen.yaml"))] = "configs/eval/ci.yaml"  # AUHRecovery-v6 scenarios
     assert main(args) == 2
-    assert "evaluates 'auh_gym/AUHRecovery-v5'" in capsys.readouterr().err
+    assert "evaluates 'auh_gym/AUHRecovery-v6'" in capsys.readouterr().err
     assert not (tmp_path / "sw" / "trials").exists()

@@ -16,7 +16,7 @@ from agents.policies import TrainedPolicy, policy_factory
 from agents.train import load_hyperparams
 
 ROOT = Path(__file__).resolve().parents[2]
-ENV = "auh_gym/AUHStationKeep-v5"
+ENV = "auh_gym/AUHStationKeep-v6"
 SMALL = {
     "ppo": {"policy": "MlpPolicy", "n_envs": 2, "n_timesteps": 1024, "normalize": True, "n_steps": 256,
             "batch_size": 128, "n_epochs": 2, "policy_kwargs": {"net_arch": [32, 32]}},
@@ -49,7 +49,7 @@ def test_a_short_training_run_saves_reloads_and_predicts(algo, tmp_path):
     pol = TrainedPolicy(run)
     obs = np.zeros((3, pol.n_obs), np.float32)
     act, _ = pol.predict(obs, deterministic=True)
-    assert act.shape == (3, 5) and np.all(np.abs(act) <= 1.0)
+    assert act.shape == (3, 7) and np.all(np.abs(act) <= 1.0)
     name, make = policy_factory(str(run))
     assert name.startswith(algo) and make(None) is not None
 
@@ -105,7 +105,7 @@ def test_shipped_configs_are_valid_for_every_registered_env():
 def test_rl_zoo_trains_the_env_from_the_committed_config(tmp_path):
     """The issue's command, with the committed ``configs/agents/ppo.yml`` and a short budget."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "auh_gym/AUHRecovery-v5",
+    res = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "auh_gym/AUHRecovery-v6",
                           "--gym-packages", "auh_gym", "-conf", "configs/agents/ppo.yml", "-n", "512",
                           "-params", "n_envs:2", "batch_size:128", "--log-folder", str(tmp_path / "logs"),
                           "--seed", "0", "--eval-freq", "-1", "--save-freq", "-1"],
@@ -130,7 +130,7 @@ def test_a_residual_policy_trains_and_predicts_base_plus_correction(tmp_path):
     base = LQRPolicy(EnvFacts.of(env))
     a, _ = pol.predict(obs, episode_start=np.array([True]))
     b, _ = base.predict(obs, episode_start=np.array([True]))
-    assert a.shape == (5,) and 0.0 < np.max(np.abs(a - b)) <= 0.3 * 1.0 + 1e-6  # a bounded correction
+    assert a.shape == (7,) and 0.0 < np.max(np.abs(a - b)) <= 0.3 * 1.0 + 1e-6  # a bounded correction
     with pytest.raises(ValueError, match="bind"):
         TrainedPolicy(run).predict(obs)
     bad = tmp_path / "bad.yml"
