@@ -1,5 +1,5 @@
 algo: ppo
-env_id: auh_gym/AUHRecovery-v5
+env_id: auh_gym/AUHRecovery-v6
 seed: 1
 config_file: configs/agents/ppo_residual.yml
 hyperparams:
