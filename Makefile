@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 export CAPYTAINE_CACHE_DIR ?= $(CURDIR)/.cache/capytaine
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-slow lint bench bench-sim bench-env bench-calibration bench-distributed database
+.PHONY: setup demo test test-slow lint bench bench-sim bench-env bench-calibration bench-distributed bench-mpc database
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -41,7 +41,7 @@ test: setup lint
 test-slow: setup
 	$(PY) -m pytest -q -m slow
 
-bench: bench-sim bench-env bench-calibration bench-distributed
+bench: bench-sim bench-env bench-calibration bench-distributed bench-mpc
 	$(PY) bench/bench_database_build.py
 
 bench-sim: setup
@@ -59,3 +59,7 @@ bench-distributed: setup
 # Env steps per second: one env, the vector env at 1, 64, 1024 envs, Pendulum-v1 as a yardstick.
 bench-env: setup
 	$(PY) bench/bench_env.py
+
+# The controllers' time per step: the MPC and the oracle against the LQR, on recorded beam-sea observations (20 s).
+bench-mpc: setup
+	$(PY) bench/bench_mpc.py
