@@ -22,6 +22,8 @@ from agents.navigation import NavConfig, NavigationFilter
 from auh_gym.config import resolve
 from auh_gym.core import N_WRENCH_ACTIONS
 from auh_gym.observation import (
+    N_BASE_OBS,
+    N_PRIV_OBS,
     O_DVL_MODE,
     O_HEAVE,
     O_PITCH,
@@ -32,6 +34,11 @@ from auh_gym.observation import (
     O_SHIP_RATES,
     O_STATION_ACC,
     O_STATION_VEL,
+    P_ATTITUDE,
+    P_BODY_VELOCITY,
+    P_POSITION,
+    P_SHIP,
+    P_VELOCITY,
 )
 from hydro.bem.database import HydroDatabase
 from hydro.sim.config import load_sim_config
@@ -319,8 +326,7 @@ def lqr_plant(model: LinearModel, dt: float) -> tuple[np.ndarray, np.ndarray]:
     a12, b12 = model.state_space()
     keep = [0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11]  # η without ψ, then ν
     a11, b11 = a12[np.ix_(keep, keep)], b12[keep]
-    lag = np.array([model.thrust_lag_s, model.thrust_lag_s, model.vector_lag_s, model.vector_lag_s,
-                    model.vector_lag_s, model.thrust_lag_s])
+    lag = model.wrench_lags()
     n = N_LQR
     a = np.zeros((n, n))
     a[0:3, 3:6] = np.eye(3)       # d∫e/dt = e
@@ -342,8 +348,9 @@ def lqr_cost(w: LQRWeights) -> tuple[np.ndarray, np.ndarray]:
     return q, np.diag([w.force] * 3 + [w.moment] * 3)
 
 
-def lqr_design(model: LinearModel, dt: float, w: LQRWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Discrete-time LQR gain K (6, :data:`N_LQR`) on :func:`lqr_plant`, and the (A_d, B_d) it was designed on."""
+def lqr_solution(model: LinearModel, dt: float, w: LQRWeights
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Discrete-time LQR on :func:`lqr_plant`: gain K (6, :data:`N_LQR`), (A_d, B_d) and the Riccati solution P."""
     from scipy.linalg import solve_discrete_are
     from threadpoolctl import threadpool_limits
 
@@ -351,7 +358,13 @@ def lqr_design(model: LinearModel, dt: float, w: LQRWeights) -> tuple[np.ndarray
         ad, bd = lqr_plant(model, dt)
         q, r = lqr_cost(w)
         p = solve_discrete_are(ad, bd, q, r)
-        return np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad), ad, bd
+        return np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad), ad, bd, p
+
+
+def lqr_design(model: LinearModel, dt: float, w: LQRWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Discrete-time LQR gain K (6, :data:`N_LQR`) on :func:`lqr_plant`, and the (A_d, B_d) it was designed on."""
+    k, ad, bd, _ = lqr_solution(model, dt, w)
+    return k, ad, bd
 
 
 class LQRPolicy(BatchPolicy):
@@ -362,25 +375,27 @@ class LQRPolicy(BatchPolicy):
     and rates (the IMU's, roll and pitch relative to the ship's), and the wrench it commanded through its own
     model of the thrusters' lags. Designed by :func:`lqr_design` on :func:`station_model` (rigid-body mass + the
     database's low-frequency added mass with its couplings, linear + linearised quadratic damping, the roll and
-    pitch restoring); the wrench is in the heading frame, which upright is the body's.
+    pitch restoring); the wrench is in the heading frame, which upright is the body's. With ``privileged=True`` the
+    state is the env's true one (the privileged block; the whole observation must be given), the station's true
+    acceleration fed forward: the regulator with perfect knowledge.
     """
 
     def __init__(self, facts: EnvFacts, model: LinearModel | None = None, weights: LQRWeights | None = None,
-                 nav: NavConfig | None = None) -> None:
+                 nav: NavConfig | None = None, privileged: bool = False) -> None:
         if facts.action_mode != "wrench":
             raise ValueError(f"action_mode = {facts.action_mode!r}; the LQR baseline drives 'wrench' actions")
         self.facts, self.w, self.nav_cfg = facts, weights or LQRWeights(), nav
         self.model = model or station_model(station_m=facts.station_m, drag_speed_m_s=self.w.drag_speed_m_s)
-        self.gain, _, _ = lqr_design(self.model, facts.ctrl_dt_s, self.w)
-        m = self.model
-        lag = np.array([m.thrust_lag_s, m.thrust_lag_s, m.vector_lag_s, m.vector_lag_s, m.vector_lag_s,
-                        m.thrust_lag_s])
-        self.alpha = 1.0 - np.exp(-facts.ctrl_dt_s / lag)
+        self.gain, self.ad, self.bd, self.riccati = lqr_solution(self.model, facts.ctrl_dt_s, self.w)
+        self.privileged = privileged
+        self.alpha = 1.0 - np.exp(-facts.ctrl_dt_s / self.model.wrench_lags())
         self.nav: NavigationFilter | None = None
         self.integral, self.force = np.zeros((0, 3)), np.zeros((0, 6))
 
     def _state(self, obs: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The regulator's state x (n, :data:`N_LQR`) and the feedforward wrench (n, 6) from the sensors."""
+        if self.privileged:
+            return self._true_state(obs, start)
         n = obs.shape[0]
         nav = _navigate(self, obs, start, ("integral",))
         ref = ship_reference(obs, self.w.reference_horizon_s)
@@ -392,6 +407,25 @@ class LQRPolicy(BatchPolicy):
         x[:, 8:11] = relative_velocity(nav, obs, ref, self.facts.keel_lever_m)
         x[:, 11:14] = obs[:, O_RATES:O_RATES + 3] - ref.rates
         return self._assemble(x, e, yaw, ref.acceleration)
+
+    def _true_state(self, obs: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_state` from the privileged block (the true state) instead of the sensors."""
+        n = obs.shape[0]
+        j = N_BASE_OBS + N_WRENCH
+        if obs.shape[1] < j + N_PRIV_OBS:
+            raise ValueError(f"observation has {obs.shape[1]} values; the privileged controller needs "
+                             f"{j + N_PRIV_OBS} (the env built with privileged: true, the whole observation)")
+        if self.integral.shape[0] != n:
+            self.integral = np.zeros((n, 3))
+            start = np.ones(n, dtype=bool)
+        self.integral[start] = 0.0
+        pr = obs[:, j:]
+        x = np.zeros((n, N_LQR))
+        ship = pr[:, P_SHIP:P_SHIP + 8]
+        x[:, 6:8] = pr[:, P_ATTITUDE:P_ATTITUDE + 2] - ship[:, 0:2]
+        x[:, 8:11] = pr[:, P_VELOCITY:P_VELOCITY + 3]
+        x[:, 11:14] = pr[:, P_BODY_VELOCITY + 3:P_BODY_VELOCITY + 6] - ship[:, 2:5]
+        return self._assemble(x, pr[:, P_POSITION:P_POSITION + 3].copy(), pr[:, P_ATTITUDE + 2], ship[:, 5:8])
 
     def _assemble(self, x: np.ndarray, e: np.ndarray, yaw: np.ndarray, acc: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:

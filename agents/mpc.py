@@ -35,20 +35,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from agents.baselines import (
-    N_LQR,
-    N_WRENCH,
     EnvFacts,
     LQRPolicy,
     LQRWeights,
     lqr_cost,
-    lqr_plant,
 )
 from agents.navigation import NavConfig
-from auh_gym.observation import N_BASE_OBS, P_ATTITUDE, P_BODY_VELOCITY, P_POSITION, P_SHIP, P_VELOCITY
+from auh_gym.allocation import OCTAGON_INRADIUS, octagon_rows
 from hydro.sim.linear import LinearModel
-
-OCTAGON = np.array([[np.cos(k * np.pi / 4), np.sin(k * np.pi / 4)] for k in range(4)])
-"""Normals of the octagon's four pairs of faces in a thruster's (h, v) plane."""
 
 
 @dataclass(frozen=True)
@@ -102,42 +96,36 @@ def condensed_qp(ad: np.ndarray, bd: np.ndarray, q: np.ndarray, r: np.ndarray, p
 
 
 def thrust_rows(allocation: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """G (16, 6): the octagon's faces of each thruster's (h, v) per unit of each action (so |G a| ≤ T cos(π/8))."""
-    alloc = np.asarray(allocation, dtype=float) * scale  # (8, 6) per action unit
-    rows = [OCTAGON[j, 0] * alloc[i] + OCTAGON[j, 1] * alloc[4 + i] for i in range(4) for j in range(4)]
-    return np.array(rows)
+    """G (16, 6): :func:`auh_gym.allocation.octagon_rows` per unit of each action (|G a| ≤ T_max cos(π/8))."""
+    return octagon_rows(np.asarray(allocation, dtype=float) * scale)
 
 
 class MPCPolicy(LQRPolicy):
     """Linear MPC on :func:`~agents.baselines.lqr_plant` under the actuators' limits (module docstring).
 
-    With ``privileged=True`` it is the oracle: it reads the true state from the privileged block of the
-    observation (the env built with ``privileged: true``) and must be given the whole observation.
+    With ``privileged=True`` it is the oracle: its state is the true one (:class:`~agents.baselines.LQRPolicy`'s
+    ``privileged``).
     """
 
     def __init__(self, facts: EnvFacts, model: LinearModel | None = None, weights: LQRWeights | None = None,
                  nav: NavConfig | None = None, settings: MPCSettings | None = None, privileged: bool = False) -> None:
         import scipy.sparse as sp
-        from scipy.linalg import solve_discrete_are
         from threadpoolctl import threadpool_limits
 
-        super().__init__(facts, model, weights, nav)
         if facts.allocation is None:
             raise ValueError("facts.allocation is None; the MPC needs the env's allocation (EnvFacts.of(env))")
+        super().__init__(facts, model, weights, nav, privileged)
         self.settings = settings or MPCSettings()
-        self.privileged = privileged
         self.scale = np.asarray(facts.force_scale_n, dtype=float)
+        q, r = lqr_cost(self.w)
         with threadpool_limits(1):  # the same round-off in every process (as lqr_design)
-            ad, bd = lqr_plant(self.model, facts.ctrl_dt_s)
-            q, r = lqr_cost(self.w)
-            p = solve_discrete_are(ad, bd, q, r)
-            self.hess, self.lin = condensed_qp(ad, bd, q, r, p, self.settings.horizon_steps, self.scale)
+            self.hess, self.lin = condensed_qp(self.ad, self.bd, q, r, self.riccati, self.settings.horizon_steps,
+                                               self.scale)
             self.free = -np.linalg.solve(self.hess, self.lin)  # the unconstrained optimum U* = −H⁻¹ F x₀ (N·m, n)
-        self.ad, self.bd = ad, bd
         nh = self.settings.horizon_steps
         g = thrust_rows(np.asarray(facts.allocation), self.scale)
         self.g = g
-        self.limit = facts.max_thrust_n * np.cos(np.pi / 8.0)
+        self.limit = facts.max_thrust_n * OCTAGON_INRADIUS
         self.cons = sp.vstack([sp.identity(nh * 6), sp.kron(sp.identity(nh), sp.csc_matrix(g))]).tocsc()
         self.solvers: list[object] = []
         self.fallbacks = 0
@@ -158,26 +146,6 @@ class MPCPolicy(LQRPolicy):
                     warm_starting=True, polishing=False, verbose=False)
             self.solvers.append(s)
         return self.solvers[i]
-
-    def _state(self, obs: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if not self.privileged:
-            return super()._state(obs, start)
-        n = obs.shape[0]
-        j = N_BASE_OBS + N_WRENCH
-        if obs.shape[1] < j + P_SHIP + 8:
-            raise ValueError(f"observation has {obs.shape[1]} values; the oracle needs the privileged block "
-                             f"({j + P_SHIP + 8}: the env built with privileged: true)")
-        if self.integral.shape[0] != n:
-            self.integral = np.zeros((n, 3))
-            start = np.ones(n, dtype=bool)
-        self.integral[start] = 0.0
-        pr = obs[:, j:]
-        x = np.zeros((n, N_LQR))
-        ship = pr[:, P_SHIP:P_SHIP + 8]
-        x[:, 6:8] = pr[:, P_ATTITUDE:P_ATTITUDE + 2] - ship[:, 0:2]
-        x[:, 8:11] = pr[:, P_VELOCITY:P_VELOCITY + 3]
-        x[:, 11:14] = pr[:, P_BODY_VELOCITY + 3:P_BODY_VELOCITY + 6] - ship[:, 2:5]
-        return self._assemble(x, pr[:, P_POSITION:P_POSITION + 3].copy(), pr[:, P_ATTITUDE + 2], ship[:, 5:8])
 
     def _command(self, x: np.ndarray, ff: np.ndarray) -> np.ndarray:
         nh = self.settings.horizon_steps

@@ -15,6 +15,7 @@ most loaded thruster to its limit.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -63,6 +64,23 @@ def allocate(alloc: np.ndarray, wrench: np.ndarray, max_thrust_n: float) -> tupl
     return u * f[..., None], f
 
 
+OCTAGON_NORMALS = np.array([[math.cos(k * math.pi / 4), math.sin(k * math.pi / 4)] for k in range(4)])
+"""Normals of the four pairs of faces of the regular octagon inscribed in a thruster's (h, v) thrust circle."""
+OCTAGON_INRADIUS = math.cos(math.pi / 8)
+"""That octagon's inradius per unit of the circle's radius: |n_j · (h, v)| ≤ T_max cos(π/8) keeps the thrust
+≤ T_max, and gives up at most 1 − cos(π/8) = 7.6 % of it (a linear inner bound, the MPC's)."""
+
+
+def octagon_rows(alloc: np.ndarray) -> np.ndarray:
+    """G (16, 6): each thruster's four octagon faces n_j · (h_i, v_i) per unit of each wrench axis (columns).
+
+    A wrench τ keeps every thruster within T_max under the least-norm allocation ``alloc`` if |G τ| ≤ T_max
+    :data:`OCTAGON_INRADIUS` row by row.
+    """
+    a = np.asarray(alloc, dtype=float)
+    return np.array([n[0] * a[i] + n[1] * a[4 + i] for i in range(4) for n in OCTAGON_NORMALS])
+
+
 def attainable(alloc: np.ndarray, direction: np.ndarray, max_thrust_n: float) -> np.ndarray:
     """The largest wrench along each ``direction`` (..., 6) that the least-norm allocation reaches: its length factor.
 
@@ -100,11 +118,8 @@ def plot_attainable(thrusters: Sequence[Any], out: Any, mpc_bound: bool = True) 
         ax.fill(t * d[:, i], t * d[:, j], color="tab:blue", alpha=0.25, lw=0)
         ax.plot(t * d[:, i], t * d[:, j], color="tab:blue", lw=1.5, label="attainable")
         if mpc_bound:
-            u = d @ alloc.T
-            normals = np.array([[np.cos(k * np.pi / 4), np.sin(k * np.pi / 4)] for k in range(4)])
-            face = np.abs(u[:, None, :4] * normals[None, :, :1]
-                          + u[:, None, 4:] * normals[None, :, 1:]).max(axis=(1, 2))
-            tm = tmax * np.cos(np.pi / 8) / np.maximum(face, 1e-300)
+            face = np.abs(d @ octagon_rows(alloc).T).max(axis=1)
+            tm = tmax * OCTAGON_INRADIUS / np.maximum(face, 1e-300)
             ax.plot(tm * d[:, i], tm * d[:, j], color="tab:orange", lw=1.0, ls="--", label="MPC's bound")
         si, sj = scale[i], scale[j]
         ax.plot([-si, si, si, -si, -si], [-sj, -sj, sj, sj, -sj], color="0.4", lw=0.8, ls=":", label="action box")

@@ -15,6 +15,7 @@ from numba import njit, prange
 
 from auh_gym import rewards, sensors
 from auh_gym.observation import (
+    AGE_MAX_S,
     N_BASE_OBS,
     O_AGE,
     O_COS,
@@ -40,10 +41,10 @@ from auh_gym.observation import (
     P_SHIP,
     P_VELOCITY,
 )
-from auh_gym.sensors import U_ACOUSTIC as U_LINK
 from hydro.sim import kernel as V
 from hydro.sim.jit import hot
 from hydro.sim.kinematics import euler_angles
+from hydro.sim.lookup import solve_spd4
 
 CHUNK = 128
 """Steps of noise drawn at once per env."""
@@ -138,31 +139,6 @@ THRUST_RIDGE = 1e-3
 
 
 @hot()
-def _solve_spd4(a, rhs, out):
-    """Solve a · out = rhs for a symmetric positive-definite (4, 4) ``a`` (Cholesky; ``a`` is overwritten)."""
-    for j in range(4):
-        d = a[j, j]
-        for k in range(j):
-            d -= a[j, k] * a[j, k]
-        a[j, j] = math.sqrt(max(d, 1e-300))
-        for i in range(j + 1, 4):
-            v = a[i, j]
-            for k in range(j):
-                v -= a[i, k] * a[j, k]
-            a[i, j] = v / a[j, j]
-    for i in range(4):
-        v = rhs[i]
-        for k in range(i):
-            v -= a[i, k] * out[k]
-        out[i] = v / a[i, i]
-    for i in range(3, -1, -1):
-        v = out[i]
-        for k in range(i + 1, 4):
-            v -= a[k, i] * out[k]
-        out[i] = v / a[i, i]
-
-
-@hot()
 def _commands(m, e, b, a, angle, cmd, wk):
     """Actions in [−1, 1] → thruster thrusts (N), vectoring angles (rad), engine rates (m³/s).
 
@@ -244,7 +220,7 @@ def _commands(m, e, b, a, angle, cmd, wk):
             # the ridge pulls toward the thruster's own components projected on its angle (exact once settled)
             t0 = f * (cmd[i] * math.cos(angle[i]) + hv[i] * math.sin(angle[i])) / tmax
             rhs[i] = v + THRUST_RIDGE * t0
-        _solve_spd4(nm, rhs, sol)
+        solve_spd4(nm, rhs, sol)
         for i in range(4):
             cmd[i] = min(max(sol[i], -1.0), 1.0) * tmax
         rate = a[6]
@@ -262,6 +238,16 @@ POST_WORK = 97
 
 
 @hot(inline="always")
+def _at_point(six, x, y, z):
+    """The ship's small motion at a point: translation + rotation × r.
+
+    ``six``: its 3 translations and 3 rotations (or their rates, or accelerations); (x, y, z): the point, ship
+    frame, m.
+    """
+    return six[0] + six[4] * z - six[5] * y, six[1] + six[5] * x - six[3] * z, six[2] + six[3] * y - six[4] * x
+
+
+@hot(inline="always")
 def _ship_link(e, b, t, init, code_ok, pos, dist, truth, n, q, due, out):
     """The ship MRU's links of env b this step: deliveries, then new samples sent (``truth``: the true values)."""
     sp = e.sp
@@ -270,7 +256,7 @@ def _ship_link(e, b, t, init, code_ok, pos, dist, truth, n, q, due, out):
     if init:
         for d in range(ns):
             held[d] = 0.0
-        held[ns], held[ns + 1] = t - 1e4, 0.0
+        held[ns], held[ns + 1] = t - AGE_MAX_S, 0.0  # none yet: the age's bound
         pend[0, ns + 1], pend[1, ns + 1] = np.nan, np.nan
     if not sp[0].mru_enabled:
         return
@@ -285,7 +271,7 @@ def _ship_link(e, b, t, init, code_ok, pos, dist, truth, n, q, due, out):
         return
     tr = sp[0].transceiver_m
     for k in range(2):
-        if not due[5 + k] or n[U_LINK + k] < sp[0].mru_dropout_prob[k]:
+        if not due[5 + k] or n[sensors.U_ACOUSTIC + k] < sp[0].mru_dropout_prob[k]:  # the links' uniforms
             continue
         lat = sp[0].mru_latency_s[k]
         if k == 0:
@@ -341,9 +327,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     sx = st[0] + ship[0] + ship[4] * st[2] - ship[5] * st[1]
     sy = st[1] + ship[1] + ship[5] * st[0] - ship[3] * st[2]
     sz = st[2] + ship[2] + ship[3] * st[1] - ship[4] * st[0]
-    svx = shipv[0] + shipv[4] * st[2] - shipv[5] * st[1]
-    svy = shipv[1] + shipv[5] * st[0] - shipv[3] * st[2]
-    svz = shipv[2] + shipv[3] * st[1] - shipv[4] * st[0]
+    svx, svy, svz = _at_point(shipv, st[0], st[1], st[2])
     # the total motion (slow ⊕ wave-frequency): position, attitude, ship-axes velocity
     pose = pw[44:57]
     V.total_pose(y, pose)
@@ -414,9 +398,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
     # centripetal part (second order in the ship's small rates)
     truth[0], truth[1], truth[2], truth[3], truth[4] = ship[3], ship[4], shipv[3], shipv[4], shipv[5]
     truth[5], truth[6], truth[7], truth[8] = sz - st[2], svx, svy, svz
-    truth[9] = shipa[0] + shipa[4] * st[2] - shipa[5] * st[1]
-    truth[10] = shipa[1] + shipa[5] * st[0] - shipa[3] * st[2]
-    truth[11] = shipa[2] + shipa[3] * st[1] - shipa[4] * st[0]
+    truth[9], truth[10], truth[11] = _at_point(shipa, st[0], st[1], st[2])
     _ship_link(e, b, t, init, finite, pos, dist, truth, n, q, due, pw[85:97])
     if finite:
         eul = pw[41:44]
@@ -427,10 +409,7 @@ def _post(m, s, e, b, init, obs, terms, pw, r):
         if mode == sensors.DVL_BOTTOM:
             vref[0], vref[1], vref[2] = 0.0, 0.0, 0.0
         elif mode == sensors.DVL_HULL:  # the hull point above the CG, moving with the ship
-            hz = -p.ship_draft_m
-            vref[0] = shipv[0] + shipv[4] * hz - shipv[5] * pos[1]
-            vref[1] = shipv[1] + shipv[5] * pos[0] - shipv[3] * hz
-            vref[2] = shipv[2] + shipv[3] * pos[1] - shipv[4] * pos[0]
+            vref[0], vref[1], vref[2] = _at_point(shipv, pos[0], pos[1], -p.ship_draft_m)
         else:
             sensors.orbital_velocity(m, s, b, c0, c1, g, pos[2] - sp[0].dvl_water_layer_m, vref)
             for d in range(3):

@@ -26,10 +26,13 @@ class Block(NamedTuple):
     hi: float
 
 
+AGE_MAX_S = 1e4
+"""The bound of a sample's age (s): the age a sensor that has given nothing yet, or is off, reports."""
+
 BASE = (
     Block("target", 3, "station − last USBL fix, turned by the compass heading", "AUH heading (x fwd, y port, z up)",
           "float (m)", -200.0, 200.0),
-    Block("fix_age", 1, "age of that fix (time since its ping)", "—", "float (s)", 0.0, 1e4),
+    Block("fix_age", 1, "age of that fix (time since its ping)", "—", "float (s)", 0.0, AGE_MAX_S),
     Block("depth", 1, "depth of the CG (depth sensor)", "—", "float (m, positive down)", -10.0, 1000.0),
     Block("heading", 2, "cos, sin of the compass heading", "ship frame (yaw from the ship's x axis)", "float (—)",
           -1.0, 1.0),
@@ -50,7 +53,7 @@ BASE = (
     Block("station_acceleration", 3, "ship MRU: the station point's acceleration", "ship's mean frame",
           "float (m/s²)", -100.0, 100.0),
     Block("ship_age", 1, "age of that ship sample (the bound: none, or the sensor is off)", "—", "float (s)",
-          0.0, 1e4),
+          0.0, AGE_MAX_S),
     Block("ship_link", 1, "link of that sample: 1 optical, 0 acoustic (or none)", "—", "float (0/1)", 0.0, 1.0),
 )
 """What the sensors give (and the engine's own state), in this order."""

@@ -34,7 +34,9 @@ import math
 import numpy as np
 
 from auh_gym.config import SensorConfig
+from hydro.constants import DEEP_KH
 from hydro.sim.jit import hot, record
+from hydro.sim.lookup import depth_decay
 
 N_NORMALS = 28
 """Standard normals per env step: USBL 6, depth, compass, DVL 3, IMU 5, ship MRU 12."""
@@ -53,7 +55,6 @@ N_SHIP = 12
 acceleration (3, m/s²), ship's mean frame."""
 DVL_NONE, DVL_BOTTOM, DVL_WATER, DVL_HULL = 0, 1, 2, 3
 """DVL modes (``meas[10]``); none: no sample yet."""
-LINK_ACOUSTIC, LINK_OPTICAL = 0, 1
 
 
 SENSOR_PARAMS = np.dtype([
@@ -160,24 +161,24 @@ def dvl_mode(sp, pos, depth_m, ship_half_length_m, ship_half_beam_m, ship_draft_
 def orbital_velocity(m, s, b, c0, c1, g, z, out):
     """The incident waves' orbital velocity (ship frame, m/s) at depth ``z`` (m, z up) below the slow position.
 
-    Linear theory per component of phasor P = a e^{iθ} (elevation Re P): horizontal ω f(z) Re P along the
-    heading, vertical −ω f_w(z) Im P, with f = e^{kz} in deep water, cosh k(z+h) / sinh kh and
-    sinh k(z+h) / sinh kh at depth h; ``g``: the wave ramp.
+    Linear theory per component of phasor P = a e^{iθ} (elevation Re P): horizontal ω f_h(z) Re P along the
+    heading, vertical −ω f_v(z) Im P, with f_h = f_v = e^{kz} in deep water, cosh k(z+h) / sinh kh and
+    sinh k(z+h) / sinh kh at depth h: the potential's depth factor f = cosh k(z+h) / cosh kh
+    (:func:`hydro.sim.lookup.depth_decay`) over tanh kh, and f'/(k tanh kh) for the vertical; ``g``: the wave ramp.
     """
     out[0], out[1], out[2] = 0.0, 0.0, 0.0
     h = m.depth
+    zz = max(z, -h)
     for c in range(c0, c1):
         if s.amp[b, c] == 0.0:
             continue
         k, w = m.k[c], m.omega[c]
-        if math.isfinite(h):
-            zz = max(z, -h)
-            kh = min(k * h, 700.0)
-            fh = math.cosh(min(k * (zz + h), 700.0)) / math.sinh(kh)
-            fv = math.sinh(min(k * (zz + h), 700.0)) / math.sinh(kh)
+        f, dlog = depth_decay(k, zz, h)
+        if math.isinf(h) or k * h > DEEP_KH:  # deep: both e^{kz}
+            fh, fv = f, f
         else:
-            fh = math.exp(k * z)
-            fv = fh
+            th = math.tanh(k * h)
+            fh, fv = f / th, f * dlog / (k * th)
         pr, pi = s.phasor[b, c].real, s.phasor[b, c].imag
         out[0] += g * w * fh * pr * m.cos_b[c]
         out[1] += g * w * fh * pr * m.sin_b[c]

@@ -51,6 +51,14 @@ class LinearModel(NamedTuple):
         b[6:] = minv
         return a, b
 
+    def wrench_lags(self) -> np.ndarray:
+        """(6,) the time constant (s) each wrench axis follows its command with.
+
+        X, Y, N follow the thrust's; Z, K, M the slower of the thrust's and the vectoring's.
+        """
+        t, v = self.thrust_lag_s, self.vector_lag_s
+        return np.array([t, t, v, v, v, t])
+
     def natural_frequencies(self) -> np.ndarray:
         """Undamped natural frequencies (rad/s) of roll and pitch, √(C / (M_RB + A₀)) on the diagonal."""
         return np.sqrt(np.diag(self.stiffness)[3:5] / np.diag(self.mass)[3:5])

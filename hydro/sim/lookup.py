@@ -34,6 +34,31 @@ def stokes_decay(k, z, depth):
 
 
 @hot()
+def solve_spd4(a, rhs, out):
+    """Solve a · out = rhs for a symmetric positive-definite (4, 4) ``a`` (Cholesky; ``a`` is overwritten)."""
+    for j in range(4):
+        d = a[j, j]
+        for k in range(j):
+            d -= a[j, k] * a[j, k]
+        a[j, j] = math.sqrt(max(d, 1e-300))
+        for i in range(j + 1, 4):
+            v = a[i, j]
+            for k in range(j):
+                v -= a[i, k] * a[j, k]
+            a[i, j] = v / a[j, j]
+    for i in range(4):
+        v = rhs[i]
+        for k in range(i):
+            v -= a[i, k] * out[k]
+        out[i] = v / a[i, i]
+    for i in range(3, -1, -1):
+        v = out[i]
+        for k in range(i + 1, 4):
+            v -= a[k, i] * out[k]
+        out[i] = v / a[i, i]
+
+
+@hot()
 def invert6(w, out):
     """Invert the 6×6 matrix w[:, :6] into out (Gauss–Jordan, partial pivoting; w (6, 12) is overwritten).
 
